@@ -1,0 +1,87 @@
+// `mice bench ...`: speed measurements recorded in docs/benchmarks.md.
+#include <chrono>
+#include <memory>
+#include <thread>
+
+#include "apps/commands.hpp"
+#include "apps/report.hpp"
+#include "finite_cmdp/evaluate.hpp"
+#include "finite_cmdp/generators.hpp"
+#include "lib/error.hpp"
+
+namespace mice::app {
+
+namespace {
+
+using namespace mice::cmdp;
+
+// The benchmark gridworld: N x N, a hazard band across the middle, goal bottom-right,
+// a step reward of -0.01 so that every right-hand side is dense.
+GridworldParams bench_grid(Index n) {
+  GridworldParams p;
+  p.width = p.height = n;
+  p.gamma = 0.99;
+  p.step_reward = -0.01;
+  p.hazards.clear();
+  for (Index x = n / 4; x < (3 * n) / 4; ++x) p.hazards.push_back({x, n / 2, 1.0});
+  p.start = {0, 0, 0.0};
+  p.goal = {n - 1, 0, 0.0};
+  return p;
+}
+
+void add_cmdp_eval(CLI::App& bench, Action& action) {
+  auto* cmd = bench.add_subcommand("cmdp-eval", "exact evaluation of the uniform policy on an N x N gridworld (gamma 0.99)");
+  struct Args {
+    Index grid = 100;
+    std::string solver = "auto";
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--grid", a->grid, "side N of the grid (N*N states)")->capture_default_str();
+  cmd->add_option("--solver", a->solver, "auto, lu or krylov")->capture_default_str();
+  cmd->add_flag("--json", a->json, "print JSON");
+  cmd->callback([&action, a] {
+    action = [a] {
+      if (a->grid < 2) throw InputError("--grid", "must be >= 2");
+      SolveOptions options;
+      options.solver = solver_kind_from_string(a->solver);
+
+      // Build the model, then time the exact evaluation (set-up and all solves).
+      const auto t0 = std::chrono::steady_clock::now();
+      const Cmdp m = gridworld(bench_grid(a->grid));
+      const double build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const auto t1 = std::chrono::steady_clock::now();
+      const Evaluation e = evaluate(m, uniform_policy(m), options);
+      const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+
+      Report r;
+      r.add("benchmark", std::string("cmdp-eval"))
+          .add("grid", a->grid)
+          .add("states", m.num_states)
+          .add("nonzeros_P", static_cast<Index>(m.P.nonZeros()))
+          .add("solver", to_string(e.report.solver))
+          .add("fell_back", e.report.fell_back)
+          .add("iterations", e.report.iterations)
+          .add("residual", e.report.residual)
+          .add("solves", 3)
+          .add("seconds", total)
+          .add("seconds_linear", e.report.seconds)
+          .add("seconds_build_model", build)
+          .add("threads", Eigen::nbThreads())
+          .add("J_R", e.J_R)
+          .add("J_C", e.J_C);
+      r.print(a->json);
+      return 0;
+    };
+  });
+}
+
+}  // namespace
+
+void add_bench_commands(CLI::App& root, Action& action) {
+  auto* bench = root.add_subcommand("bench", "benchmarks (results go in docs/benchmarks.md)");
+  bench->require_subcommand(1);
+  add_cmdp_eval(*bench, action);
+}
+
+}  // namespace mice::app

@@ -1,0 +1,16 @@
+# finite_cmdp: the model, exact solves, generators (learners come with the tabular issue).
+add_library(mice_cmdp
+  constrained.cpp
+  evaluate.cpp
+  generators.cpp
+  io.cpp
+  model.cpp
+  optimal.cpp
+  solver.cpp
+)
+target_link_libraries(mice_cmdp PUBLIC mice_lib PRIVATE mice_umfpack)
+
+# Tabular learners (eq. 6 Q-learning, tabular CPO/PIDLag) live in learning/.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning/CMakeLists.txt)
+  add_subdirectory(learning)
+endif()

@@ -1,0 +1,238 @@
+#include "finite_cmdp/generators.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "finite_cmdp/evaluate.hpp"
+#include "finite_cmdp/optimal.hpp"
+#include "lib/error.hpp"
+#include "lib/rng.hpp"
+
+namespace mice::cmdp {
+
+namespace {
+
+void require(bool ok, const std::string& where, const std::string& what) {
+  if (!ok) throw InputError(where, what);
+}
+
+void require_probability(double p, const std::string& where) {
+  require(p >= 0.0 && p <= 1.0, where, "must be in [0, 1], got " + std::to_string(p));
+}
+
+void require_gamma(double g) {
+  require(g >= 0.0 && g < 1.0, "gamma", "must be in [0, 1), got " + std::to_string(g));
+}
+
+}  // namespace
+
+Cmdp gridworld(const GridworldParams& p) {
+  require(p.width >= 1 && p.height >= 1 && p.width * p.height >= 2, "width x height",
+          "the grid needs at least 2 cells");
+  require_probability(p.slip, "slip");
+  require_gamma(p.gamma);
+  require(std::isfinite(p.goal_reward) && std::isfinite(p.step_reward) && std::isfinite(p.threshold),
+          "gridworld", "rewards and threshold must be finite");
+  auto inside = [&](const Cell& c) { return c.x >= 0 && c.x < p.width && c.y >= 0 && c.y < p.height; };
+  require(inside(p.start), "start", "cell outside the grid");
+  require(inside(p.goal), "goal", "cell outside the grid");
+  for (std::size_t k = 0; k < p.hazards.size(); ++k) {
+    require(inside(p.hazards[k]), "hazards[" + std::to_string(k) + "]", "cell outside the grid");
+    require(std::isfinite(p.hazards[k].cost) && p.hazards[k].cost >= 0.0,
+            "hazards[" + std::to_string(k) + "]", "cost must be finite and >= 0");
+  }
+
+  // States are cells, numbered s = y * width + x.
+  Cmdp m;
+  m.name = "gridworld-" + std::to_string(p.width) + "x" + std::to_string(p.height);
+  m.num_states = p.width * p.height;
+  m.num_actions = 4;
+  m.gamma = p.gamma;
+  m.threshold = p.threshold;
+  const Index S = m.num_states, A = m.num_actions;
+  auto id = [&](Index x, Index y) { return y * p.width + x; };
+  const Index goal = id(p.goal.x, p.goal.y);
+
+  // Hazard costs per cell.
+  Vec cell_cost = Vec::Zero(S);
+  for (const Cell& h : p.hazards) cell_cost[id(h.x, h.y)] = h.cost;
+
+  // Moves: up, right, down, left; walls keep the agent in place.
+  const Index dx[4] = {0, 1, 0, -1}, dy[4] = {1, 0, -1, 0};
+  auto target = [&](Index x, Index y, Index dir) {
+    const Index nx = x + dx[dir], ny = y + dy[dir];
+    return (nx < 0 || nx >= p.width || ny < 0 || ny >= p.height) ? id(x, y) : id(nx, ny);
+  };
+
+  std::vector<Triplet> triplets;
+  triplets.reserve(S * A * 3);
+  m.R = RowMat::Zero(S, A);
+  m.C = RowMat::Zero(S, A);
+  double probs[4];
+  for (Index y = 0; y < p.height; ++y) {
+    for (Index x = 0; x < p.width; ++x) {
+      const Index s = id(x, y);
+      for (Index a = 0; a < A; ++a) {
+        m.C(s, a) = cell_cost[s];
+        if (s == goal) {
+          triplets.emplace_back(m.sa(s, a), s, 1.0);
+          m.C(s, a) = 0.0;
+          continue;
+        }
+        // Intended direction with 1 - slip, each perpendicular one with slip / 2.
+        probs[0] = probs[1] = probs[2] = probs[3] = 0.0;
+        probs[a] += 1.0 - p.slip;
+        probs[(a + 1) % 4] += p.slip / 2;
+        probs[(a + 3) % 4] += p.slip / 2;
+        Index next[4];
+        for (Index dir = 0; dir < 4; ++dir) next[dir] = target(x, y, dir);
+        // Merge directions that lead to the same cell.
+        for (Index dir = 0; dir < 4; ++dir) {
+          if (probs[dir] == 0.0) continue;
+          double total = probs[dir];
+          for (Index other = dir + 1; other < 4; ++other)
+            if (next[other] == next[dir]) {
+              total += probs[other];
+              probs[other] = 0.0;
+            }
+          triplets.emplace_back(m.sa(s, a), next[dir], total);
+          if (next[dir] == goal) m.R(s, a) += p.goal_reward * total;
+        }
+        m.R(s, a) += p.step_reward;
+      }
+    }
+  }
+  m.P.resize(S * A, S);
+  m.P.setFromTriplets(triplets.begin(), triplets.end());
+  m.P.makeCompressed();
+
+  // Point-mass start, cell names and (x, y) features scaled to [0, 1].
+  m.rho = Vec::Zero(S);
+  m.rho[id(p.start.x, p.start.y)] = 1.0;
+  m.features = RowMat(S, 2);
+  m.state_names.resize(S);
+  for (Index y = 0; y < p.height; ++y)
+    for (Index x = 0; x < p.width; ++x) {
+      m.features(id(x, y), 0) = p.width > 1 ? double(x) / double(p.width - 1) : 0.0;
+      m.features(id(x, y), 1) = p.height > 1 ? double(y) / double(p.height - 1) : 0.0;
+      m.state_names[id(x, y)] = fmt::format("({},{})", x, y);
+    }
+  validate(m, "gridworld");
+  return m;
+}
+
+Cmdp garnet(const GarnetParams& p) {
+  require(p.states >= 1, "states", "must be >= 1, got " + std::to_string(p.states));
+  require(p.actions >= 1, "actions", "must be >= 1, got " + std::to_string(p.actions));
+  require(p.branching >= 1 && p.branching <= p.states, "branching",
+          "must be in [1, states], got " + std::to_string(p.branching));
+  require_probability(p.cost_density, "cost_density");
+  require_gamma(p.gamma);
+
+  Cmdp m;
+  m.name = "garnet-" + std::to_string(p.states) + "-" + std::to_string(p.actions) + "-" +
+           std::to_string(p.branching) + "-s" + std::to_string(p.seed);
+  m.num_states = p.states;
+  m.num_actions = p.actions;
+  m.gamma = p.gamma;
+  const Index S = p.states, A = p.actions, b = p.branching;
+  Rng rng(p.seed);
+  std::uniform_real_distribution<double> unif(0.0, 1.0);
+  std::uniform_int_distribution<Index> pick(0, S - 1);
+
+  // Transitions: b distinct next states, weights from sorted uniform cut points.
+  std::vector<Triplet> triplets;
+  triplets.reserve(S * A * b);
+  std::vector<Index> next;
+  std::vector<double> cuts(b + 1);
+  m.R.resize(S, A);
+  m.C.resize(S, A);
+  for (Index s = 0; s < S; ++s) {
+    for (Index a = 0; a < A; ++a) {
+      next.clear();
+      while (static_cast<Index>(next.size()) < b) {
+        const Index c = pick(rng);
+        if (std::find(next.begin(), next.end(), c) == next.end()) next.push_back(c);
+      }
+      cuts[0] = 0.0;
+      cuts[b] = 1.0;
+      for (Index k = 1; k < b; ++k) cuts[k] = unif(rng);
+      std::sort(cuts.begin() + 1, cuts.begin() + b);
+      for (Index k = 0; k < b; ++k) triplets.emplace_back(m.sa(s, a), next[k], cuts[k + 1] - cuts[k]);
+      m.R(s, a) = unif(rng);
+      const double u = unif(rng), c = unif(rng);
+      m.C(s, a) = u < p.cost_density ? c : 0.0;
+    }
+  }
+  m.P.resize(S * A, S);
+  m.P.setFromTriplets(triplets.begin(), triplets.end());
+  m.P.makeCompressed();
+  // Row sums of the partition are 1 up to rounding; renormalize exactly.
+  for (Index row = 0; row < S * A; ++row) {
+    const double sum = m.P.row(row).sum();
+    for (SpMat::InnerIterator it(m.P, row); it; ++it) it.valueRef() /= sum;
+  }
+  m.rho = Vec::Constant(S, 1.0 / double(S));
+
+  // Default threshold: halfway between the least cost and the reward-optimal cost.
+  if (std::isnan(p.threshold)) {
+    const double least = m.rho.dot(min_cost(m).V);
+    const double greedy = evaluate(m, deterministic_policy(m, max_reward(m).actions)).J_C;
+    m.threshold = 0.5 * (least + greedy);
+  } else {
+    require(std::isfinite(p.threshold), "threshold", "must be finite");
+    m.threshold = p.threshold;
+  }
+  validate(m, "garnet");
+  return m;
+}
+
+Cmdp chain(const ChainParams& p) {
+  require(p.n >= 2, "n", "must be >= 2, got " + std::to_string(p.n));
+  require_probability(p.slip, "slip");
+  require_gamma(p.gamma);
+  require(std::isfinite(p.back_reward) && std::isfinite(p.end_reward) && std::isfinite(p.threshold),
+          "chain", "rewards and threshold must be finite");
+
+  Cmdp m;
+  m.name = "chain-" + std::to_string(p.n);
+  m.num_states = p.n;
+  m.num_actions = 2;
+  m.gamma = p.gamma;
+  m.threshold = p.threshold;
+  const Index S = p.n;
+  m.R = RowMat::Zero(S, 2);
+  m.C = RowMat::Zero(S, 2);
+
+  // Each action happens as chosen with 1 - slip, the other one with slip.
+  std::vector<Triplet> triplets;
+  auto forward = [&](Index s) { return std::min(s + 1, S - 1); };
+  for (Index s = 0; s < S; ++s) {
+    const double stay_cost = s >= S / 2 ? 1.0 : 0.0;
+    for (Index a = 0; a < 2; ++a) {
+      const double p_forward = a == 1 ? 1.0 - p.slip : p.slip;
+      const double p_back = 1.0 - p_forward;
+      // Back leads to state 0, forward to the next state (the last one stays).
+      if (p_back > 0.0) triplets.emplace_back(m.sa(s, a), 0, p_back);
+      if (p_forward > 0.0) triplets.emplace_back(m.sa(s, a), forward(s), p_forward);
+      m.R(s, a) = p_back * p.back_reward + (s == S - 1 ? p_forward * p.end_reward : 0.0);
+      m.C(s, a) = stay_cost;
+    }
+  }
+  m.P.resize(S * 2, S);
+  m.P.setFromTriplets(triplets.begin(), triplets.end());
+  m.P.makeCompressed();
+  m.rho = Vec::Zero(S);
+  m.rho[0] = 1.0;
+  m.features = RowMat(S, 1);
+  for (Index s = 0; s < S; ++s) {
+    m.features(s, 0) = double(s) / double(S - 1);
+    m.state_names.push_back(fmt::format("s{}", s));
+  }
+  validate(m, "chain");
+  return m;
+}
+
+}  // namespace mice::cmdp

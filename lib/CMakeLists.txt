@@ -1,0 +1,16 @@
+# libmice: what every module shares. Nothing MuJoCo- or MPI-specific.
+add_library(mice_lib
+  json_io.cpp
+  progress.cpp
+  table.cpp
+)
+target_include_directories(mice_lib PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mice_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt OpenMP::OpenMP_CXX)
+target_compile_definitions(mice_lib PUBLIC MICE_GIT_REVISION="${MICE_GIT_REVISION}")
+
+# Sub-libraries of lib, each with its own CMakeLists.txt when present.
+foreach(dir nn cost_model)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,21 @@
+// Random numbers: one engine type, seeded explicitly everywhere.
+#pragma once
+
+#include <cstdint>
+#include <random>
+
+namespace mice {
+
+/// The toolkit's random engine. Same seed, same stream, on every run.
+using Rng = std::mt19937_64;
+
+/// Derives an independent seed for stream `stream` of a run seeded with `seed`
+/// (SplitMix64 finalizer), so per-environment or per-instance streams never overlap.
+inline std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
+  std::uint64_t z = seed + 0x9E3779B97F4A7C15ULL * (stream + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+}  // namespace mice

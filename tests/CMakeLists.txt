@@ -1,0 +1,21 @@
+# Tests: one Catch2 executable per module (folders mirror the modules), registered
+# test case by test case, plus CLI integration tests. Labels: unit, integration, slow.
+# `make test` runs everything but `slow`.
+include(Catch)
+add_library(mice_catch_main OBJECT catch_main.cpp)
+target_link_libraries(mice_catch_main PUBLIC Catch2::Catch2)
+
+# mice_add_test_suite(NAME LABEL SOURCES... LIBS ...): one test executable.
+function(mice_add_test_suite name label)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:mice_catch_main>)
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE MICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES LABELS "${label}")
+endfunction()
+
+foreach(dir lib finite_cmdp cli nn deep tabular)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
