@@ -76,12 +76,15 @@ void add_cmdp_eval(CLI::App& bench, Action& action) {
   });
 }
 
-}  // namespace
 
 void add_bench_commands(CLI::App& root, Action& action) {
   auto* bench = root.add_subcommand("bench", "benchmarks (results go in docs/benchmarks.md)");
   bench->require_subcommand(1);
   add_cmdp_eval(*bench, action);
 }
+
+}  // namespace
+
+MICE_COMMAND(90, add_bench_commands);
 
 }  // namespace mice::app

@@ -240,7 +240,6 @@ void add_optimum(CLI::App& cmdp, Action& action) {
   });
 }
 
-}  // namespace
 
 void add_cmdp_commands(CLI::App& root, Action& action) {
   auto* cmdp = root.add_subcommand("cmdp", "finite CMDPs: generate, solve exactly, optimize");
@@ -249,5 +248,9 @@ void add_cmdp_commands(CLI::App& root, Action& action) {
   add_solve(*cmdp, action);
   add_optimum(*cmdp, action);
 }
+
+}  // namespace
+
+MICE_COMMAND(20, add_cmdp_commands);
 
 }  // namespace mice::app

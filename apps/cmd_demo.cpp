@@ -71,11 +71,14 @@ int run_demo() {
   return 0;
 }
 
-}  // namespace
 
 void add_demo_command(CLI::App& root, Action& action) {
   auto* demo = root.add_subcommand("demo", "the teaching demo: a gridworld with hazards, solved exactly");
   demo->callback([&action] { action = run_demo; });
 }
+
+}  // namespace
+
+MICE_COMMAND(10, add_demo_command);
 
 }  // namespace mice::app

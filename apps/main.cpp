@@ -1,18 +1,41 @@
 // The `mice` command line: one executable, subcommands per module.
 // Exit status: 0 success, 1 a check or a numerical procedure failed, 2 bad input or usage.
+#include <algorithm>
 #include <iostream>
 
 #include "apps/commands.hpp"
 #include "lib/error.hpp"
+
+namespace mice::app {
+
+namespace {
+std::vector<std::pair<int, Registrar>>& registry() {
+  static std::vector<std::pair<int, Registrar>> r;
+  return r;
+}
+}  // namespace
+
+int register_commands(int order, Registrar add) {
+  registry().emplace_back(order, add);
+  return order;
+}
+
+std::vector<Registrar> registered_commands() {
+  auto r = registry();
+  std::stable_sort(r.begin(), r.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<Registrar> out;
+  for (const auto& item : r) out.push_back(item.second);
+  return out;
+}
+
+}  // namespace mice::app
 
 int main(int argc, char** argv) {
   CLI::App root{"mice: memory-driven intrinsic cost estimation for constrained RL"};
   root.require_subcommand(1);
   root.set_version_flag("--version", std::string("mice 0.1.0 (") + MICE_GIT_REVISION + ")");
   mice::app::Action action;
-  mice::app::add_demo_command(root, action);
-  mice::app::add_cmdp_commands(root, action);
-  mice::app::add_bench_commands(root, action);
+  for (auto add : mice::app::registered_commands()) add(root, action);
 
   // Parse: help and version exit 0, any other usage error exits 2.
   try {
