@@ -1,0 +1,13 @@
+# deep: MuJoCo tasks, policies and critics on Eigen, the on-policy algorithms.
+# Each part is its own library; mice_deep bundles them.
+add_library(mice_deep INTERFACE)
+foreach(dir nets envs)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+foreach(lib mice_deep_nets mice_envs)
+  if(TARGET ${lib})
+    target_link_libraries(mice_deep INTERFACE ${lib})
+  endif()
+endforeach()

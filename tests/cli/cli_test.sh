@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# cli_test.sh CASE MICE: one end-to-end case of the mice command line.
+set -u
+case_name=$1
+mice=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+# expect STATUS PATTERN CMD...: run CMD, require exit STATUS and PATTERN in its output.
+expect() {
+  local status=$1 pattern=$2
+  shift 2
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  if [ "$rc" -ne "$status" ]; then
+    echo "FAIL: '$*' exited $rc, expected $status"; echo "$out" | head -5; failures=$((failures + 1))
+  elif ! grep -qE -- "$pattern" <<<"$out"; then
+    echo "FAIL: '$*' output lacks /$pattern/"; echo "$out" | head -5; failures=$((failures + 1))
+  else
+    echo "ok: $* -> $rc"
+  fi
+}
+
+# no_file PATH: the failed command must not have written PATH.
+no_file() {
+  if [ -e "$1" ]; then echo "FAIL: $1 was written"; failures=$((failures + 1)); fi
+}
+
+case "$case_name" in
+  demo)
+    expect 0 "constrained optimum" "$mice" demo
+    ;;
+  generate_solve_optimum)
+    expect 0 "wrote gridworld" "$mice" cmdp generate gridworld -o "$work/g.json"
+    expect 0 '"J_R"' "$mice" cmdp solve "$work/g.json" --json
+    expect 0 "solver +lu" "$mice" cmdp solve "$work/g.json" --solver lu
+    expect 0 "solver +krylov" "$mice" cmdp solve "$work/g.json" --solver krylov
+    expect 0 "lambda" "$mice" cmdp optimum "$work/g.json" --policy-out "$work/pi.json"
+    expect 0 "policy +$work/pi.json" "$mice" cmdp solve "$work/g.json" --policy "$work/pi.json"
+    expect 0 "wrote garnet" "$mice" cmdp generate garnet -S 30 -A 3 --seed 4 -o "$work/r.json"
+    expect 0 "feasible +true" "$mice" cmdp optimum "$work/r.json"
+    expect 0 "wrote chain" "$mice" cmdp generate chain -n 8 -o "$work/c.json"
+    expect 0 "wrote chain" "$mice" cmdp generate chain -n 8 --threshold -1 -o "$work/c2.json"
+    expect 0 "infeasible" "$mice" cmdp optimum "$work/c2.json"
+    expect 0 '"states": 400' "$mice" bench cmdp-eval --grid 20 --json
+    ;;
+  bad_inputs)
+    "$mice" cmdp generate chain -n 4 -o "$work/ok.json" >/dev/null
+    # A transition row that does not sum to 1.
+    sed 's/\[0,0,0,0.9\]/[0,0,0,0.5]/' "$work/ok.json" >"$work/rowsum.json"
+    expect 2 "transitions \(s=0, a=0\).*sum" "$mice" cmdp solve "$work/rowsum.json"
+    # A negative probability.
+    sed 's/\[0,0,0,0.9\]/[0,0,0,-0.9]/' "$work/ok.json" >"$work/neg.json"
+    expect 2 "transitions\[0\]\[3\].*negative" "$mice" cmdp solve "$work/neg.json"
+    # gamma outside [0, 1).
+    sed 's/"gamma":0.95/"gamma":1.0/' "$work/ok.json" >"$work/gamma.json"
+    expect 2 "gamma.*\[0, 1\)" "$mice" cmdp solve "$work/gamma.json"
+    # Mismatched sizes.
+    sed 's/"states":4/"states":5/' "$work/ok.json" >"$work/size.json"
+    expect 2 "expected 5" "$mice" cmdp solve "$work/size.json"
+    # A truncated file.
+    head -c 200 "$work/ok.json" >"$work/trunc.json"
+    expect 2 "trunc.json:1:[0-9]+: invalid JSON" "$mice" cmdp solve "$work/trunc.json"
+    # A missing file.
+    expect 2 "cannot open" "$mice" cmdp solve "$work/none.json"
+    # Bad generator options write nothing.
+    expect 2 "slip" "$mice" cmdp generate gridworld --slip 2 -o "$work/bad1.json"
+    no_file "$work/bad1.json"
+    expect 2 "gamma" "$mice" cmdp generate garnet --gamma 1 -o "$work/bad2.json"
+    no_file "$work/bad2.json"
+    expect 2 "threshold.*finite" "$mice" cmdp generate chain --threshold nan -o "$work/bad3.json"
+    no_file "$work/bad3.json"
+    expect 2 "hazard" "$mice" cmdp generate gridworld --hazard 99,1 -o "$work/bad4.json"
+    no_file "$work/bad4.json"
+    # A bad policy file, and an unknown solver.
+    echo '{"format":"mice-policy","version":1,"states":4,"actions":2,"probabilities":[[1,0],[0.5,0.6],[1,0],[0,1]]}' >"$work/p.json"
+    expect 2 "probabilities\[1\].*sum" "$mice" cmdp solve "$work/ok.json" --policy "$work/p.json"
+    expect 2 "unknown solver" "$mice" cmdp solve "$work/ok.json" --solver magic
+    # A failed optimum run leaves an existing policy file untouched.
+    echo keep >"$work/keep.json"
+    expect 2 "cannot open" "$mice" cmdp optimum "$work/none.json" --policy-out "$work/keep.json"
+    grep -q keep "$work/keep.json" || { echo "FAIL: keep.json overwritten"; failures=$((failures + 1)); }
+    ;;
+  usage)
+    expect 0 "Usage" "$mice" --help
+    expect 0 "solve" "$mice" cmdp --help
+    expect 2 "" "$mice" no-such-command
+    expect 2 "" "$mice" cmdp solve
+    expect 2 "" "$mice" cmdp generate garnet --states abc -o "$work/x.json"
+    ;;
+  *)
+    echo "unknown case $case_name"; exit 2
+    ;;
+esac
+
+echo "$((failures)) failed"
+[ "$failures" -eq 0 ]
