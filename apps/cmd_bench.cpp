@@ -1,4 +1,6 @@
 // `mice bench ...`: speed measurements recorded in docs/benchmarks.md.
+#include <fmt/format.h>
+
 #include <chrono>
 #include <memory>
 #include <thread>
@@ -8,6 +10,7 @@
 #include "finite_cmdp/evaluate.hpp"
 #include "finite_cmdp/generators.hpp"
 #include "lib/error.hpp"
+#include "lib/json_io.hpp"
 
 namespace mice::app {
 
@@ -29,16 +32,36 @@ GridworldParams bench_grid(Index n) {
   return p;
 }
 
+// Writes a sparse matrix in Matrix Market coordinate format (1-based), atomically.
+void write_matrix_market(const SpMat& M, const std::string& path) {
+  std::string text = fmt::format("%%MatrixMarket matrix coordinate real general\n{} {} {}\n", M.rows(),
+                                 M.cols(), M.nonZeros());
+  for (Index i = 0; i < M.outerSize(); ++i)
+    for (SpMat::InnerIterator it(M, i); it; ++it) text += fmt::format("{} {} {:.17g}\n", i + 1, it.col() + 1, it.value());
+  write_file_atomic(path, text);
+}
+
+// Writes a dense vector in Matrix Market array format, atomically.
+void write_matrix_market(const Vec& b, const std::string& path) {
+  std::string text = fmt::format("%%MatrixMarket matrix array real general\n{} 1\n", b.size());
+  for (Index i = 0; i < b.size(); ++i) text += fmt::format("{:.17g}\n", b[i]);
+  write_file_atomic(path, text);
+}
+
 void add_cmdp_eval(CLI::App& bench, Action& action) {
   auto* cmd = bench.add_subcommand("cmdp-eval", "exact evaluation of the uniform policy on an N x N gridworld (gamma 0.99)");
   struct Args {
     Index grid = 100;
     std::string solver = "auto";
+    std::string export_prefix;
     bool json = false;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--grid", a->grid, "side N of the grid (N*N states)")->capture_default_str();
   cmd->add_option("--solver", a->solver, "auto, lu or krylov")->capture_default_str();
+  cmd->add_option("--export", a->export_prefix,
+                  "also write M = I - gamma P_pi and the reward right-hand side as PREFIX_M.mtx and "
+                  "PREFIX_b.mtx (Matrix Market), to time other solvers on the same system");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {
@@ -53,6 +76,15 @@ void add_cmdp_eval(CLI::App& bench, Action& action) {
       const auto t1 = std::chrono::steady_clock::now();
       const Evaluation e = evaluate(m, uniform_policy(m), options);
       const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+
+      if (!a->export_prefix.empty()) {
+        const Policy pi = uniform_policy(m);
+        SolveOptions no_factorization;
+        no_factorization.solver = SolverKind::Krylov;
+        const PolicySystem system(m, pi, no_factorization);
+        write_matrix_market(system.matrix(), a->export_prefix + "_M.mtx");
+        write_matrix_market(policy_average(pi, m.R), a->export_prefix + "_b.mtx");
+      }
 
       Report r;
       r.add("benchmark", std::string("cmdp-eval"))

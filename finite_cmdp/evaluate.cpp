@@ -15,9 +15,12 @@ Evaluation evaluate(const Cmdp& m, const Policy& pi, const SolveOptions& options
   Evaluation e;
   PolicySystem system(m, pi, options);
 
-  // Values: one system, two right-hand sides.
-  e.V_R = system.solve(policy_average(pi, m.R));
-  e.V_C = system.solve(policy_average(pi, m.C));
+  // Values: one system, two right-hand sides solved together.
+  Mat rhs(m.num_states, 2);
+  rhs << policy_average(pi, m.R), policy_average(pi, m.C);
+  const Mat V = system.solve(rhs);
+  e.V_R = V.col(0);
+  e.V_C = V.col(1);
 
   // Action values and advantages.
   e.Q_R = q_from_v(m, m.R, e.V_R);

@@ -12,7 +12,7 @@ namespace mice::cmdp {
 enum class SolverKind {
   Auto,    ///< sparse LU up to SolveOptions::auto_lu_max_states states, BiCGSTAB above
   LU,      ///< direct sparse LU (SuiteSparse UMFPACK) with iterative refinement
-  Krylov,  ///< BiCGSTAB with a Jacobi preconditioner, falling back to LU if it stalls
+  Krylov,  ///< block BiCGSTAB with a Jacobi preconditioner, falling back to LU if it stalls
 };
 
 /// "auto", "lu" or "krylov".
@@ -30,10 +30,10 @@ struct SolveOptions {
   double tolerance = 1e-10;
   /// Auto picks LU up to this many states and BiCGSTAB above: LU fill-in grows
   /// superlinearly on grids (measured crossover in docs/benchmarks.md).
-  Index auto_lu_max_states = 40000;
+  Index auto_lu_max_states = 10000;
   /// Iterative-refinement steps allowed after an LU solve.
   int max_refinements = 5;
-  /// BiCGSTAB iteration limit for each of its (at most four) tightening rounds.
+  /// BiCGSTAB iteration limit for each of its (at most four) restarts.
   int krylov_max_iterations = 4000;
 };
 
@@ -55,8 +55,10 @@ class PolicySystem {
   PolicySystem(const PolicySystem&) = delete;
   PolicySystem& operator=(const PolicySystem&) = delete;
 
-  /// Solves M x = b (values of the per-state stage cost b under pi).
-  Vec solve(const Vec& b);
+  /// Solves M X = B for all columns of B at once (values of per-state stage costs).
+  Mat solve(const Mat& B);
+  /// Solves M x = b.
+  Vec solve(const Vec& b) { return solve(Mat(b)).col(0); }
   /// Solves M^T x = b (occupancy measures).
   Vec solve_transposed(const Vec& b);
 
@@ -67,8 +69,8 @@ class PolicySystem {
 
  private:
   class Lu;
-  Vec solve_lu(const Vec& b, bool transposed);
-  Vec solve_krylov(const Vec& b, bool transposed);
+  Mat solve_lu(const Mat& B, bool transposed);
+  Mat solve_krylov(const Mat& B, bool transposed);
   void ensure_lu();
 
   SpMat M_;

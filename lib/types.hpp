@@ -13,12 +13,11 @@ using Vec = Eigen::VectorXd;
 using Mat = Eigen::MatrixXd;
 /// Dense row-major matrix (tables indexed [state][action], batches [sample][feature]).
 using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-/// Compressed sparse row matrix: fast row access and parallel products with dense vectors.
-using SpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, std::int64_t>;
-/// Compressed sparse column matrix: the layout SuiteSparse factorizes.
-using SpMatCol = Eigen::SparseMatrix<double, Eigen::ColMajor, std::int64_t>;
+/// Compressed sparse row matrix with 32-bit indices (up to 2^31 non-zeros): fast row
+/// access, and less memory traffic per non-zero in the solvers' products.
+using SpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
 /// (row, column, value) entry used to assemble sparse matrices.
-using Triplet = Eigen::Triplet<double, std::int64_t>;
+using Triplet = Eigen::Triplet<double, int>;
 /// Index type for states, actions and matrix rows.
 using Index = std::int64_t;
 

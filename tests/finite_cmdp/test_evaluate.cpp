@@ -98,7 +98,13 @@ TEST_CASE("LU and BiCGSTAB agree on a grid within their residual bounds", "[eval
   const Vec rR = policy_average(pi, m.R);
   CHECK((a.V_R - b.V_R).lpNorm<Eigen::Infinity>() <=
         error_bound(m, a.report.residual, rR) + error_bound(m, b.report.residual, rR));
-  CHECK((a.occupancy - b.occupancy).lpNorm<Eigen::Infinity>() <= 2e-10 / (1.0 - m.gamma));
+  // Occupancies: ||M^-T||_1 = ||M^-1||_inf <= 1/(1-gamma), so the 1-norm error is
+  // bounded by the 1-norms of the two residuals, computed here independently.
+  const SpMat Mt = SpMat(SpMat(Eigen::MatrixXd::Identity(m.num_states, m.num_states).sparseView()) -
+                         m.gamma * policy_transition_matrix(m, pi)).transpose();
+  const Vec b0 = (1.0 - m.gamma) * m.rho;
+  const double r1 = (b0 - Mt * a.occupancy).lpNorm<1>() + (b0 - Mt * b.occupancy).lpNorm<1>();
+  CHECK((a.occupancy - b.occupancy).lpNorm<1>() <= r1 / (1.0 - m.gamma) + 1e-15);
 }
 
 TEST_CASE("auto picks LU on small models and the report names the solver", "[evaluate]") {
