@@ -1,0 +1,63 @@
+// JSON reading with positions, atomic writes, typed field access.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+
+#include "lib/error.hpp"
+#include "lib/json_io.hpp"
+#include "lib/rng.hpp"
+
+using namespace mice;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("mice_lib_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+}  // namespace
+
+TEST_CASE("syntax errors report line and column", "[json]") {
+  const fs::path d = fresh_dir("syntax");
+  const std::string path = (d / "bad.json").string();
+  {
+    std::ofstream out(path);
+    out << "{\n  \"a\": 1,\n  \"b\": ]\n}\n";
+  }
+  CHECK_THROWS_WITH(read_json_file(path), Catch::Contains(path + ":3:8") && Catch::Contains("invalid JSON"));
+  fs::remove_all(d);
+}
+
+TEST_CASE("atomic writes replace the file and leave no temporary behind", "[json]") {
+  const fs::path d = fresh_dir("atomic");
+  const std::string path = (d / "out.json").string();
+  write_file_atomic(path, "first");
+  write_file_atomic(path, "second");
+  std::ifstream in(path);
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(content == "second");
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(d)) entries += e.is_regular_file();
+  CHECK(entries == 1);
+  CHECK_THROWS_AS(write_file_atomic((d / "no" / "such" / "dir.json").string(), "x"), InputError);
+  fs::remove_all(d);
+}
+
+TEST_CASE("json_get names the missing or mistyped field", "[json]") {
+  const Json j = Json::parse(R"({"gamma": 0.9, "name": "x"})");
+  CHECK(json_get<double>(j, "gamma", "cfg") == 0.9);
+  CHECK_THROWS_WITH(json_get<double>(j, "delta", "cfg"), Catch::Contains("cfg.delta") && Catch::Contains("missing"));
+  CHECK_THROWS_WITH(json_get<double>(j, "name", "cfg"), Catch::Contains("cfg.name") && Catch::Contains("wrong type"));
+}
+
+TEST_CASE("derived seeds are distinct and reproducible", "[rng]") {
+  std::vector<std::uint64_t> seeds;
+  for (std::uint64_t s = 0; s < 64; ++s) seeds.push_back(derive_seed(7, s));
+  std::sort(seeds.begin(), seeds.end());
+  CHECK(std::adjacent_find(seeds.begin(), seeds.end()) == seeds.end());
+  CHECK(derive_seed(7, 3) == derive_seed(7, 3));
+  CHECK(derive_seed(7, 3) != derive_seed(8, 3));
+}
