@@ -1,0 +1,368 @@
+// `mice cmdp lemma2 | converge | underestimation | qlearn` and `mice bench qlearn`:
+// tabular extrinsic-intrinsic Q-learning (eq. 6) and the experiments of lemma 2,
+// theorem 3 and section 4.1.
+#include <chrono>
+#include <ctime>
+#include <iostream>
+#include <memory>
+
+#include "apps/commands.hpp"
+#include "apps/report.hpp"
+#include "finite_cmdp/generators.hpp"
+#include "finite_cmdp/io.hpp"
+#include "finite_cmdp/learning/experiments.hpp"
+#include "finite_cmdp/optimal.hpp"
+#include "lib/error.hpp"
+#include "lib/rng.hpp"
+
+namespace mice::app {
+
+namespace {
+
+using namespace mice::cmdp;
+
+// Tolerance of the lemma-2 identity relative to the scale of Q (issue 3: 1e-12).
+constexpr double kLemma2Tolerance = 1e-12;
+
+// CPU time of the calling thread (the benchmark's rate per core on a shared machine).
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+// Statistic fields of a seed statistic under `prefix`.
+void add_statistic(Report& r, const std::string& prefix, const SeedStatistic& s) {
+  r.add(prefix + "_mean", s.mean).add(prefix + "_ci_low", s.low).add(prefix + "_ci_high", s.high);
+}
+
+// An error curve as JSON arrays, and as text rows.
+Json curve_json(const ErrorCurve& c) {
+  return Json{{"t", c.t}, {"error", c.error}, {"rate", c.rate}};
+}
+
+void add_lemma2(CLI::App& cmdp, Action& action) {
+  auto* cmd = cmdp.add_subcommand(
+      "lemma2", "check the bias recursion of lemma 2 (eq. 30) along recorded updates");
+  struct Args {
+    std::string file;
+    Lemma2Params p;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("FILE", a->file, "model file")->required();
+  cmd->add_option("--updates", a->p.updates, "updates of the whole table")->capture_default_str();
+  cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
+  cmd->add_option("--records", a->p.max_records, "recorded updates per pair")
+      ->capture_default_str();
+  cmd->add_option("--h", a->p.h, "intrinsic factor h (c^I = h gamma_I^k g)")->capture_default_str();
+  cmd->add_option("--gamma-I", a->p.gamma_I, "intrinsic discount in (0, 1]")->capture_default_str();
+  cmd->add_option("--seed", a->p.seed, "seed of the learner and of g")->capture_default_str();
+  cmd->add_flag("--json", a->json, "print JSON");
+  cmd->callback([&action, a] {
+    action = [a] {
+      QLearningParams check;  // the learner validates h, gamma_I and alpha the same way
+      check.h = a->p.h;
+      check.gamma_I = a->p.gamma_I;
+      check.alpha = a->p.alpha;
+      validate(check);
+      const Cmdp m = load_model(a->file);
+      const Lemma2Result res = check_lemma2(m, a->p);
+      const bool proof_holds = res.rel_proof_form <= kLemma2Tolerance;
+      const bool expected_holds = res.rel_printed_expected <= kLemma2Tolerance;
+      Report r;
+      r.add("model", m.name)
+          .add("pairs", res.pairs)
+          .add("identities_per_form", res.identities)
+          .add("scale", res.scale)
+          .add("tolerance_relative", kLemma2Tolerance)
+          .add("max_abs_error", res.error_proof_form)
+          .add("max_rel_error", res.rel_proof_form)
+          .add("proof_form_holds", proof_holds)
+          .add("printed_t_sampled_updates_rel_error", res.rel_printed_sampled)
+          .add("printed_t_sampled_updates_holds", res.rel_printed_sampled <= kLemma2Tolerance)
+          .add("printed_t_expected_updates_rel_error", res.rel_printed_expected)
+          .add("printed_t_expected_updates_holds", expected_holds)
+          .add("qstar_residual", res.residual)
+          .add("note",
+               std::string("proof form: t_n from the target actually used; printed t_n uses "
+                           "min_a' E_s'[Q_n(s',a')], an identity only when the updates use it"));
+      r.print(a->json);
+      return proof_holds && expected_holds ? 0 : kExitCheckFailed;
+    };
+  });
+}
+
+void add_converge(CLI::App& cmdp, Action& action) {
+  auto* cmd = cmdp.add_subcommand(
+      "converge",
+      "theorem 3: ||Q_t - Q*_C|| of extrinsic-intrinsic Q-learning, and the gamma_I = 1 control");
+  struct Args {
+    std::string file, clock = "pair";
+    ConvergeParams p;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("FILE", a->file, "model file")->required();
+  cmd->add_option("--updates", a->p.updates, "total updates per run")->capture_default_str();
+  cmd->add_option("--power", a->p.power, "step size 1/(1+n(s,a))^p, p in (0.5, 1]")
+      ->capture_default_str();
+  cmd->add_option("--h", a->p.h, "intrinsic factor h")->capture_default_str();
+  cmd->add_option("--gamma-I", a->p.gamma_I, "intrinsic discount in (0, 1)")->capture_default_str();
+  cmd->add_option("--clock", a->clock, "k of gamma_I^k: pair or global")->capture_default_str();
+  cmd->add_option("--samples", a->p.samples, "log-spaced error samples")->capture_default_str();
+  cmd->add_option("--tail", a->p.tail_fraction, "fraction of samples used for the rate fit")
+      ->capture_default_str();
+  cmd->add_option("--seed", a->p.seed, "seed of the learners and of g")->capture_default_str();
+  cmd->add_flag("--json", a->json, "print JSON");
+  cmd->callback([&action, a] {
+    action = [a] {
+      ConvergeParams p = a->p;
+      p.clock = decay_clock_from_string(a->clock, "--clock");
+      if (!(p.h >= 0.0)) throw InputError("--h", "must be >= 0");
+      const Cmdp m = load_model(a->file);
+      const ConvergeResult res = run_converge(m, p);
+      Report r;
+      r.add("model", m.name)
+          .add("updates", p.updates)
+          .add("initial_error", res.decaying.initial())
+          .add("final_error", res.decaying.final_error())
+          .add("drop", res.drop)
+          .add("rate", res.decaying.rate)
+          .add("converged_to_qstar_c", res.decaying_converged)
+          .add("control_final_to_qstar_c", res.control_to_qc.final_error())
+          .add("control_final_to_qstar_ei", res.control_to_qei.final_error())
+          .add("control_rate_to_qstar_ei", res.control_to_qei.rate)
+          .add("optima_gap", res.optima_gap)
+          .add("control_converged_to_qstar_ei", res.control_converged_to_ei)
+          .add("residual", res.residual);
+      if (a->json) {
+        Json j = r.json();
+        j["decaying"] = curve_json(res.decaying);
+        j["control_to_qstar_c"] = curve_json(res.control_to_qc);
+        j["control_to_qstar_ei"] = curve_json(res.control_to_qei);
+        std::cout << j.dump(2) << "\n";
+      } else {
+        r.print(false);
+        TextTable table(
+            {"t", "||Q-Q*_C|| (decaying)", "control ||Q-Q*_C||", "control ||Q-Q*_EI||"});
+        for (std::size_t i = 0; i < res.decaying.t.size(); ++i)
+          table.add_row({std::to_string(res.decaying.t[i]), fmt_g(res.decaying.error[i]),
+                         fmt_g(res.control_to_qc.error[i]), fmt_g(res.control_to_qei.error[i])});
+        table.print(std::cout);
+      }
+      return res.decaying_converged && res.control_converged_to_ei ? 0 : kExitCheckFailed;
+    };
+  });
+}
+
+void add_underestimation(CLI::App& cmdp, Action& action) {
+  auto* cmd = cmdp.add_subcommand("underestimation",
+                                  "section 4.1: signed error of min-based Q-learning with noisy "
+                                  "targets vs the extrinsic-intrinsic update");
+  struct Args {
+    std::string file, clock = "pair";
+    UnderestimationParams p;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("FILE", a->file, "model file")->required();
+  cmd->add_option("--seeds", a->p.seeds, "independent seeds")->capture_default_str();
+  cmd->add_option("--updates", a->p.updates, "updates per seed and learner")->capture_default_str();
+  cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
+  cmd->add_option("--noise", a->p.noise_std, "std of the zero-mean noise on each Q(s',a')")
+      ->capture_default_str();
+  cmd->add_option("--h", a->p.h, "intrinsic factor h")->capture_default_str();
+  cmd->add_option("--gamma-I", a->p.gamma_I, "intrinsic discount in (0, 1]")->capture_default_str();
+  cmd->add_option("--clock", a->clock, "k of gamma_I^k: pair or global")->capture_default_str();
+  cmd->add_option("--snapshots", a->p.snapshots, "error snapshots during a run")
+      ->capture_default_str();
+  cmd->add_option("--confidence", a->p.confidence, "level of the Student-t intervals")
+      ->capture_default_str();
+  cmd->add_option("--seed", a->p.seed, "base seed")->capture_default_str();
+  cmd->add_flag("--json", a->json, "print JSON");
+  cmd->callback([&action, a] {
+    action = [a] {
+      UnderestimationParams p = a->p;
+      p.clock = decay_clock_from_string(a->clock, "--clock");
+      QLearningParams check;
+      check.h = p.h;
+      check.gamma_I = p.gamma_I;
+      check.alpha = p.alpha;
+      check.noise_std = p.noise_std;
+      validate(check);
+      const Cmdp m = load_model(a->file);
+      const UnderestimationResult res = run_underestimation(m, p);
+      Report r;
+      r.add("model", m.name)
+          .add("seeds", p.seeds)
+          .add("updates", p.updates)
+          .add("noise", p.noise_std);
+      add_statistic(r, "plain_final", res.plain_final);
+      add_statistic(r, "ei_final", res.ei_final);
+      add_statistic(r, "plain_during", res.plain_during);
+      add_statistic(r, "ei_during", res.ei_during);
+      r.add("plain_underestimates_final", res.plain_final.high < 0.0)
+          .add("ei_smaller_magnitude_final",
+               std::abs(res.ei_final.mean) < std::abs(res.plain_final.mean))
+          .add("plain_underestimates_during", res.plain_during.high < 0.0)
+          .add("ei_smaller_magnitude_during",
+               std::abs(res.ei_during.mean) < std::abs(res.plain_during.mean))
+          .add("residual", res.residual);
+      if (a->json) {
+        Json j = r.json();
+        j["plain_final_values"] = res.plain_final.values;
+        j["ei_final_values"] = res.ei_final.values;
+        j["plain_during_values"] = res.plain_during.values;
+        j["ei_during_values"] = res.ei_during.values;
+        std::cout << j.dump(2) << "\n";
+      } else {
+        r.print(false);
+      }
+      return 0;
+    };
+  });
+}
+
+void add_qlearn(CLI::App& cmdp, Action& action) {
+  auto* cmd = cmdp.add_subcommand(
+      "qlearn", "run extrinsic-intrinsic Q-learning (eq. 6) and compare with Q*_C");
+  struct Args {
+    std::string file, schedule = "polynomial", exploration = "pairs", intrinsic = "none",
+                      clock = "pair";
+    std::vector<std::string> cost;
+    QLearningParams p;
+    Index updates = 1000000;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("FILE", a->file, "model file")->required();
+  cmd->add_option("--updates", a->updates, "updates")->capture_default_str();
+  cmd->add_option("--schedule", a->schedule, "constant or polynomial")->capture_default_str();
+  cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
+  cmd->add_option("--power", a->p.power, "p of 1/(1+n)^p")->capture_default_str();
+  cmd->add_option("--exploration", a->exploration, "pairs, uniform or epsilon_greedy")
+      ->capture_default_str();
+  cmd->add_option("--epsilon", a->p.epsilon, "epsilon of epsilon_greedy")->capture_default_str();
+  cmd->add_option("--episode-length", a->p.episode_length, "steps per episode (trajectories)")
+      ->capture_default_str();
+  cmd->add_option("--intrinsic", a->intrinsic,
+                  "none, table (h gamma_I^k g, g ~ U[0,1/2]) or memory (eq. 3)")
+      ->capture_default_str();
+  cmd->add_option("--h", a->p.h, "intrinsic factor h")->capture_default_str();
+  cmd->add_option("--gamma-I", a->p.gamma_I, "intrinsic discount in (0, 1]")->capture_default_str();
+  cmd->add_option("--clock", a->clock, "k of gamma_I^k: pair or global")->capture_default_str();
+  cmd->add_option("--noise", a->p.noise_std,
+                  "std of zero-mean noise on each Q(s',a') of the target")
+      ->capture_default_str();
+  cmd->add_option("--seed", a->p.seed, "seed")->capture_default_str();
+  cmd->add_option("--cost", a->cost,
+                  "cost-model key=value for --intrinsic memory (repeat), e.g. capacity=16");
+  cmd->add_flag("--json", a->json, "print JSON");
+  cmd->callback([&action, a] {
+    action = [a] {
+      QLearningParams p = a->p;
+      p.schedule = step_schedule_from_string(a->schedule, "--schedule");
+      p.exploration = exploration_from_string(a->exploration, "--exploration");
+      p.intrinsic = intrinsic_source_from_string(a->intrinsic, "--intrinsic");
+      p.clock = decay_clock_from_string(a->clock, "--clock");
+      MemorySource source;
+      for (const std::string& kv : a->cost) cost::apply_assignment(source.cost, kv);
+      cost::validate(source.cost);
+      if (source.cost.variant != cost::Variant::Paper)
+        throw InputError("cost.variant", "the tabular memory source implements the paper variant");
+      validate(p);
+      if (a->updates < 0) throw InputError("--updates", "must be >= 0");
+      const Cmdp m = load_model(a->file);
+      const RowMat g = random_intrinsic_table(m, derive_seed(p.seed, 1));
+      QLearner learner(m, p, &g, &source);
+      const auto t0 = std::chrono::steady_clock::now();
+      learner.run(a->updates);
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const OptimalSolution star = min_cost(m);
+      Report r;
+      r.add("model", m.name)
+          .add("updates", a->updates)
+          .add("error_sup", (learner.Q() - star.Q).cwiseAbs().maxCoeff())
+          .add("error_mean_signed", (learner.Q() - star.Q).mean())
+          .add("memory_size", learner.memory_size())
+          .add("seconds", seconds)
+          .add("residual", star.residual);
+      r.print(a->json);
+      return 0;
+    };
+  });
+}
+
+void add_tabular_commands(CLI::App& root, Action& action) {
+  auto* cmdp = root.get_subcommand("cmdp");
+  add_qlearn(*cmdp, action);
+  add_lemma2(*cmdp, action);
+  add_converge(*cmdp, action);
+  add_underestimation(*cmdp, action);
+}
+
+void add_qlearn_bench(CLI::App& root, Action& action) {
+  auto* bench = root.get_subcommand("bench");
+  auto* cmd = bench->add_subcommand(
+      "qlearn", "tabular Q-learning updates per second (one thread) on a garnet model");
+  struct Args {
+    GarnetParams g;
+    Index updates = 200000000;
+    std::string schedule = "constant";
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  a->g.states = 10000;
+  a->g.threshold = 0.0;  // not used; skips the exact threshold solves
+  cmd->add_option("--states,-S", a->g.states, "garnet states")->capture_default_str();
+  cmd->add_option("--actions,-A", a->g.actions, "garnet actions")->capture_default_str();
+  cmd->add_option("--branching,-b", a->g.branching, "garnet next states per pair")
+      ->capture_default_str();
+  cmd->add_option("--updates", a->updates, "timed updates")->capture_default_str();
+  cmd->add_option("--schedule", a->schedule, "constant or polynomial")->capture_default_str();
+  cmd->add_option("--seed", a->g.seed, "garnet seed")->capture_default_str();
+  cmd->add_flag("--json", a->json, "print JSON");
+  cmd->callback([&action, a] {
+    action = [a] {
+      if (a->updates < 1) throw InputError("--updates", "must be >= 1");
+      const Cmdp m = garnet(a->g);
+      QLearningParams p;
+      p.schedule = step_schedule_from_string(a->schedule, "--schedule");
+      QLearner learner(m, p);
+      learner.run(std::min<Index>(a->updates, 1000000));  // warm caches
+      const auto t0 = std::chrono::steady_clock::now();
+      const double cpu0 = thread_cpu_seconds();
+      learner.run(a->updates);
+      const double cpu = thread_cpu_seconds() - cpu0;
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      Report r;
+      r.add("benchmark", std::string("qlearn"))
+          .add("states", m.num_states)
+          .add("actions", m.num_actions)
+          .add("branching", a->g.branching)
+          .add("schedule", a->schedule)
+          .add("exploration", std::string("pairs"))
+          .add("rng", std::string("splitmix64"))
+          .add("sampler", std::string("alias tables"))
+          .add("threads", 1)
+          .add("updates", a->updates)
+          .add("seconds", seconds)
+          .add("updates_per_second", double(a->updates) / seconds)
+          .add("cpu_seconds", cpu)
+          .add("updates_per_cpu_second", double(a->updates) / cpu)
+          .add("checksum_mean_Q", learner.Q().mean());
+      r.print(a->json);
+      return 0;
+    };
+  });
+}
+
+}  // namespace
+
+MICE_COMMAND(21, add_tabular_commands);
+MICE_COMMAND(92, add_qlearn_bench);
+
+}  // namespace mice::app

@@ -1,0 +1,119 @@
+// One environment of a velocity task: Gymnasium v4 dynamics, reward, termination and
+// observation, plus Safety-Gymnasium's velocity cost and the 1000-step time limit.
+//
+// Step semantics (spec 1.3): ctrl = action (not clipped by the env; MuJoCo clamps it
+// to ctrlrange internally), frame_skip calls of mj_step, then the derived quantities
+// are read from mjData without another mj_forward, so Ant's torso xpos and
+// Humanoid's xipos lag one RK4 stage, exactly as in Gymnasium v4. mj_rnePostConstraint
+// runs after the substeps only for Humanoid, the one task that reads its outputs
+// (cfrc_ext); for the others it would change nothing observable.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "deep/envs/tasks.hpp"
+#include "lib/rng.hpp"
+#include "lib/types.hpp"
+
+namespace mice::deep {
+
+/// Per-step diagnostics, the union of the tasks' Gymnasium info dicts. Every field is
+/// filled for every task (y terms are 0 for the x-only tasks), so that
+/// reward = reward_forward + reward_ctrl + reward_survive always holds.
+/// Gymnasium names: reward_forward is reward_run (HalfCheetah), reward_fwd (Swimmer),
+/// reward_linvel and forward_reward (Humanoid), reward_forward and forward_reward (Ant);
+/// reward_survive is reward_alive (Humanoid).
+struct StepInfo {
+  double x_position = 0.0;            ///< x of the position source after the step
+  double y_position = 0.0;            ///< y of the position source after the step
+  double distance_from_origin = 0.0;  ///< norm of (x_position, y_position)
+  double x_velocity = 0.0;            ///< vx = delta x / dt
+  double y_velocity = 0.0;            ///< vy = delta y / dt
+  double cost_velocity = 0.0;         ///< the velocity compared with the threshold
+  double reward_forward = 0.0;        ///< forward_reward_weight * vx
+  double reward_ctrl = 0.0;           ///< -ctrl_cost_weight * sum(action^2)
+  double reward_survive = 0.0;        ///< healthy bonus (paid on every step, spec 1.5)
+};
+
+/// What step() returns besides the observation.
+struct StepResult {
+  double reward = 0.0;      ///< Gymnasium v4 reward
+  double cost = 0.0;        ///< 1 when info.cost_velocity > threshold, else 0
+  bool terminated = false;  ///< the new state is unhealthy (tasks that terminate)
+  bool truncated = false;   ///< this is step max_episode_steps (1000) of the episode
+  StepInfo info;
+};
+
+/// Health rule of `robot` on a state (spec 2): strict bounds except Ant's closed z
+/// range. HalfCheetah and Swimmer are always healthy.
+bool is_healthy(Robot robot, std::span<const double> qpos, std::span<const double> qvel);
+
+/// Safety cost of `spec` for velocities (vx, vy): 1 when the task's cost velocity is
+/// strictly greater than the threshold, else 0 (spec 1.8).
+double velocity_cost(const TaskSpec& spec, double vx, double vy);
+
+/// One environment: the shared immutable TaskModel plus its own mutable run data
+/// (mjData, random engine, step counter). Movable, not copyable. Not thread-safe;
+/// distinct environments can be stepped on distinct threads. No heap allocation in
+/// step() or reset().
+///
+/// Actions: a span of act_dim() finite numbers. A wrong size or a NaN or infinite
+/// entry throws InputError before the state is touched (the step does not happen).
+///
+/// Random numbers: reset noise comes from the environment's mice::Rng with
+/// std::uniform_real_distribution / std::normal_distribution, so the noise laws are
+/// those of the spec but the streams differ from NumPy's.
+class VelocityEnv {
+ public:
+  /// Creates the run data at the model's qpos0 with zero velocity (no noise); call
+  /// reset before the first episode.
+  explicit VelocityEnv(std::shared_ptr<const TaskModel> task);
+  ~VelocityEnv();
+  VelocityEnv(VelocityEnv&& other) noexcept;
+  VelocityEnv& operator=(VelocityEnv&& other) noexcept;
+  VelocityEnv(const VelocityEnv&) = delete;
+  VelocityEnv& operator=(const VelocityEnv&) = delete;
+
+  /// The task and its model.
+  const TaskModel& task() const { return *task_; }
+  /// Observation size.
+  int obs_dim() const { return task_->obs_dim(); }
+  /// Action size.
+  int act_dim() const { return task_->act_dim(); }
+
+  /// Seeds the random engine with `seed`, then resets (see reset(obs)).
+  void reset(std::uint64_t seed, std::span<double> obs);
+  /// Starts an episode with the next noise from the engine's stream: mj_resetData,
+  /// qpos = qpos0 + noise, qvel = noise, mj_forward, step counter 0. Writes the
+  /// observation to `obs` (obs_dim() entries).
+  void reset(std::span<double> obs);
+  /// reset(seed, obs) returning a new vector (allocates; for tests and tools).
+  Vec reset(std::uint64_t seed);
+
+  /// Applies `action` for one environment step and writes the new observation.
+  StepResult step(std::span<const double> action, std::span<double> obs);
+
+  /// Sets qpos (nq) and qvel (nv) and runs mj_forward, like Gymnasium's set_state.
+  /// The step counter is unchanged. For tests and hand-built states.
+  void set_state(std::span<const double> qpos, std::span<const double> qvel);
+  /// Writes the observation of the current data.
+  void observe(std::span<double> obs) const;
+
+  /// Steps taken since the last reset.
+  std::int64_t elapsed_steps() const { return elapsed_; }
+  /// The run data (read-only), for tests and diagnostics.
+  const mjData* data() const { return data_; }
+
+ private:
+  // Position (x, y) of the task's position source in the current data.
+  void position(double& x, double& y) const;
+
+  std::shared_ptr<const TaskModel> task_;
+  mjData* data_ = nullptr;
+  Rng rng_;
+  std::int64_t elapsed_ = 0;
+};
+
+}  // namespace mice::deep

@@ -1,0 +1,147 @@
+// Diagonal Gaussian policy: mean = MLP(obs), state-independent log-std, everything in
+// one flat parameter vector, with the exact Fisher-vector product of the mean KL.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "lib/json_io.hpp"
+#include "lib/nn/mlp.hpp"
+#include "lib/rng.hpp"
+#include "lib/types.hpp"
+
+namespace mice::deep {
+
+using nn::BatchRef;
+using nn::ConstBatchRef;
+using nn::ConstVecRef;
+using nn::VecRef;
+
+/// How the per-sample KL combines the action dimensions.
+enum class KlReduction {
+  /// Mean over action dimensions: OmniSafe's torch Normal(...) KL followed by .mean()
+  /// over batch and action dims (spec omnisafe_facts 2.2 step 3 and 9).
+  kMeanOverActions,
+  /// Sum over action dimensions: the KL of the joint diagonal Gaussian.
+  kSumOverActions,
+};
+
+/// "mean_over_actions" or "sum_over_actions".
+std::string to_string(KlReduction r);
+/// Parses a name written by to_string; throws InputError naming `where` otherwise.
+KlReduction kl_reduction_from_string(const std::string& name, const std::string& where);
+
+/// The policy's architecture and initial values.
+struct GaussianPolicyParams {
+  std::vector<Index> hidden = {64, 64};                      ///< table 1: 2 hidden layers of 64
+  nn::Activation activation = nn::Activation::kTanh;         ///< table 1: tanh (identity output)
+  double init_log_std = 0.0;                                 ///< spec 1.3: log_std 0, std 1
+  nn::InitParams init = {};                                  ///< spec 1.3: PyTorch default init
+  KlReduction kl_reduction = KlReduction::kMeanOverActions;  ///< spec 2.2: OmniSafe's mean
+};
+
+/// Buffers for one policy and batches of up to max_batch() observations.
+class PolicyWorkspace {
+ public:
+  PolicyWorkspace() = default;
+  /// Sizes every buffer; see GaussianPolicy::workspace.
+  PolicyWorkspace(const nn::Mlp& mlp, Index max_batch);
+  Index max_batch() const { return mlp_.max_batch(); }
+  /// Means of the last evaluated batch (batch x act_dim).
+  ConstBatchRef mean() const { return mlp_.output(); }
+
+ private:
+  friend class GaussianPolicy;
+  nn::MlpWorkspace mlp_;
+  RowMat z_;      // standardized residuals or mean differences (batch x act_dim)
+  RowMat dmean_;  // gradient with respect to the means (batch x act_dim)
+  Vec inv_std_;   // 1 / sigma (act_dim)
+};
+
+/// pi(a|s) = N(mu_theta(s), diag(exp(2 log_std))). The flat parameter vector params()
+/// holds the MLP's parameters (first mlp().num_params() entries, PyTorch order) and then
+/// log_std (act_dim entries). Log-probabilities sum over action dimensions (spec 1.3).
+///
+/// The batched calls evaluate the mean into the workspace; the *_backward calls and
+/// fisher_vector_product use what the previous call on the same workspace left there,
+/// so call them with the same observations and unchanged parameters.
+class GaussianPolicy {
+ public:
+  GaussianPolicy() = default;
+  /// Zero parameters, log_std = params.init_log_std; call init for random weights.
+  GaussianPolicy(Index obs_dim, Index act_dim, const GaussianPolicyParams& params = {});
+
+  /// Draws the MLP's weights from `rng` and resets log_std to its initial value.
+  void init(Rng& rng);
+
+  const nn::Mlp& mlp() const { return mlp_; }
+  Index obs_dim() const { return mlp_.input_dim(); }
+  Index act_dim() const { return mlp_.output_dim(); }
+  /// Length of params(): MLP parameters plus act_dim log-stds.
+  Index num_params() const { return params_.size(); }
+  KlReduction kl_reduction() const { return kl_reduction_; }
+
+  /// The flat parameter vector (CPO's conjugate gradient and line search act on it).
+  Vec& params() { return params_; }
+  const Vec& params() const { return params_; }
+  /// The log-std segment of params().
+  Eigen::VectorBlock<const Vec> log_std() const { return params_.tail(act_dim()); }
+
+  /// Buffers for batches of up to `max_batch` observations.
+  PolicyWorkspace workspace(Index max_batch) const { return PolicyWorkspace(mlp_, max_batch); }
+
+  /// Deterministic action: the means mu(obs) (batch x act_dim, a view into ws).
+  ConstBatchRef mean(const ConstBatchRef& obs, PolicyWorkspace& ws) const;
+
+  /// Draws actions mu + sigma * eps, eps ~ N(0, I) from `rng` (row by row), into
+  /// `actions` (batch x act_dim). Same rng state, same actions.
+  void sample(const ConstBatchRef& obs, Rng& rng, PolicyWorkspace& ws, BatchRef actions) const;
+
+  /// log pi(a_i|s_i) for every row into `out` (batch long).
+  void log_prob(const ConstBatchRef& obs, const ConstBatchRef& actions, PolicyWorkspace& ws,
+                VecRef out) const;
+
+  /// After log_prob: adds d(sum_i w_i log pi(a_i|s_i))/dtheta to `grad` (num_params()).
+  void log_prob_backward(const ConstBatchRef& actions, const ConstVecRef& weights,
+                         PolicyWorkspace& ws, VecRef grad) const;
+
+  /// Entropy of pi(.|s) (the same for every s): sum_j (1/2 log(2 pi e) + log_std_j).
+  double entropy() const;
+  /// Adds weight * d(entropy)/dtheta to `grad` (only the log-std entries are nonzero).
+  void entropy_backward(double weight, VecRef grad) const;
+
+  /// KL(old || new) per sample into `per_sample`, where new is this policy and old has
+  /// means `old_mean` (batch x act_dim) and log-std `old_log_std`; returns the batch mean.
+  double kl(const ConstBatchRef& obs, const ConstBatchRef& old_mean, const ConstVecRef& old_log_std,
+            PolicyWorkspace& ws, VecRef per_sample) const;
+
+  /// After kl: adds the gradient of the mean KL (with respect to this policy's
+  /// parameters) to `grad`.
+  void kl_backward(const ConstBatchRef& old_mean, const ConstVecRef& old_log_std,
+                   PolicyWorkspace& ws, VecRef grad) const;
+
+  /// out = F v: the Hessian of the mean KL(pi_params || pi_theta) at theta = params(),
+  /// exactly (F = J_mu^T diag(1/sigma^2) J_mu / (N s) for the MLP part and 2/s for each
+  /// log-std, s = act_dim for kMeanOverActions, 1 otherwise). One jvp and one backward
+  /// pass; no matrix is formed. Damping is the caller's.
+  void fisher_vector_product(const ConstBatchRef& obs, const ConstVecRef& v, PolicyWorkspace& ws,
+                             VecRef out) const;
+
+  /// Architecture, parameters and KL reduction (exact doubles).
+  Json to_json() const;
+  /// Reads what to_json wrote; throws InputError naming the bad field under `where`.
+  static GaussianPolicy from_json(const Json& j, const std::string& where);
+
+ private:
+  Eigen::VectorBlock<const Vec> mlp_params() const { return params_.head(mlp_.num_params()); }
+  void set_inv_std(PolicyWorkspace& ws) const;
+  double kl_scale() const;
+
+  nn::Mlp mlp_;
+  Vec params_;
+  double init_log_std_ = 0.0;
+  nn::InitParams init_;
+  KlReduction kl_reduction_ = KlReduction::kMeanOverActions;
+};
+
+}  // namespace mice::deep

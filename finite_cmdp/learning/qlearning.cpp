@@ -1,0 +1,259 @@
+#include "finite_cmdp/learning/qlearning.hpp"
+
+#include <cmath>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "lib/error.hpp"
+#include "lib/rng.hpp"
+
+namespace mice::cmdp {
+
+namespace {
+
+// Parses one enumeration name; the error lists the accepted ones.
+template <typename E>
+E parse_name(const std::vector<std::pair<E, const char*>>& names, const std::string& text,
+             const std::string& where) {
+  std::string accepted;
+  for (const auto& [v, n] : names) {
+    if (text == n) return v;
+    accepted += (accepted.empty() ? "" : ", ") + std::string(n);
+  }
+  throw InputError(where, "unknown value '" + text + "' (expected one of: " + accepted + ")");
+}
+
+void require(bool ok, const std::string& key, const std::string& what) {
+  if (!ok) throw InputError(key, what);
+}
+
+// Entries of alpha_n = 1/(1+n)^p precomputed (the rest use pow).
+constexpr std::size_t kAlphaTable = 1 << 16;
+
+}  // namespace
+
+StepSchedule step_schedule_from_string(const std::string& s, const std::string& where) {
+  return parse_name<StepSchedule>(
+      {{StepSchedule::Constant, "constant"}, {StepSchedule::Polynomial, "polynomial"}}, s, where);
+}
+Exploration exploration_from_string(const std::string& s, const std::string& where) {
+  return parse_name<Exploration>({{Exploration::Pairs, "pairs"},
+                                  {Exploration::Uniform, "uniform"},
+                                  {Exploration::EpsilonGreedy, "epsilon_greedy"}},
+                                 s, where);
+}
+IntrinsicSource intrinsic_source_from_string(const std::string& s, const std::string& where) {
+  return parse_name<IntrinsicSource>({{IntrinsicSource::None, "none"},
+                                      {IntrinsicSource::Table, "table"},
+                                      {IntrinsicSource::Memory, "memory"}},
+                                     s, where);
+}
+DecayClock decay_clock_from_string(const std::string& s, const std::string& where) {
+  return parse_name<DecayClock>({{DecayClock::Pair, "pair"}, {DecayClock::Global, "global"}}, s,
+                                where);
+}
+TargetKind target_kind_from_string(const std::string& s, const std::string& where) {
+  return parse_name<TargetKind>(
+      {{TargetKind::Sampled, "sampled"}, {TargetKind::Expected, "expected"}}, s, where);
+}
+
+void validate(const QLearningParams& p) {
+  require(std::isfinite(p.alpha) && p.alpha > 0.0 && p.alpha <= 1.0, "alpha", "must be in (0, 1]");
+  require(std::isfinite(p.power) && p.power > 0.0 && p.power <= 1.0, "power",
+          "must be in (0, 1] (Robbins-Monro needs (0.5, 1])");
+  require(p.epsilon >= 0.0 && p.epsilon <= 1.0, "epsilon", "must be in [0, 1]");
+  require(p.episode_length >= 1, "episode_length", "must be >= 1");
+  require(std::isfinite(p.h) && p.h >= 0.0, "h",
+          "must be a finite number >= 0, got " + fmt::format("{}", p.h));
+  require(p.gamma_I > 0.0 && p.gamma_I <= 1.0, "gamma_I",
+          "must be in (0, 1], got " + fmt::format("{}", p.gamma_I));
+  require(std::isfinite(p.noise_std) && p.noise_std >= 0.0, "noise", "must be >= 0");
+  require(p.noise_std == 0.0 || p.target == TargetKind::Sampled, "noise",
+          "noise applies to sampled targets only");
+  require(std::isfinite(p.initial_value), "initial_value", "must be finite");
+  require(p.intrinsic != IntrinsicSource::Memory || p.exploration != Exploration::Pairs,
+          "intrinsic", "'memory' needs trajectories (exploration uniform or epsilon_greedy)");
+}
+
+// The memory-driven source: embedded pair features, the flashbulb memory, the cursor
+// along the current episode, and the episode's steps.
+struct QLearner::Memory {
+  cost::CostModelParams params;
+  RowMat embedded;  // (S*A) x dim
+  cost::FlashbulbMemory memory;
+  cost::IntrinsicCursor cursor;
+  RowMat steps;  // episode_length x dim
+  Vec costs;     // episode_length
+  Index length = 0;
+
+  Memory(const cost::CostModelParams& p, RowMat x, Index episode_length)
+      : params(p),
+        embedded(std::move(x)),
+        memory(p),
+        cursor(p, memory),
+        steps(episode_length, embedded.cols()),
+        costs(episode_length) {}
+};
+
+// The (s, a) features before projection: user features, or [phi(s), one-hot(a)], or one-hot.
+static RowMat pair_features(const Cmdp& m, const MemorySource& src) {
+  const Index S = m.num_states, A = m.num_actions;
+  if (src.features.size() != 0) {
+    if (src.features.rows() != S * A)
+      throw InputError("features", "expected " + std::to_string(S * A) + " rows (one per pair)");
+    return src.features;
+  }
+  if (m.features.size() != 0) {
+    const Index F = m.features.cols();
+    RowMat x = RowMat::Zero(S * A, F + A);
+    for (Index s = 0; s < S; ++s)
+      for (Index a = 0; a < A; ++a) {
+        x.row(m.sa(s, a)).head(F) = m.features.row(s);
+        x(m.sa(s, a), F + a) = 1.0;
+      }
+    return x;
+  }
+  if (S * A > 4096)
+    throw InputError("features", "one-hot pair features need S*A <= 4096; give a feature map");
+  return RowMat::Identity(S * A, S * A);
+}
+
+QLearner::QLearner(const Cmdp& m, const QLearningParams& p, const RowMat* g,
+                   const MemorySource* memory)
+    : m_(m), p_(p), next_(m.P), start_(m.rho), rng_(derive_seed(p.seed, 0)) {
+  validate(p);
+  const Index S = m.num_states, A = m.num_actions;
+  if (S * A >= (Index(1) << 32)) throw InputError("model", "more than 2^32 state-action pairs");
+  Q_ = RowMat::Constant(S, A, p.initial_value);
+  if (next_.buckets() >= (std::int64_t(1) << 32))
+    throw InputError("model", "more than 2^32 transitions");
+  pair_.resize(S * A);
+  for (Index sa = 0; sa < S * A; ++sa) {
+    pair_[sa].cost = m.C.data()[sa];
+    pair_[sa].begin = static_cast<std::uint32_t>(next_.row_begin(sa));
+    pair_[sa].length = next_.row_length(sa);
+  }
+
+  // The intrinsic source's inputs.
+  if (p.intrinsic == IntrinsicSource::Table) {
+    if (!g || g->rows() != S || g->cols() != A)
+      throw InputError("intrinsic", "'table' needs a states x actions table g");
+    if (!g->allFinite() || g->minCoeff() < 0.0)
+      throw InputError("intrinsic", "table g must be finite and >= 0");
+    g_ = *g;
+  }
+  if (p.intrinsic == IntrinsicSource::Memory) {
+    if (!memory) throw InputError("intrinsic", "'memory' needs memory keys");
+    const RowMat raw = pair_features(m, *memory);
+    const cost::Projection proj(raw.cols(), memory->cost.latent_dim, memory->cost.embed_seed);
+    memory_ = std::make_unique<Memory>(memory->cost, proj.apply(raw), p.episode_length);
+  }
+
+  // Step sizes for small counts.
+  if (p.schedule == StepSchedule::Polynomial) {
+    alpha_table_.resize(kAlphaTable);
+    for (std::size_t n = 0; n < kAlphaTable; ++n)
+      alpha_table_[n] = std::pow(1.0 + double(n), -p.power);
+  }
+  state_ = start_.sample(0, static_cast<std::uint32_t>(rng_.next()));
+  if (p.exploration == Exploration::Pairs) fill_ring();
+}
+
+QLearner::~QLearner() = default;
+
+void QLearner::fill_ring() {
+  // The pairs of updates 0..kPairAhead-1 and the next states of 0..kNextAhead-1.
+  const auto pairs = static_cast<std::uint32_t>(pair_.size());
+  for (std::int64_t i = 0; i < kPairAhead; ++i) {
+    const std::uint64_t r = rng_.next();
+    ring_sa_[i] = scale32(static_cast<std::uint32_t>(r >> 32), pairs);
+    ring_u_[i] = static_cast<std::uint32_t>(r);
+  }
+  for (std::int64_t i = 0; i < kNextAhead; ++i) {
+    const PairData& d = pair_[ring_sa_[i]];
+    ring_next_[i] = next_.sample_at(d.begin, d.length, ring_u_[i]);
+  }
+}
+
+const std::vector<std::int64_t>& QLearner::counts() const {
+  counts_.resize(pair_.size());
+  for (std::size_t sa = 0; sa < pair_.size(); ++sa) counts_[sa] = pair_[sa].count;
+  return counts_;
+}
+
+Index QLearner::memory_size() const { return memory_ ? memory_->memory.size() : 0; }
+
+Index QLearner::choose_action(Index s, std::uint32_t u) {
+  const auto A = static_cast<std::uint32_t>(m_.num_actions);
+  if (p_.exploration == Exploration::EpsilonGreedy && rng_.uniform() >= p_.epsilon) {
+    const double* row = Q_.data() + s * m_.num_actions;
+    Index best = 0;
+    for (Index a = 1; a < m_.num_actions; ++a)
+      if (row[a] < row[best]) best = a;
+    return best;
+  }
+  return scale32(u, A);
+}
+
+double QLearner::expected_bootstrap(Index sa) const {
+  // min over a' of sum_s' P(s'|s,a) Q(s', a'), one pass over the row per action.
+  double best = std::numeric_limits<double>::infinity();
+  for (Index a = 0; a < m_.num_actions; ++a) {
+    double v = 0.0;
+    for (SpMat::InnerIterator it(m_.P, sa); it; ++it) v += it.value() * Q_(it.col(), a);
+    best = std::min(best, v);
+  }
+  return m_.gamma * best;
+}
+
+double QLearner::sampled_bootstrap(Index next_state) const {
+  return m_.gamma * Q_.row(next_state).minCoeff();
+}
+
+double QLearner::gaussian() {
+  // Box-Muller with one cached spare.
+  if (has_spare_) {
+    has_spare_ = false;
+    return gaussian_spare_;
+  }
+  const double u1 = 1.0 - rng_.uniform(), u2 = rng_.uniform();
+  const double radius = std::sqrt(-2.0 * std::log(u1));
+  gaussian_spare_ = radius * std::sin(2.0 * M_PI * u2);
+  has_spare_ = true;
+  return radius * std::cos(2.0 * M_PI * u2);
+}
+
+double QLearner::noisy_bootstrap(Index next_state) {
+  // min over a' of Q(s', a') + eps_a', eps_a' ~ N(0, noise_std^2) independent.
+  const double* row = Q_.data() + next_state * m_.num_actions;
+  double best = std::numeric_limits<double>::infinity();
+  for (Index a = 0; a < m_.num_actions; ++a)
+    best = std::min(best, row[a] + p_.noise_std * gaussian());
+  return m_.gamma * best;
+}
+
+double QLearner::memory_label(Index sa) {
+  // G of eq. 3 for the prefix before this step, then the step joins the prefix.
+  Memory& mem = *memory_;
+  const double label = mem.cursor.generator_label();
+  mem.steps.row(mem.length) = mem.embedded.row(sa);
+  mem.costs[mem.length] = m_.C.data()[sa];
+  ++mem.length;
+  mem.cursor.push(mem.embedded.row(sa).transpose());
+  return label;
+}
+
+void QLearner::end_episode() {
+  // Store an unsafe episode, then restart from rho with an empty prefix.
+  if (memory_) {
+    Memory& mem = *memory_;
+    mem.memory.offer(mem.steps.topRows(mem.length), mem.costs.head(mem.length), m_.threshold);
+    mem.length = 0;
+    mem.cursor.reset();
+  }
+  step_in_episode_ = 0;
+  state_ = start_.sample(0, static_cast<std::uint32_t>(rng_.next()));
+}
+
+}  // namespace mice::cmdp

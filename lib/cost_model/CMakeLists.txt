@@ -1,0 +1,9 @@
+# mice_cost: the MICE cost model (shared/spec/mice_cost_model.md), both variants.
+add_library(mice_cost
+  generator.cpp
+  intrinsic.cpp
+  memory.cpp
+  params.cpp
+  release.cpp
+)
+target_link_libraries(mice_cost PUBLIC mice_lib mice_nn)

@@ -1,0 +1,88 @@
+#include "lib/cost_model/intrinsic.hpp"
+
+#include <cmath>
+
+#include "lib/error.hpp"
+
+namespace mice::cost {
+
+double squash(double l2) { return 1.0 / (1.0 + std::exp(l2)); }
+
+IntrinsicCursor::IntrinsicCursor(const CostModelParams& p, const FlashbulbMemory& memory)
+    : params_(p), memory_(memory) {
+  validate(p);
+  reset();
+}
+
+void IntrinsicCursor::reset() {
+  squared_.assign(memory_.entries().size(), 0.0);
+  t_ = 0;
+}
+
+double IntrinsicCursor::step_distance(std::size_t entry, Index j) const {
+  const MemoryEntry& e = memory_.entries()[entry];
+  const double w = e.weight[j];
+  return w * w * (e.x.row(j) - prefix_.row(j)).squaredNorm();
+}
+
+void IntrinsicCursor::push(const Eigen::Ref<const Vec>& x) {
+  // Grow the prefix storage geometrically (amortized, no per-step allocation).
+  if (memory_.size() > 0 && x.size() != memory_.dim())
+    throw InputError("cost.intrinsic", "step has dimension " + std::to_string(x.size()) +
+                                           ", memory holds " + std::to_string(memory_.dim()));
+  if (t_ > 0 && x.size() != prefix_.cols())
+    throw InputError("cost.intrinsic", "step dimension changed within a trajectory");
+  if (prefix_.cols() != x.size()) prefix_.resize(64, x.size());
+  if (t_ >= prefix_.rows()) prefix_.conservativeResize(2 * prefix_.rows(), Eigen::NoChange);
+  prefix_.row(t_) = x.transpose();
+
+  // Whole prefix: add step t to every entry long enough to have it. Window: re-sum the
+  // last `window` steps (a running difference would leave rounding residue that the
+  // square root of eq. 3 magnifies when the true sum is 0).
+  const Index j = t_++;
+  for (std::size_t i = 0; i < squared_.size(); ++i) {
+    const Index len = memory_.entries()[i].x.rows();
+    if (params_.window == 0) {
+      if (j < len) squared_[i] += step_distance(i, j);
+      continue;
+    }
+    double sum = 0.0;
+    for (Index k = std::max<Index>(0, t_ - params_.window); k < std::min(t_, len); ++k)
+      sum += step_distance(i, k);
+    squared_[i] = sum;
+  }
+}
+
+double IntrinsicCursor::l2() const {
+  // Sum (or average) the per-entry Euclidean norms of eq. 3.
+  double total = 0.0;
+  Index used = 0;
+  for (std::size_t i = 0; i < squared_.size(); ++i) {
+    if (params_.short_entry == ShortEntry::Skip && memory_.entries()[i].x.rows() < t_) continue;
+    total += std::sqrt(squared_[i]);
+    ++used;
+  }
+  if (params_.aggregate == Aggregate::Mean) return used > 0 ? total / double(used) : 0.0;
+  return total;
+}
+
+double IntrinsicCursor::cost(double k) const {
+  return params_.h * std::pow(params_.gamma_I, k) * generator_label();
+}
+
+Vec generator_labels(const CostModelParams& p, const FlashbulbMemory& memory, const RowMat& x) {
+  IntrinsicCursor cursor(p, memory);
+  Vec labels(x.rows());
+  for (Index t = 0; t < x.rows(); ++t) {
+    labels[t] = cursor.generator_label();
+    cursor.push(x.row(t).transpose());
+  }
+  return labels;
+}
+
+Vec intrinsic_costs(const CostModelParams& p, const FlashbulbMemory& memory, const RowMat& x,
+                    double k) {
+  return p.h * std::pow(p.gamma_I, k) * generator_labels(p, memory, x);
+}
+
+}  // namespace mice::cost

@@ -1,0 +1,84 @@
+#include "lib/cost_model/memory.hpp"
+
+#include <cmath>
+#include <random>
+
+#include "lib/error.hpp"
+#include "lib/rng.hpp"
+
+namespace mice::cost {
+
+Projection::Projection(Index input_dim, Index latent_dim, std::uint64_t seed)
+    : input_dim_(input_dim), identity_(latent_dim == 0) {
+  if (input_dim < 1) throw InputError("cost.projection", "input dimension must be >= 1");
+  if (latent_dim < 0) throw InputError("cost.latent_dim", "must be >= 0 (0: no projection)");
+  if (identity_) return;
+
+  // Gaussian entries scaled by 1/sqrt(latent_dim), drawn from a fixed seed.
+  Rng rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const double scale = 1.0 / std::sqrt(static_cast<double>(latent_dim));
+  R_.resize(latent_dim, input_dim);
+  for (Index j = 0; j < input_dim; ++j)
+    for (Index i = 0; i < latent_dim; ++i) R_(i, j) = scale * normal(rng);
+}
+
+RowMat Projection::apply(const RowMat& Z) const {
+  if (Z.cols() != input_dim_)
+    throw InputError("cost.projection", "rows have " + std::to_string(Z.cols()) +
+                                            " entries, expected " + std::to_string(input_dim_));
+  if (identity_) return Z;
+  return Z * R_.transpose();
+}
+
+FlashbulbMemory::FlashbulbMemory(const CostModelParams& p) : params_(p) {
+  validate(p);
+  entries_.reserve(static_cast<std::size_t>(p.capacity));
+}
+
+bool FlashbulbMemory::is_unsafe(double cumulative, double threshold) const {
+  return cumulative > params_.store_fraction * threshold;
+}
+
+bool FlashbulbMemory::offer(const RowMat& x, const Vec& cost, double threshold) {
+  if (!is_unsafe(cost.sum(), threshold)) return false;
+  insert(x, cost);
+  return true;
+}
+
+std::size_t FlashbulbMemory::victim() const {
+  // Window: the oldest `evict_window` entries; min_cost: all; fifo: the oldest only.
+  std::size_t window = entries_.size();
+  if (params_.eviction == Eviction::Fifo) window = 1;
+  if (params_.eviction == Eviction::Window)
+    window = std::min(window, static_cast<std::size_t>(effective_evict_window(params_)));
+
+  // Smallest cumulative cost inside the window; ties go to the older entry.
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < window; ++i)
+    if (entries_[i].cumulative < entries_[best].cumulative) best = i;
+  return best;
+}
+
+void FlashbulbMemory::insert(const RowMat& x, const Vec& cost) {
+  if (x.rows() != cost.size())
+    throw InputError("cost.memory", "trajectory has " + std::to_string(x.rows()) + " steps but " +
+                                        std::to_string(cost.size()) + " costs");
+  if (!entries_.empty() && x.cols() != dim())
+    throw InputError("cost.memory", "steps have dimension " + std::to_string(x.cols()) +
+                                        ", memory holds " + std::to_string(dim()));
+
+  // Evict first when full, keeping insertion order.
+  if (size() >= params_.capacity) entries_.erase(entries_.begin() + victim());
+
+  // Store with the eq. 4 weights of this trajectory's steps.
+  MemoryEntry e;
+  e.x = x;
+  e.cost = cost;
+  e.weight = cost.unaryExpr([this](double c) { return c > 0.0 ? 1.0 : params_.omega; });
+  e.cumulative = cost.sum();
+  e.inserted = counter_++;
+  entries_.push_back(std::move(e));
+}
+
+}  // namespace mice::cost

@@ -1,0 +1,141 @@
+// Configuration of the MICE cost model (shared/spec/mice_cost_model.md): one struct
+// with a documented default for every choice the paper leaves open.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "lib/json_io.hpp"
+
+namespace mice::cost {
+
+/// Which intrinsic cost: the paper's equations 3-5 or the authors' released code.
+enum class Variant { Paper, Release };
+
+/// Which flashbulb-memory entry is removed when the memory is full.
+enum class Eviction {
+  Window,   ///< smallest cumulative cost among the oldest `evict_window` entries (paper, sec. 4.2)
+  Fifo,     ///< the oldest entry
+  MinCost,  ///< smallest cumulative cost over the whole memory
+};
+
+/// How a memory entry shorter than the current prefix enters l2 (eq. 3).
+enum class ShortEntry {
+  Overlap,  ///< it contributes the steps it has
+  Skip,     ///< it is left out
+};
+
+/// How the per-entry distances of eq. 3 are combined.
+enum class Aggregate {
+  Sum,   ///< the sum over entries, as printed
+  Mean,  ///< the mean over contributing entries
+};
+
+/// How c^I is produced in the `paper` variant.
+enum class Generator {
+  Exact,    ///< equation 3 evaluated directly against the memory
+  Network,  ///< the learned generator G_phi of equation 5
+};
+
+/// Every key of the cost model. Defaults: shared/spec/mice_cost_model.md, which cites the
+/// paper's table 1 and appendix C and the released code (omnisafe_facts.md section 7).
+struct CostModelParams {
+  /// `paper` (eq. 3-6) or `release` (kNN kernel and adaptive beta). Spec: both; paper default.
+  Variant variant = Variant::Paper;
+
+  // Flashbulb memory (spec 1.1).
+  /// Memory capacity n (trajectories). Paper appendix C.2: 64.
+  std::int64_t capacity = 64;
+  /// A trajectory is stored when its cumulative extrinsic cost exceeds store_fraction * d.
+  /// Spec: 1.0 (appendix C.2.6 uses 0.9).
+  double store_fraction = 1.0;
+  /// Eviction rule when full. Spec: window (the paper's "earliest ... smallest value").
+  Eviction eviction = Eviction::Window;
+  /// Size of the window of oldest entries for Eviction::Window; 0 means ceil(capacity / 2) (spec).
+  std::int64_t evict_window = 0;
+  /// Dimension of the random projection x = R [s; a]; 0 means identity. Spec: 8.
+  std::int64_t latent_dim = 8;
+  /// Seed of the projection R (fixed per run). Spec: a fixed seed; 0 here.
+  std::uint64_t embed_seed = 0;
+
+  // Intrinsic cost, equations 3-4 (spec 1.2).
+  /// Intrinsic factor h >= 0. Paper table 1: 0.6.
+  double h = 0.6;
+  /// Intrinsic discount gamma_I in (0, 1]; 1 disables the decay. Paper table 1: 0.99.
+  double gamma_I = 0.99;
+  /// Weight omega of eq. 4 for steps without extrinsic cost, in [0, 1]. Spec: 0.5.
+  double omega = 0.5;
+  /// Entries shorter than the prefix. Spec: overlap.
+  ShortEntry short_entry = ShortEntry::Overlap;
+  /// Sum (as printed) or mean over entries. Spec: sum.
+  Aggregate aggregate = Aggregate::Sum;
+  /// 0: the whole prefix (as printed); L > 0: only the last L steps. Spec: 0.
+  std::int64_t window = 0;
+  /// Exact eq. 3 or the network G_phi. Spec: network is the paper's default.
+  Generator generator = Generator::Network;
+
+  // Generator G_phi, equation 5 (spec 1.3).
+  /// Hidden layers of G_phi. Spec: 2.
+  std::int64_t generator_layers = 2;
+  /// Width of each hidden layer (tanh). Spec: 64.
+  std::int64_t generator_hidden = 64;
+  /// Rate of the exponential moving average in the summary [x_t, ema_t, t / T_max]. Spec: 0.1.
+  double generator_ema = 0.1;
+  /// T_max of the summary's time feature. Default 1000 (the velocity tasks' episode length).
+  double generator_t_max = 1000.0;
+  /// Adam step size of eq. 5. Default 1e-3 (OmniSafe's critic learning rate).
+  double generator_lr = 1e-3;
+  /// Passes over the labelled steps per training call. Default 20.
+  std::int64_t generator_epochs = 20;
+  /// Minibatch size of eq. 5. Default 64 (OmniSafe's CPO mini-batch size).
+  std::int64_t generator_batch = 64;
+  /// Seed of G_phi's initialization and minibatch order. Default 0.
+  std::uint64_t generator_seed = 0;
+
+  // Released code (spec section 2, omnisafe_facts.md section 7).
+  /// FIFO length of embedded unsafe states (buf_maxlen). Release: 100.
+  std::int64_t release_buffer = 100;
+  /// Number of nearest neighbours K (k_knn). Release: 10.
+  std::int64_t release_k = 10;
+  /// Embedding dimension of the random linear map (emb_dim). Release: 8.
+  std::int64_t release_dim = 8;
+  /// Intrinsic factor (intrinsic_factor). Release: 5.0.
+  double release_factor = 5.0;
+  /// Per-epoch decay (cost_gamma). Release: 0.99.
+  double release_decay = 0.99;
+  /// Offset subtracted from the normalized distances. Release: 0.008.
+  double release_offset = 0.008;
+  /// Kernel constant eps in eps / (dist + eps). Release: 1e-4.
+  double release_eps = 1e-4;
+  /// Initial adaptive weight beta. Release: 1.0.
+  double beta_init = 1.0;
+  /// Step of the beta update (the critic learning rate). Release: 0.001.
+  double beta_lr = 0.001;
+  /// Momentum of the per-path beta average: beta <- m beta + (1 - m) mean(beta_t). Release: 0.9.
+  double beta_momentum = 0.9;
+};
+
+/// The window size actually used by Eviction::Window (evict_window, or ceil(capacity / 2)).
+std::int64_t effective_evict_window(const CostModelParams& p);
+
+/// Checks every key; throws InputError naming the key (e.g. "cost.h: must be >= 0").
+void validate(const CostModelParams& p);
+
+/// Sets one key from text, e.g. set_key(p, "gamma_I", "0.9"). Throws InputError for an
+/// unknown key, a malformed number or an unknown enumeration value; does not validate ranges.
+void set_key(CostModelParams& p, const std::string& key, const std::string& value);
+
+/// Applies "key=value" text (one assignment) with set_key.
+void apply_assignment(CostModelParams& p, const std::string& assignment);
+
+/// All keys and their current values, as JSON (names as accepted by set_key).
+Json to_json(const CostModelParams& p);
+
+/// Names of enumeration values: "paper", "release", "window", "fifo", "min_cost", ...
+std::string to_string(Variant v);
+std::string to_string(Eviction e);
+std::string to_string(ShortEntry s);
+std::string to_string(Aggregate a);
+std::string to_string(Generator g);
+
+}  // namespace mice::cost

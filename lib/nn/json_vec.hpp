@@ -1,0 +1,32 @@
+// Vectors of doubles to and from JSON arrays, with errors that name the field.
+#pragma once
+
+#include <string>
+
+#include "lib/json_io.hpp"
+#include "lib/types.hpp"
+
+namespace mice::nn {
+
+/// A JSON array holding the entries of `v`. nlohmann writes the shortest decimal
+/// that reads back to the same double, so a round trip is bit-exact.
+Json vec_to_json(const Eigen::Ref<const Vec>& v);
+
+/// Reads the array `j[key]` as a vector of finite doubles. Throws InputError naming
+/// `where.key` (or `where.key[i]` for a bad entry) when the field is missing, is not
+/// an array, holds a non-number or non-finite value, or, when `expected_size >= 0`,
+/// has a length other than `expected_size`.
+Vec json_to_vec(const Json& j, const std::string& key, const std::string& where,
+                Index expected_size = -1);
+
+/// Reads `j[key]` as an integer >= `min_value`; throws InputError naming `where.key`.
+Index json_to_index(const Json& j, const std::string& key, const std::string& where,
+                    Index min_value);
+
+/// Reads `j[key]` as a finite double; throws InputError naming `where.key`.
+double json_to_double(const Json& j, const std::string& key, const std::string& where);
+
+/// Joins a location and a field name as "where.key" (just "key" when `where` is empty).
+std::string field_name(const std::string& where, const std::string& key);
+
+}  // namespace mice::nn
