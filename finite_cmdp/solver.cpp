@@ -123,6 +123,8 @@ inline void spmm_row(const SpMat& M, const double* x, double* y, Index i) {
 
 // Block BiCGSTAB (right Jacobi preconditioning) for M X = B with K columns that share
 // every pass over M: five fused passes per iteration, two of them products with M.
+// Seven n x K blocks: s overwrites r and z overwrites y (x takes its alpha y step
+// before y is reused), which saves memory traffic as well as memory.
 // A column stops once its residual is at most half its target; it is then frozen
 // (its step sizes set to 0). Up to four restarts from the true residual absorb
 // round-off drift. Returns false on breakdown or when a target is not met.
@@ -133,9 +135,11 @@ bool block_bicgstab(const SpMat& M, const RowMat& B, RowMat& Xout, const std::ve
   const Index n = M.rows();
   Vec inv_diag(n);
   for (Index i = 0; i < n; ++i) inv_diag[i] = 1.0 / M.coeff(i, i);
-  Block X = Xout, R(n, K), Rh(n, K), P(n, K), V(n, K), Y(n, K), S(n, K), Z(n, K), T(n, K);
+  Block X = Xout, R(n, K), Rh(n, K), P(n, K), V(n, K), Y(n, K), T(n, K);
   double *x = X.data(), *r = R.data(), *rh = Rh.data(), *p = P.data(), *v = V.data(), *y = Y.data(),
-         *s = S.data(), *z = Z.data(), *t = T.data();
+         *t = T.data();
+  double* const s = r;  // s_k lives in r's storage
+  double* const z = y;  // z_k lives in y's storage
   const double* dinv = inv_diag.data();
   const double* b = B.data();
   // Threads only pay off on large systems (fork-join per pass costs microseconds).
@@ -194,12 +198,13 @@ bool block_bicgstab(const SpMat& M, const RowMat& B, RowMat& Xout, const std::ve
         if (rv[c] == 0.0 || !std::isfinite(rv[c])) return false;  // breakdown
         alpha[c] = rho[c] / rv[c];
       }
-      // Pass 3: s = r - alpha v, z = K^-1 s.
+      // Pass 3: s = r - alpha v, x += alpha y, z = K^-1 s.
 #pragma omp parallel for schedule(static) num_threads(threads)
       for (Index i = 0; i < n; ++i)
         for (int c = 0; c < K; ++c) {
           const Index j = i * K + c;
           s[j] = r[j] - alpha[c] * v[j];
+          x[j] += alpha[c] * y[j];
           z[j] = dinv[i] * s[j];
         }
       // Pass 4: t = M z, <t, s> and <t, t>; omega = <t, s> / <t, t>.
@@ -214,12 +219,12 @@ bool block_bicgstab(const SpMat& M, const RowMat& B, RowMat& Xout, const std::ve
         }
       });
       for (int c = 0; c < K; ++c) omega[c] = active[c] && ts[K + c] > 0.0 ? ts[c] / ts[K + c] : 0.0;
-      // Pass 5: x += alpha y + omega z, r = s - omega t, <rh, r> and max |r|.
+      // Pass 5: x += omega z, r = s - omega t, <rh, r> and max |r|.
       const auto next = reduce_rows<2 * K>(n, slots2, [&](Index i0, Index i1, std::array<double, 2 * K>& acc) {
         for (Index i = i0; i < i1; ++i)
           for (int c = 0; c < K; ++c) {
             const Index j = i * K + c;
-            x[j] += alpha[c] * y[j] + omega[c] * z[j];
+            x[j] += omega[c] * z[j];
             r[j] = s[j] - omega[c] * t[j];
             acc[c] += rh[j] * r[j];
             acc[K + c] = std::max(acc[K + c], std::abs(r[j]));

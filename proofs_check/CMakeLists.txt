@@ -1,0 +1,9 @@
+# proofs_check: the paper's statements checked against exact finite-CMDP solutions.
+add_library(mice_proofs
+  checks.cpp
+  exact.cpp
+  instance.cpp
+  suite.cpp
+  trust_region.cpp
+)
+target_link_libraries(mice_proofs PUBLIC mice_cmdp PRIVATE NLopt::nlopt)

@@ -1,0 +1,347 @@
+#include "proofs_check/checks.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "lib/error.hpp"
+#include "proofs_check/trust_region.hpp"
+
+namespace mice::proofs {
+
+namespace {
+
+// An identity lhs = rhs compared within `tol`.
+Outcome identity(double lhs, double rhs, double tol, double residual) {
+  Outcome o{lhs, rhs, tol - std::abs(lhs - rhs), tol, residual, true};
+  o.holds = o.slack >= 0.0;
+  return o;
+}
+
+// An inequality lhs <= rhs; a violation within `tol` is rounding and counts as holding.
+Outcome inequality(double lhs, double rhs, double tol, double residual) {
+  Outcome o{lhs, rhs, rhs - lhs, tol, residual, true};
+  o.holds = o.slack >= -tol;
+  return o;
+}
+
+// Tolerance of quantities built from an occupancy measure: the transposed solve gives
+// ||d - d*||_1 <= S * residual / (1 - gamma), multiplied by stage values up to twice
+// the value scale and the 1/(1 - gamma) in front of the expectations.
+double occupancy_tolerance(const Instance& x, const Exact& e) {
+  const double g = x.model.gamma;
+  const auto S = static_cast<double>(x.model.num_states);
+  return tolerance(e, g, x.model.num_states) * 2.0 * S / (1.0 - g);
+}
+
+// pdl, eq. 17: J(pi') - J(pi) = 1/(1-gamma) E_{s~d^pi', a~pi'}[A^pi(s, a)], for the
+// reward as printed and, as a second instance of the same identity, for c^E.
+std::vector<Outcome> run_pdl(const Instance& x, const Exact& e) {
+  const double g = x.model.gamma;
+  const double tol = occupancy_tolerance(x, e);
+  const auto rhs = [&](const RowMat& A) {
+    return e.next.occupancy.dot(cmdp::policy_average(x.pi_next, A)) / (1.0 - g);
+  };
+  return {identity(e.next.J_R - e.pi.J_R, rhs(e.pi.A_R), tol, e.residual),
+          identity(e.next.J_C - e.pi.J_C, rhs(e.pi.A_C), tol, e.residual)};
+}
+
+// lemma1, eq. 7 / 37: J^EI(pi') - J_C(pi) = E_{tau|pi'}[sum_t gamma^t A^EI(s_t, a_t | pi)].
+std::vector<Outcome> run_lemma1(const Instance& x, const Exact& e) {
+  const double lhs = x.model.rho.dot(e.VEI_next) - e.pi.J_C;
+  return {
+      identity(lhs, e.ei_trajectory, tolerance(e, x.model.gamma, x.model.num_states), e.residual)};
+}
+
+// lemma4, eq. 41: J_C(pi') - J_C(pi) = E_{tau|pi'}[sum_t gamma^t A^EI] - I, I the c^I value of pi'.
+std::vector<Outcome> run_lemma4(const Instance& x, const Exact& e) {
+  const double I = x.model.rho.dot(e.VI_next);
+  return {identity(e.next.J_C - e.pi.J_C, e.ei_trajectory - I,
+                   tolerance(e, x.model.gamma, x.model.num_states), e.residual)};
+}
+
+// Two-sided lower <= value <= upper as one Outcome: the tighter side decides.
+Outcome between(double lower, double value, double upper, double tol, double residual) {
+  const Outcome lo = inequality(lower, value, tol, residual);
+  const Outcome hi = inequality(value, upper, tol, residual);
+  return lo.slack < hi.slack ? lo : hi;
+}
+
+// ci_bounds: 0 <= c^I <= h/2 (section 4.2), and eq. 72 for I = E_{tau|pi_{k+1}}[sum_t gamma^t c^I]:
+// as printed (infinite-horizon I, finite t), with t -> infinity, and with I truncated at t.
+std::vector<Outcome> run_ci_bounds(const Instance& x, const Exact& e) {
+  const cmdp::Cmdp& m = x.model;
+  const double g = m.gamma;
+  const double tol = tolerance(e, g, m.num_states);
+  const double cmin = x.intrinsic.minCoeff(), cmax = x.intrinsic.maxCoeff();
+  const double I = m.rho.dot(e.VI_next);
+  const double factor_t = (1.0 - std::pow(g, static_cast<double>(x.horizon))) / (1.0 - g);
+
+  // I_t = E[sum_{k<t} gamma^k c^I]: t steps of x <- c_pi' + gamma P_pi' x from 0.
+  const SpMat P = cmdp::policy_transition_matrix(m, x.pi_next);
+  const Vec c = cmdp::policy_average(x.pi_next, x.intrinsic);
+  Vec v = Vec::Zero(m.num_states);
+  for (Index k = 0; k < x.horizon; ++k) v = c + g * (P * v);
+  const double I_t = m.rho.dot(v);
+  const double eps = std::numeric_limits<double>::epsilon();
+  const double tol_t = 16.0 * eps * static_cast<double>(x.horizon * m.num_states) * e.magnitude;
+
+  const Outcome low = inequality(0.0, cmin, 0.0, 0.0);
+  const Outcome high = inequality(cmax, x.h / 2, 0.0, 0.0);
+  return {low.slack < high.slack ? low : high,
+          between(cmin * factor_t, I, x.h * factor_t / 2, tol, e.residual),
+          between(cmin / (1.0 - g), I, x.h / (2.0 * (1.0 - g)), tol, e.residual),
+          between(cmin * factor_t, I_t, x.h * factor_t / 2, tol_t, 0.0)};
+}
+
+// theorem1, eq. 14 / 43, as printed, and the CPO-style bound its proof supports: the step
+// (pi'/pi - 1) <d^pi, eps_pi> -> E_{s~d^pi, a~pi'}[A^EI] drops -E_{s~d^pi, a~pi}[c^I].
+std::vector<Outcome> run_theorem1(const Instance& x, const Exact& e) {
+  const double g = x.model.gamma;
+  const Vec& d = e.pi.occupancy;
+  const Vec abar = cmdp::policy_average(x.pi_next, e.A_EI);
+  const double eps_ei = abar.cwiseAbs().maxCoeff();
+  const Vec tv = total_variation(x.pi_next, x.pi);
+  const double lhs = x.model.rho.dot(e.VEI_next - e.VEI_pi);
+  const double printed = d.dot(abar + (2.0 * g * eps_ei / (1.0 - g)) * tv) / (1.0 - g);
+  const double dropped = d.dot(cmdp::policy_average(x.pi, x.intrinsic)) / (1.0 - g);
+  const double tol = occupancy_tolerance(x, e);
+  return {inequality(lhs, printed, tol, e.residual),
+          inequality(lhs, printed - dropped, tol, e.residual)};
+}
+
+// A feasible policy pi_{k+1} of problem 9 and what theorem2 and cpo_bound need of it.
+struct Update {
+  double J_C = 0.0;      // J_C(pi_{k+1})
+  double I_traj = 0.0;   // I = E_{tau | pi_{k+1}}[sum_t g^t c^I] (eq. 58)
+  double I_proof = 0.0;  // 1/(1-g) E_{s~d^{pi_k}, a~pi_{k+1}}[c^I] (what eq. 61 bounds)
+  double eps_next =
+      0.0;  // max_s |E_{a~pi_{k+1}} A_C^{pi_{k+1}}| (eq. 58's definition; 0 up to rounding)
+  double eps_k = 0.0;  // max_s |E_{a~pi_{k+1}} A_C^{pi_k}| (CPO's definition, used in eq. 59)
+};
+
+// Problem 9 for pi_k = pi: solved exactly, then the feasible points checked are the
+// maximizer, its midpoint with pi_k, pi_k itself and the instance's pi' (each re-checked).
+std::vector<Update> problem9_updates(const Instance& x, const Exact& e, double& residual) {
+  const cmdp::Cmdp& m = x.model;
+  const double g = m.gamma;
+  const cmdp::TrustRegionProblem p{x.pi, e.pi.occupancy, e.pi.A_R, e.A_EI, e.pi.J_C,
+                                   g,    m.threshold,    x.delta};
+  const cmdp::TrustRegionParams params;
+  const auto feasible = [&](const cmdp::Policy& pi) {
+    return cmdp::trust_region_cost(p, pi) <= p.threshold + params.feasibility_tolerance &&
+           cmdp::trust_region_kl(p, pi) <= p.delta + params.feasibility_tolerance;
+  };
+  std::vector<cmdp::Policy> candidates;
+  const cmdp::TrustRegionResult sol = cmdp::solve_trust_region(p, params);
+  if (sol.feasible) candidates.push_back(sol.pi);
+  if (feasible(x.pi)) {
+    if (sol.feasible) candidates.push_back(0.5 * (x.pi + sol.pi));
+    candidates.push_back(x.pi);
+  }
+  if (feasible(x.pi_next)) candidates.push_back(x.pi_next);
+
+  std::vector<Update> out;
+  residual = e.residual;
+  for (const cmdp::Policy& pi1 : candidates) {
+    const cmdp::Evaluation ev = cmdp::evaluate(m, pi1);
+    cmdp::PolicySystem sys(m, pi1);
+    const Vec VI = sys.solve(cmdp::policy_average(pi1, x.intrinsic));
+    residual = std::max({residual, ev.report.residual, sys.report().residual});
+    Update u;
+    u.J_C = ev.J_C;
+    u.I_traj = m.rho.dot(VI);
+    u.I_proof = e.pi.occupancy.dot(cmdp::policy_average(pi1, x.intrinsic)) / (1.0 - g);
+    u.eps_next = cmdp::policy_average(pi1, ev.A_C).cwiseAbs().maxCoeff();
+    u.eps_k = cmdp::policy_average(pi1, e.pi.A_C).cwiseAbs().maxCoeff();
+    out.push_back(u);
+  }
+  return out;
+}
+
+// The bound J_C(pi_{k+1}) <= d - I + coef eps / (1-g)^2 over all updates; the smallest slack wins.
+// `variants` lists (coefficient, use eps_k, I: 0 none, 1 trajectory, 2 proof).
+struct BoundForm {
+  bool coef_main_text;  // sqrt(2 delta g) (eq. 15 / 58) instead of sqrt(2 delta) g (eq. 64 / 70)
+  bool eps_k;           // eps with A_C^{pi_k} instead of A_C^{pi_{k+1}}
+  int intrinsic;  // 0: no I (CPO, eq. 70); 1: I over pi_{k+1}'s trajectories; 2: eq. 61's term
+};
+std::vector<Outcome> run_bounds(const Instance& x, const Exact& e,
+                                const std::vector<BoundForm>& forms) {
+  const double g = x.model.gamma, d = x.model.threshold;
+  double residual = 0.0;
+  const std::vector<Update> updates = problem9_updates(x, e, residual);
+  std::vector<Outcome> out(forms.size());
+  for (std::size_t k = 0; k < forms.size(); ++k) {
+    out[k].applicable = !updates.empty();
+    out[k].residual = residual;
+    bool first = true;
+    for (const Update& u : updates) {
+      const BoundForm& f = forms[k];
+      const double coef =
+          f.coef_main_text ? std::sqrt(2 * x.delta * g) : std::sqrt(2 * x.delta) * g;
+      const double I = f.intrinsic == 0 ? 0.0 : f.intrinsic == 1 ? u.I_traj : u.I_proof;
+      const double rhs = d - I + coef * (f.eps_k ? u.eps_k : u.eps_next) / ((1 - g) * (1 - g));
+      const double tol =
+          occupancy_tolerance(x, e) + cmdp::TrustRegionParams{}.feasibility_tolerance;
+      const Outcome o = inequality(u.J_C, rhs, tol, residual);
+      if (first || o.slack < out[k].slack) out[k] = o;
+      first = false;
+    }
+  }
+  return out;
+}
+
+// theorem2, eq. 15 / 58 / 64: every combination of the coefficient, eps_C and I.
+const std::vector<BoundForm> kTheorem2Forms = {
+    {true, false, 1}, {false, false, 1}, {true, true, 1}, {false, true, 1},
+    {true, false, 2}, {false, false, 2}, {true, true, 2}, {false, true, 2}};
+std::vector<Outcome> run_theorem2(const Instance& x, const Exact& e) {
+  return run_bounds(x, e, kTheorem2Forms);
+}
+
+// cpo_bound, eq. 70, on the same updates: eps with A_C^{pi_k} (CPO) and with A_C^{pi_{k+1}}.
+std::vector<Outcome> run_cpo_bound(const Instance& x, const Exact& e) {
+  return run_bounds(x, e, {{false, true, 0}, {false, false, 0}});
+}
+
+// The registry, built once.
+std::vector<Check> make_registry() {
+  const std::string needs_learner =
+      "needs the tabular Q-learning of finite_cmdp/learning (not yet available)";
+  std::vector<Check> r;
+  r.push_back({"pdl",
+               "eq. 17",
+               Kind::Identity,
+               true,
+               "",
+               {{"printed", "J_R(pi') - J_R(pi) = 1/(1-g) E_{s~d^pi', a~pi'}[A_R^pi]", true},
+                {"cost", "J_C(pi') - J_C(pi) = 1/(1-g) E_{s~d^pi', a~pi'}[A_C^pi]", true}},
+               run_pdl});
+  r.push_back({"lemma1",
+               "eq. 7 / 37",
+               Kind::Identity,
+               true,
+               "",
+               {{"printed", "J^EI(pi') - J_C(pi) = E_{tau|pi'}[sum_t g^t A^EI(s_t,a_t|pi)]", true}},
+               run_lemma1});
+  r.push_back({"lemma4",
+               "eq. 41",
+               Kind::Identity,
+               true,
+               "",
+               {{"printed", "J_C(pi') - J_C(pi) = E_{tau|pi'}[sum_t g^t A^EI] - I", true}},
+               run_lemma4});
+  r.push_back({"lemma2",
+               "eq. 30",
+               Kind::Identity,
+               false,
+               needs_learner,
+               {{"printed", "bias recursion of the extrinsic-intrinsic update", true}},
+               nullptr});
+  r.push_back(
+      {"ci_bounds",
+       "sec. 4.2, eq. 72",
+       Kind::Inequality,
+       true,
+       "t is the time step of eq. 72 (instance field horizon)",
+       {{"c_range", "0 <= c^I(s,a) <= h/2", true},
+        {"printed", "c_min (1-g^t)/(1-g) <= I <= h (1-g^t)/(2(1-g)), I over the infinite horizon",
+         false},
+        {"infinite_t", "c_min/(1-g) <= I <= h/(2(1-g))", true},
+        {"truncated",
+         "c_min (1-g^t)/(1-g) <= I_t <= h (1-g^t)/(2(1-g)), I_t = E[sum_{k<t} g^k c^I]", true}},
+       run_ci_bounds});
+  r.push_back(
+      {"theorem1",
+       "eq. 14 / 43",
+       Kind::Inequality,
+       true,
+       "",
+       {{"printed", "J^EI(pi') - J^EI(pi) <= 1/(1-g) E_{d^pi, pi'}[A^EI + 2 g eps^EI/(1-g) D_TV]",
+         true},
+        {"cpo_supported", "the printed right side minus 1/(1-g) E_{d^pi, pi}[c^I]", true}},
+       run_theorem1});
+  r.push_back(
+      {"theorem2",
+       "eq. 15 / 58 / 64",
+       Kind::Inequality,
+       true,
+       "pi_{k+1}: problem 9's maximizer, its midpoint with pi_k, pi_k, pi' (when feasible)",
+       {{"printed",
+         "J_C(pi_{k+1}) <= d - I + sqrt(2 delta g) eps_C^{pi_{k+1}}/(1-g)^2 (eq. 15 / 58)", false},
+        {"eq64", "as printed with sqrt(2 delta) g (eq. 64)", false},
+        {"eps_k", "as printed with eps_C from A_C^{pi_k}", false},
+        {"eq64_eps_k", "sqrt(2 delta) g, eps_C from A_C^{pi_k}", false},
+        {"I_proof", "as printed with I -> 1/(1-g) E_{d^{pi_k}, pi_{k+1}}[c^I] (eq. 61)", false},
+        {"eq64_I_proof", "sqrt(2 delta) g, I from eq. 61", false},
+        {"eps_k_I_proof", "sqrt(2 delta g), eps_C from A_C^{pi_k}, I from eq. 61", true},
+        {"proof_supported",
+         "sqrt(2 delta) g, eps_C from A_C^{pi_k}, I from eq. 61 (CPO corollary 2 + eq. 61-63)",
+         true}},
+       run_theorem2});
+  r.push_back(
+      {"cpo_bound",
+       "eq. 70",
+       Kind::Inequality,
+       true,
+       "on the same problem-9 updates as theorem2",
+       {{"printed",
+         "J_C(pi_{k+1}) <= d + sqrt(2 delta) g eps_C/(1-g)^2, eps_C from A_C^{pi_k} (CPO)", true},
+        {"eps_next", "eps_C from A_C^{pi_{k+1}} (then eps_C = 0)", false}},
+       run_cpo_bound});
+  r.push_back({"theorem3",
+               "eq. 66",
+               Kind::Convergence,
+               false,
+               needs_learner,
+               {{"printed", "tabular extrinsic-intrinsic Q-learning converges to Q*_C", true}},
+               nullptr});
+  return r;
+}
+
+}  // namespace
+
+std::string to_string(Kind kind) {
+  switch (kind) {
+    case Kind::Identity:
+      return "identity";
+    case Kind::Inequality:
+      return "inequality";
+    default:
+      return "convergence";
+  }
+}
+
+const std::vector<Check>& registry() {
+  static const std::vector<Check> checks = make_registry();
+  return checks;
+}
+
+const Check& find_check(const std::string& name) {
+  for (const Check& c : registry())
+    if (c.name == name) return c;
+  std::string known;
+  for (const Check& c : registry()) known += (known.empty() ? "" : ", ") + c.name;
+  throw InputError("--checks", "unknown check '" + name + "' (known: " + known + ")");
+}
+
+std::vector<const Check*> parse_check_list(const std::string& list) {
+  std::vector<const Check*> out;
+  if (list.empty() || list == "all") {
+    for (const Check& c : registry()) out.push_back(&c);
+    return out;
+  }
+  std::stringstream in(list);
+  std::string name;
+  while (std::getline(in, name, ',')) {
+    const Check* c = &find_check(name);
+    if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
+  }
+  if (out.empty()) throw InputError("--checks", "no check named");
+  std::sort(out.begin(), out.end());  // registry order (pointers into one vector)
+  return out;
+}
+
+}  // namespace mice::proofs

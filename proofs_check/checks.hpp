@@ -1,0 +1,61 @@
+// The paper's statements as checks: one interface (instance in, both sides and the
+// slack out) and a registry of them (spec theory_checks.md).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "proofs_check/exact.hpp"
+#include "proofs_check/instance.hpp"
+
+namespace mice::proofs {
+
+/// What a statement asserts.
+enum class Kind { Identity, Inequality, Convergence };
+
+/// "identity", "inequality" or "convergence".
+std::string to_string(Kind kind);
+
+/// One form of a statement: as printed in the paper, or what its printed proof supports.
+struct Variant {
+  std::string name;       ///< e.g. "printed", "cpo_supported"
+  std::string statement;  ///< the formula in plain text
+  bool expected_to_hold;  ///< whether the project expects zero failures (exit 1 otherwise)
+};
+
+/// Both sides of one variant on one instance. For an inequality lhs <= rhs the slack
+/// is rhs - lhs; for an identity it is tolerance - |lhs - rhs|. Holds iff slack >= 0
+/// (inequalities also get the tolerance: slack >= -tolerance counts as holding).
+struct Outcome {
+  double lhs = 0.0;        ///< left side
+  double rhs = 0.0;        ///< right side
+  double slack = 0.0;      ///< see above
+  double tolerance = 0.0;  ///< numerical tolerance tied to the solve residual
+  double residual = 0.0;   ///< worst residual of the solves behind it
+  bool holds = true;       ///< the verdict
+  bool applicable = true;  ///< false: the statement says nothing here (e.g. problem 9 infeasible)
+};
+
+/// A check: its variants and a function computing one Outcome per variant.
+struct Check {
+  std::string name;               ///< registry name, e.g. "lemma1"
+  std::string equation;           ///< paper numbering, e.g. "eq. 7 / 37"
+  Kind kind = Kind::Identity;     ///< identity, inequality or convergence
+  bool available = true;          ///< false: listed, skipped, reported as not yet available
+  std::string note;               ///< why it is unavailable, or a remark
+  std::vector<Variant> variants;  ///< printed form first
+  /// One Outcome per variant, in the order of `variants`.
+  std::vector<Outcome> (*run)(const Instance&, const Exact&) = nullptr;
+};
+
+/// All nine checks of theory_checks.md, in the spec's order.
+const std::vector<Check>& registry();
+
+/// The check named `name`; throws InputError listing the known names otherwise.
+const Check& find_check(const std::string& name);
+
+/// Parses a comma-separated list of check names ("all" or empty: every check), in
+/// registry order without repeats.
+std::vector<const Check*> parse_check_list(const std::string& list);
+
+}  // namespace mice::proofs

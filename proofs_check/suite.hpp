@@ -1,0 +1,72 @@
+// Running checks over many instances: per-variant counts, failures and tightest cases.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "proofs_check/checks.hpp"
+
+namespace mice::proofs {
+
+/// What a suite run covers.
+struct SuiteOptions {
+  std::vector<const Check*> checks = {};  ///< empty: every check of the registry
+  Index instances = 200;                  ///< random instances (spec: >= 1000 for acceptance)
+  Index builtin_instances = 20;           ///< instances on the teaching gridworld and chain
+  std::uint64_t seed = 1;                 ///< seed of the random and built-in streams
+  RandomInstanceParams random = {};       ///< ranges of the random instances
+};
+
+/// The result of one variant of one check over all instances.
+struct VariantSummary {
+  const Check* check = nullptr;           ///< the check
+  std::size_t variant = 0;                ///< index into check->variants
+  Index instances = 0;                    ///< instances evaluated (0 when unavailable)
+  Index failures = 0;                     ///< instances where it did not hold
+  Index skipped = 0;                      ///< instances where it was not applicable
+  double min_slack = 0.0;                 ///< smallest slack seen
+  double max_residual = 0.0;              ///< worst solve residual behind it
+  std::string min_id;                     ///< the instance with the smallest slack
+  std::optional<Instance> tightest;       ///< that instance
+  std::optional<Instance> first_failure;  ///< the first failing instance
+  /// The variant's name, statement and expectation.
+  const Variant& info() const { return check->variants[variant]; }
+};
+
+/// Folds one outcome of (check, variant) on `x` into its summary.
+void record(VariantSummary& s, const Outcome& o, const Instance& x);
+
+/// Runs every check in `options` on the random and built-in instances. Summaries
+/// come in registry order, one per variant; unavailable checks get instances = 0.
+std::vector<VariantSummary> run_suite(const SuiteOptions& options);
+
+/// Runs every variant of `check` on one instance (throws InputError for an unavailable check).
+std::vector<Outcome> run_check(const Check& check, const Instance& x);
+
+/// One replayed instance file: the check and variant it names, the new outcome and
+/// the verdict recorded in the file.
+struct Replay {
+  Instance instance;             ///< the instance read back
+  const Check* check = nullptr;  ///< the check named in the file
+  std::size_t variant = 0;       ///< the variant named in the file
+  Outcome outcome;               ///< the outcome computed now
+  bool recorded_holds = true;    ///< the verdict stored in the file ("holds" or "fails")
+  /// True when the replay reaches the recorded verdict.
+  bool same_verdict() const { return outcome.holds == recorded_holds; }
+};
+
+/// Saves `x` as a replayable instance of (check, variant) with its verdict in `dir`
+/// under `name` (save_instance); returns the descriptor path.
+std::string save_case(const Instance& x, const Check& check, std::size_t variant,
+                      const Outcome& outcome, const std::string& dir, const std::string& name);
+
+/// Reads and re-runs an instance file written by save_case; throws InputError for a
+/// missing, corrupt or unknown-check file.
+Replay replay(const std::string& path);
+
+/// True when a variant expected to hold failed somewhere (the command's exit status 1).
+bool expected_failure(const std::vector<VariantSummary>& summaries);
+
+}  // namespace mice::proofs

@@ -1,0 +1,56 @@
+// Problem 9 of the paper solved exactly in the tabular policy space (NLopt SLSQP):
+// one probability simplex per state, a linear objective, a linear cost constraint
+// and the average KL trust region. Shared with the tabular CPO (finite_cmdp/learning).
+#pragma once
+
+#include <string>
+
+#include "finite_cmdp/model.hpp"
+
+namespace mice::cmdp {
+
+/// max_pi  sum_s d(s) sum_a pi(a|s) objective(s, a)
+/// s.t.    offset + 1/(1-gamma) sum_s d(s) sum_a pi(a|s) constraint(s, a) <= threshold
+///         sum_s d(s) KL(pi || pi_k)[s] <= delta,   pi(.|s) on the simplex.
+/// For MICE (eq. 9): d = d^{pi_k}, objective = A_R^{pi_k}, constraint = A^EI(.|pi_k),
+/// offset = J_C(pi_k), threshold = d. For CPO: constraint = A_C^{pi_k}.
+struct TrustRegionProblem {
+  Policy pi_k;           ///< the current policy pi_k
+  Vec occupancy;         ///< d(s), usually d^{pi_k}
+  RowMat objective;      ///< S x A objective coefficients
+  RowMat constraint;     ///< S x A constraint coefficients
+  double offset = 0.0;   ///< constant term of the constraint
+  double gamma = 0.9;    ///< discount in the 1/(1-gamma) factor
+  double threshold = 0;  ///< right side of the cost constraint
+  double delta = 0.01;   ///< trust-region size (CPO's default 0.01)
+};
+
+/// Solver settings.
+struct TrustRegionParams {
+  double xtol = 1e-12;                   ///< NLopt relative x tolerance
+  int max_evaluations = 5000;            ///< NLopt evaluation limit
+  double feasibility_tolerance = 1e-12;  ///< allowed excess of a constraint after the re-check
+};
+
+/// The solver's answer, re-checked exactly after NLopt returns.
+struct TrustRegionResult {
+  Policy pi;               ///< the returned policy (rows on the simplex)
+  double objective = 0.0;  ///< objective value
+  double cost = 0.0;       ///< left side of the cost constraint
+  double kl = 0.0;         ///< average KL(pi || pi_k) under d
+  bool feasible = false;   ///< both constraints hold within feasibility_tolerance
+  std::string status;      ///< NLopt's result, or why the answer was pulled back
+};
+
+/// Left side of the cost constraint for `pi`.
+double trust_region_cost(const TrustRegionProblem& p, const Policy& pi);
+/// Average KL(pi || pi_k) under the occupancy.
+double trust_region_kl(const TrustRegionProblem& p, const Policy& pi);
+
+/// Solves the problem from pi_k with SLSQP; then projects rows onto the simplex,
+/// re-checks both constraints exactly and, if one is exceeded, pulls the answer back
+/// towards pi_k (bisection on the mixture weight) while pi_k itself is feasible.
+TrustRegionResult solve_trust_region(const TrustRegionProblem& p,
+                                     const TrustRegionParams& params = {});
+
+}  // namespace mice::cmdp

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# prove_cli.sh MICE CORPUS: exit statuses of `mice prove` (0 ok, 1 expected statement
+# failed or replay disagrees, 2 bad input).
+set -u
+mice=$1
+corpus=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+# expect STATUS PATTERN CMD...: run CMD, require exit STATUS and PATTERN in its output.
+expect() {
+  local status=$1 pattern=$2
+  shift 2
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  if [ "$rc" -ne "$status" ]; then
+    echo "FAIL: '$*' exited $rc, expected $status"; echo "$out" | head -5; failures=$((failures + 1))
+  elif ! grep -qE -- "$pattern" <<<"$out"; then
+    echo "FAIL: '$*' output lacks /$pattern/"; echo "$out" | head -5; failures=$((failures + 1))
+  else
+    echo "ok: $* -> $rc"
+  fi
+}
+
+expect 0 "theorem1 +cpo_supported" "$mice" prove --instances 20 --builtin 2 --json "$work/p.json" --out "$work/out"
+expect 0 '"min_slack"' cat "$work/p.json"
+expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/lemma1-printed-tightest.json"
+expect 2 "unknown check 'nope'" "$mice" prove --checks pdl,nope
+expect 2 "--instances: must be a positive" "$mice" prove --instances 0
+expect 2 "--instances: must be a positive" "$mice" prove --instances -3
+echo '{"format": "mice-proof-instance", ' > "$work/bad.json"
+expect 2 "bad.json" "$mice" prove --replay "$work/bad.json"
+expect 2 "missing.json" "$mice" prove --replay "$work/missing.json"
+for f in "$corpus"/*-failure.json; do
+  expect 0 "recorded_verdict +fails" "$mice" prove --replay "$f"
+done
+exit $((failures > 0))

@@ -1,0 +1,84 @@
+// Instance sources: determinism, ranges, and the instance file round trip.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+
+#include "lib/error.hpp"
+#include "proofs_check/suite.hpp"
+#include "tests/proofs/fixtures.hpp"
+
+using namespace mice;
+using namespace mice::proofs;
+
+namespace {
+
+// A fresh folder under the system temp directory.
+std::string temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("mice_proofs_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+}  // namespace
+
+TEST_CASE("random instances are deterministic, valid and keep c^I in [0, h/2]") {
+  for (std::uint64_t i = 0; i < 50; ++i) {
+    const Instance a = random_instance(3, i), b = random_instance(3, i);
+    CHECK(a.id == b.id);
+    CHECK(a.model.P.isApprox(b.model.P, 0.0));
+    CHECK(a.pi == b.pi);
+    CHECK(a.pi_next == b.pi_next);
+    CHECK(a.intrinsic == b.intrinsic);
+    CHECK_NOTHROW(validate(a, a.id));
+    CHECK(a.intrinsic.minCoeff() >= 0.0);
+    CHECK(a.intrinsic.maxCoeff() <= a.h / 2);
+  }
+  CHECK_FALSE(random_instance(3, 0).pi == random_instance(4, 0).pi);
+}
+
+TEST_CASE("built-in instances use the gridworld and the chain") {
+  CHECK(builtin_instance(1, 0).model.num_states == 35);
+  CHECK(builtin_instance(1, 1).model.num_states == 10);
+  CHECK_NOTHROW(validate(builtin_instance(1, 2), "builtin"));
+}
+
+TEST_CASE("a saved case replays to the same outcome") {
+  const std::string dir = temp_dir("roundtrip");
+  const Instance x = random_instance(9, 4);
+  const Check& c = find_check("theorem1");
+  const Outcome o = run_check(c, x)[1];
+  const std::string path = save_case(x, c, 1, o, dir, "t1");
+  const Replay r = replay(path);
+  CHECK(r.instance.pi == x.pi);
+  CHECK(r.instance.intrinsic == x.intrinsic);
+  CHECK(r.check == &c);
+  CHECK(r.variant == 1);
+  CHECK(r.outcome.slack == o.slack);
+  CHECK(r.same_verdict());
+}
+
+TEST_CASE("corrupt or foreign instance files are input errors") {
+  const std::string dir = temp_dir("corrupt");
+  const Instance x = testing::one_state(0.5, 0.5, 0.1, 0.1);
+  const Check& c = find_check("lemma1");
+  const std::string path = save_case(x, c, 0, run_check(c, x)[0], dir, "l1");
+  const auto rewrite = [&](const std::string& text) { std::ofstream(path) << text; };
+  const Json good = read_json_file(path);
+
+  rewrite("{\"format\": \"mice-proof-instance\", ");
+  CHECK_THROWS_AS(replay(path), InputError);
+  Json j = good;
+  j["check"] = "nope";
+  rewrite(j.dump());
+  CHECK_THROWS_AS(replay(path), InputError);
+  j = good;
+  j["intrinsic"] = Json::array({Json::array({0.1})});
+  rewrite(j.dump());
+  CHECK_THROWS_AS(replay(path), InputError);
+  j = good;
+  j["format"] = "mice-cmdp";
+  rewrite(j.dump());
+  CHECK_THROWS_AS(replay(path), InputError);
+  CHECK_THROWS_AS(replay(dir + "/missing.json"), InputError);
+}
