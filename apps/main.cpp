@@ -1,6 +1,9 @@
 // The `mice` command line: one executable, subcommands per module.
 // Exit status: 0 success, 1 a check or a numerical procedure failed, 2 bad input or usage.
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdlib>
 #include <iostream>
 
 #include "apps/commands.hpp"
@@ -28,9 +31,24 @@ std::vector<Registrar> registered_commands() {
   return out;
 }
 
+namespace {
+
+// Large solves on virtual machines spent most of their time in 4 KiB page faults
+// (docs/benchmarks.md). Started with GLIBC_TUNABLES=glibc.malloc.hugetlb=1 (glibc >=
+// 2.35; older ones ignore it), malloc backs large blocks with transparent huge pages.
+// Set it and re-execute once, unless the user set GLIBC_TUNABLES or MICE_NO_HUGEPAGES.
+void use_huge_pages(char** argv) {
+  if (std::getenv("GLIBC_TUNABLES") || std::getenv("MICE_NO_HUGEPAGES")) return;
+  if (setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1) != 0) return;
+  execv("/proc/self/exe", argv);  // returns only on failure: carry on as we are
+}
+
+}  // namespace
+
 }  // namespace mice::app
 
 int main(int argc, char** argv) {
+  mice::app::use_huge_pages(argv);
   CLI::App root{"mice: memory-driven intrinsic cost estimation for constrained RL"};
   root.require_subcommand(1);
   root.set_version_flag("--version", std::string("mice 0.1.0 (") + MICE_GIT_REVISION + ")");
