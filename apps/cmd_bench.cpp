@@ -34,10 +34,11 @@ GridworldParams bench_grid(Index n) {
 
 // Writes a sparse matrix in Matrix Market coordinate format (1-based), atomically.
 void write_matrix_market(const SpMat& M, const std::string& path) {
-  std::string text = fmt::format("%%MatrixMarket matrix coordinate real general\n{} {} {}\n", M.rows(),
-                                 M.cols(), M.nonZeros());
+  std::string text = fmt::format("%%MatrixMarket matrix coordinate real general\n{} {} {}\n",
+                                 M.rows(), M.cols(), M.nonZeros());
   for (Index i = 0; i < M.outerSize(); ++i)
-    for (SpMat::InnerIterator it(M, i); it; ++it) text += fmt::format("{} {} {:.17g}\n", i + 1, it.col() + 1, it.value());
+    for (SpMat::InnerIterator it(M, i); it; ++it)
+      text += fmt::format("{} {} {:.17g}\n", i + 1, it.col() + 1, it.value());
   write_file_atomic(path, text);
 }
 
@@ -49,7 +50,8 @@ void write_matrix_market(const Vec& b, const std::string& path) {
 }
 
 void add_cmdp_eval(CLI::App& bench, Action& action) {
-  auto* cmd = bench.add_subcommand("cmdp-eval", "exact evaluation of the uniform policy on an N x N gridworld (gamma 0.99)");
+  auto* cmd = bench.add_subcommand(
+      "cmdp-eval", "exact evaluation of the uniform policy on an N x N gridworld (gamma 0.99)");
   struct Args {
     Index grid = 100;
     std::string solver = "auto";
@@ -59,9 +61,10 @@ void add_cmdp_eval(CLI::App& bench, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("--grid", a->grid, "side N of the grid (N*N states)")->capture_default_str();
   cmd->add_option("--solver", a->solver, "auto, lu or krylov")->capture_default_str();
-  cmd->add_option("--export", a->export_prefix,
-                  "also write M = I - gamma P_pi and the reward right-hand side as PREFIX_M.mtx and "
-                  "PREFIX_b.mtx (Matrix Market), to time other solvers on the same system");
+  cmd->add_option(
+      "--export", a->export_prefix,
+      "also write M = I - gamma P_pi and the reward right-hand side as PREFIX_M.mtx and "
+      "PREFIX_b.mtx (Matrix Market), to time other solvers on the same system");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {
@@ -72,10 +75,12 @@ void add_cmdp_eval(CLI::App& bench, Action& action) {
       // Build the model, then time the exact evaluation (set-up and all solves).
       const auto t0 = std::chrono::steady_clock::now();
       const Cmdp m = gridworld(bench_grid(a->grid));
-      const double build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double build =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const auto t1 = std::chrono::steady_clock::now();
       const Evaluation e = evaluate(m, uniform_policy(m), options);
-      const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+      const double total =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
 
       if (!a->export_prefix.empty()) {
         const Policy pi = uniform_policy(m);
@@ -107,7 +112,6 @@ void add_cmdp_eval(CLI::App& bench, Action& action) {
     };
   });
 }
-
 
 void add_bench_commands(CLI::App& root, Action& action) {
   auto* bench = root.add_subcommand("bench", "benchmarks (results go in docs/benchmarks.md)");

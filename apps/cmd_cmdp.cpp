@@ -77,12 +77,15 @@ void add_generate(CLI::App& cmdp, Action& action) {
   auto& gp = g->p;
   grid->add_option("--width", gp.width, "columns")->capture_default_str();
   grid->add_option("--height", gp.height, "rows")->capture_default_str();
-  grid->add_option("--hazard", g->hazards, "hazard cell x,y[,cost] (repeat; replaces the default layout)");
+  grid->add_option("--hazard", g->hazards,
+                   "hazard cell x,y[,cost] (repeat; replaces the default layout)");
   grid->add_option("--start", g->start, "start cell x,y (default 0,0)");
   grid->add_option("--goal", g->goal, "goal cell x,y (default: bottom-right)");
   grid->add_option("--slip", gp.slip, "probability of slipping sideways")->capture_default_str();
-  grid->add_option("--goal-reward", gp.goal_reward, "reward on entering the goal")->capture_default_str();
-  grid->add_option("--step-reward", gp.step_reward, "reward of every other step")->capture_default_str();
+  grid->add_option("--goal-reward", gp.goal_reward, "reward on entering the goal")
+      ->capture_default_str();
+  grid->add_option("--step-reward", gp.step_reward, "reward of every other step")
+      ->capture_default_str();
   grid->add_option("--gamma", gp.gamma, "discount in [0,1)")->capture_default_str();
   grid->add_option("--threshold", gp.threshold, "cost threshold d")->capture_default_str();
   grid->add_option("-o,--output", g->out, "model file to write")->required();
@@ -90,7 +93,8 @@ void add_generate(CLI::App& cmdp, Action& action) {
     action = [g] {
       GridworldParams p = g->p;
       const auto& hazards = g->hazards;
-      const bool custom_size = p.width != GridworldParams{}.width || p.height != GridworldParams{}.height;
+      const bool custom_size =
+          p.width != GridworldParams{}.width || p.height != GridworldParams{}.height;
       if (!hazards.empty() || custom_size) {
         p.hazards.clear();
         for (std::size_t k = 0; k < hazards.size(); ++k)
@@ -119,10 +123,12 @@ void add_generate(CLI::App& cmdp, Action& action) {
   gar->add_option("--states,-S", rp.states, "number of states")->capture_default_str();
   gar->add_option("--actions,-A", rp.actions, "number of actions")->capture_default_str();
   gar->add_option("--branching,-b", rp.branching, "next states per (s, a)")->capture_default_str();
-  gar->add_option("--cost-density", rp.cost_density, "probability that c(s, a) > 0")->capture_default_str();
+  gar->add_option("--cost-density", rp.cost_density, "probability that c(s, a) > 0")
+      ->capture_default_str();
   gar->add_option("--gamma", rp.gamma, "discount in [0,1)")->capture_default_str();
   gar->add_option("--seed", rp.seed, "random seed")->capture_default_str();
-  gar->add_option("--threshold", r->threshold, "cost threshold d (default: midway between min J_C and the reward-optimal J_C)");
+  gar->add_option("--threshold", r->threshold,
+                  "cost threshold d (default: midway between min J_C and the reward-optimal J_C)");
   gar->add_option("-o,--output", r->out, "model file to write")->required();
   gar->callback([&action, r] {
     action = [r] {
@@ -161,7 +167,8 @@ void add_generate(CLI::App& cmdp, Action& action) {
 }
 
 void add_solve(CLI::App& cmdp, Action& action) {
-  auto* cmd = cmdp.add_subcommand("solve", "evaluate a policy exactly: J_R, J_C, residual, solver, seconds");
+  auto* cmd = cmdp.add_subcommand("solve",
+                                  "evaluate a policy exactly: J_R, J_C, residual, solver, seconds");
   struct SolveArgs {
     std::string file, policy = "uniform";
     bool json = false;
@@ -196,7 +203,8 @@ void add_solve(CLI::App& cmdp, Action& action) {
 }
 
 void add_optimum(CLI::App& cmdp, Action& action) {
-  auto* cmd = cmdp.add_subcommand("optimum", "optimal values and the constrained optimum max J_R s.t. J_C <= d");
+  auto* cmd = cmdp.add_subcommand(
+      "optimum", "optimal values and the constrained optimum max J_R s.t. J_C <= d");
   struct OptimumArgs {
     std::string file, policy_out;
     bool json = false;
@@ -204,7 +212,8 @@ void add_optimum(CLI::App& cmdp, Action& action) {
   };
   auto a = std::make_shared<OptimumArgs>();
   cmd->add_option("FILE", a->file, "model file")->required();
-  cmd->add_option("--policy-out", a->policy_out, "write the constrained optimal policy to this file");
+  cmd->add_option("--policy-out", a->policy_out,
+                  "write the constrained optimal policy to this file");
   cmd->add_flag("--json", a->json, "print JSON");
   add_solver_flag(cmd, a->flags);
   cmd->callback([&action, a] {
@@ -239,7 +248,6 @@ void add_optimum(CLI::App& cmdp, Action& action) {
     };
   });
 }
-
 
 void add_cmdp_commands(CLI::App& root, Action& action) {
   auto* cmdp = root.add_subcommand("cmdp", "finite CMDPs: generate, solve exactly, optimize");

@@ -7,7 +7,6 @@
 #include "apps/report.hpp"
 #include "lib/error.hpp"
 #include "lib/json_io.hpp"
-#include "lib/table.hpp"
 #include "proofs_check/suite.hpp"
 
 namespace mice::app {
@@ -23,21 +22,6 @@ struct ProveArgs {
   std::uint64_t seed = 1;
   std::string out, json_file, replay;
 };
-
-// The table: check, variant, instances (skipped: statement not applicable), failures,
-// smallest slack and its instance.
-void print_table(const std::vector<VariantSummary>& summaries) {
-  TextTable t({"check", "variant", "expected", "instances", "skipped", "failures", "min slack",
-               "instance"});
-  for (const VariantSummary& s : summaries) {
-    const bool run = s.check->available;
-    t.add_row({s.check->name, s.info().name, s.info().expected_to_hold ? "holds" : "may fail",
-               run ? std::to_string(s.instances) : "-", run ? std::to_string(s.skipped) : "-",
-               run ? std::to_string(s.failures) : "-",
-               run ? fmt_g(s.min_slack, 4) : "not yet available", run ? s.min_id : ""});
-  }
-  t.print(std::cout);
-}
 
 // The same as JSON: one object per variant.
 Json summaries_json(const std::vector<VariantSummary>& summaries) {
@@ -126,7 +110,7 @@ void add_prove_command(CLI::App& root, Action& action) {
       o.builtin_instances = a->builtin;
       o.seed = a->seed;
       const std::vector<VariantSummary> summaries = run_suite(o);
-      print_table(summaries);
+      print_table(summaries, std::cout);
       if (!a->json_file.empty()) {
         Json j;
         j["seed"] = a->seed;

@@ -25,7 +25,8 @@ int register_commands(int order, Registrar add) {
 
 std::vector<Registrar> registered_commands() {
   auto r = registry();
-  std::stable_sort(r.begin(), r.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(r.begin(), r.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
   std::vector<Registrar> out;
   for (const auto& item : r) out.push_back(item.second);
   return out;

@@ -37,7 +37,7 @@ class Report {
     std::size_t width = 0;
     for (const auto& item : items_) width = std::max(width, item.first.size());
     for (const auto& [k, v] : items_) {
-      const std::string text = v.is_string() ? v.get<std::string>()
+      const std::string text = v.is_string()         ? v.get<std::string>()
                                : v.is_number_float() ? fmt_g(v.get<double>(), 12)
                                                      : v.dump();
       out << k << std::string(width + 2 - k.size(), ' ') << text << "\n";

@@ -82,7 +82,8 @@ ConstrainedOptimum constrained_optimum(const Cmdp& m, const SolveOptions& option
       } else {
         high = std::move(mid);
       }
-      if (out.oracle_calls > 100000) throw NumericalError("constrained optimum: dual search did not end");
+      if (out.oracle_calls > 100000)
+        throw NumericalError("constrained optimum: dual search did not end");
     }
     lambda = std::max(0.0, lambda);
   }

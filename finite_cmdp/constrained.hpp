@@ -17,9 +17,9 @@ struct ConstrainedOptimum {
   Policy policy;          ///< optimal stationary policy (randomized in at most the mixed states)
   std::vector<Index> policy_low;   ///< deterministic policy with J_C > d (or the optimum)
   std::vector<Index> policy_high;  ///< deterministic policy with J_C <= d
-  double weight_low = 0.0;  ///< occupancy weight theta of policy_low in the mixture
-  int oracle_calls = 0;     ///< policy-iteration solves of max J_{R - lambda C}
-  SolveReport report;       ///< evaluation of `policy`
+  double weight_low = 0.0;         ///< occupancy weight theta of policy_low in the mixture
+  int oracle_calls = 0;            ///< policy-iteration solves of max J_{R - lambda C}
+  SolveReport report;              ///< evaluation of `policy`
 };
 
 /// Solves the CMDP through its Lagrangian dual g(lambda) = max_pi J_R - lambda (J_C - d),

@@ -33,9 +33,12 @@ Cmdp gridworld(const GridworldParams& p) {
           "the grid needs at least 2 cells");
   require_probability(p.slip, "slip");
   require_gamma(p.gamma);
-  require(std::isfinite(p.goal_reward) && std::isfinite(p.step_reward) && std::isfinite(p.threshold),
-          "gridworld", "rewards and threshold must be finite");
-  auto inside = [&](const Cell& c) { return c.x >= 0 && c.x < p.width && c.y >= 0 && c.y < p.height; };
+  require(
+      std::isfinite(p.goal_reward) && std::isfinite(p.step_reward) && std::isfinite(p.threshold),
+      "gridworld", "rewards and threshold must be finite");
+  auto inside = [&](const Cell& c) {
+    return c.x >= 0 && c.x < p.width && c.y >= 0 && c.y < p.height;
+  };
   require(inside(p.start), "start", "cell outside the grid");
   require(inside(p.goal), "goal", "cell outside the grid");
   for (std::size_t k = 0; k < p.hazards.size(); ++k) {
@@ -160,7 +163,8 @@ Cmdp garnet(const GarnetParams& p) {
       cuts[b] = 1.0;
       for (Index k = 1; k < b; ++k) cuts[k] = unif(rng);
       std::sort(cuts.begin() + 1, cuts.begin() + b);
-      for (Index k = 0; k < b; ++k) triplets.emplace_back(m.sa(s, a), next[k], cuts[k + 1] - cuts[k]);
+      for (Index k = 0; k < b; ++k)
+        triplets.emplace_back(m.sa(s, a), next[k], cuts[k + 1] - cuts[k]);
       m.R(s, a) = unif(rng);
       const double u = unif(rng), c = unif(rng);
       m.C(s, a) = u < p.cost_density ? c : 0.0;

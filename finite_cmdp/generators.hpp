@@ -26,13 +26,13 @@ struct GridworldParams {
   Index height = 5;              ///< rows
   std::vector<Cell> hazards = {  ///< the teaching layout: a hazard band across the direct route
       {2, 1, 1.0}, {3, 1, 1.0}, {4, 1, 1.0}, {2, 2, 1.0}, {3, 2, 1.0}, {4, 2, 1.0}};
-  Cell start = {0, 0, 0.0};      ///< initial cell (rho is a point mass on it)
-  Cell goal = {6, 0, 0.0};       ///< absorbing goal cell
-  double slip = 0.1;             ///< probability of slipping sideways
-  double goal_reward = 1.0;      ///< reward on entering the goal
-  double step_reward = 0.0;      ///< reward of every other step
-  double gamma = 0.95;           ///< discount
-  double threshold = 0.1;        ///< cost threshold d
+  Cell start = {0, 0, 0.0};  ///< initial cell (rho is a point mass on it)
+  Cell goal = {6, 0, 0.0};   ///< absorbing goal cell
+  double slip = 0.1;         ///< probability of slipping sideways
+  double goal_reward = 1.0;  ///< reward on entering the goal
+  double step_reward = 0.0;  ///< reward of every other step
+  double gamma = 0.95;       ///< discount
+  double threshold = 0.1;    ///< cost threshold d
 };
 
 /// Builds a gridworld; throws InputError on a bad size, cell or probability.
@@ -42,12 +42,12 @@ Cmdp gridworld(const GridworldParams& p);
 /// probabilities from a uniform random partition of [0, 1]; R ~ U[0, 1]; c^E ~ U[0, 1]
 /// with probability `cost_density`, else 0; rho uniform.
 struct GarnetParams {
-  Index states = 50;           ///< S
-  Index actions = 4;           ///< A
-  Index branching = 5;         ///< next states per (s, a), 1 <= b <= S
-  double cost_density = 0.3;   ///< probability that c^E(s, a) > 0
-  double gamma = 0.9;          ///< discount
-  std::uint64_t seed = 0;      ///< random seed
+  Index states = 50;          ///< S
+  Index actions = 4;          ///< A
+  Index branching = 5;        ///< next states per (s, a), 1 <= b <= S
+  double cost_density = 0.3;  ///< probability that c^E(s, a) > 0
+  double gamma = 0.9;         ///< discount
+  std::uint64_t seed = 0;     ///< random seed
   /// Cost threshold d; NaN (the default) picks the midpoint between min_pi J_C and
   /// J_C of the reward-optimal policy, so the constraint is active.
   double threshold = std::numeric_limits<double>::quiet_NaN();
@@ -61,12 +61,12 @@ Cmdp garnet(const GarnetParams& p);
 /// reward `end_reward` in the last state. Each action slips to the other with
 /// probability `slip`. States in the upper half of the chain carry extrinsic cost 1.
 struct ChainParams {
-  Index n = 10;               ///< number of states (>= 2)
-  double slip = 0.1;          ///< probability the other action happens
-  double back_reward = 0.1;   ///< reward of going back
-  double end_reward = 1.0;    ///< reward of moving forward in the last state
-  double gamma = 0.95;        ///< discount
-  double threshold = 2.0;     ///< cost threshold d
+  Index n = 10;              ///< number of states (>= 2)
+  double slip = 0.1;         ///< probability the other action happens
+  double back_reward = 0.1;  ///< reward of going back
+  double end_reward = 1.0;   ///< reward of moving forward in the last state
+  double gamma = 0.95;       ///< discount
+  double threshold = 2.0;    ///< cost threshold d
 };
 
 /// Builds a chain; throws InputError on bad parameters.

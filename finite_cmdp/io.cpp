@@ -15,13 +15,15 @@ std::string field(const std::string& where, const std::string& name) {
 
 // A number at j, or an error naming the field.
 double number(const Json& j, const std::string& where) {
-  if (!j.is_number()) throw InputError(where, "expected a number, found " + std::string(j.type_name()));
+  if (!j.is_number())
+    throw InputError(where, "expected a number, found " + std::string(j.type_name()));
   return j.get<double>();
 }
 
 // A non-negative integer at j, or an error naming the field.
 Index integer(const Json& j, const std::string& where) {
-  if (!j.is_number_integer() && !(j.is_number_float() && std::floor(j.get<double>()) == j.get<double>()))
+  if (!j.is_number_integer() &&
+      !(j.is_number_float() && std::floor(j.get<double>()) == j.get<double>()))
     throw InputError(where, "expected an integer, found " + std::string(j.type_name()));
   return static_cast<Index>(j.get<double>());
 }
@@ -33,7 +35,8 @@ const Json& member(const Json& j, const std::string& key, const std::string& whe
 }
 
 const Json& array_of(const Json& j, Index expected, const std::string& where) {
-  if (!j.is_array()) throw InputError(where, "expected an array, found " + std::string(j.type_name()));
+  if (!j.is_array())
+    throw InputError(where, "expected an array, found " + std::string(j.type_name()));
   if (expected >= 0 && static_cast<Index>(j.size()) != expected)
     throw InputError(where, "has " + std::to_string(j.size()) + " entries, expected " +
                                 std::to_string(expected));
@@ -47,7 +50,8 @@ RowMat table(const Json& j, Index S, Index A, const std::string& where) {
   for (Index s = 0; s < S; ++s) {
     const std::string row_where = where + "[" + std::to_string(s) + "]";
     const Json& row = array_of(j[s], A, row_where);
-    for (Index a = 0; a < A; ++a) t(s, a) = number(row[a], row_where + "[" + std::to_string(a) + "]");
+    for (Index a = 0; a < A; ++a)
+      t(s, a) = number(row[a], row_where + "[" + std::to_string(a) + "]");
   }
   return t;
 }
@@ -112,9 +116,15 @@ Cmdp model_from_json(const Json& j, const std::string& where) {
     const Index s = integer(e[0], ew + "[0]"), a = integer(e[1], ew + "[1]"),
                 s2 = integer(e[2], ew + "[2]");
     const double p = number(e[3], ew + "[3]");
-    if (s < 0 || s >= S) throw InputError(ew + "[0]", "state " + std::to_string(s) + " out of range [0, " + std::to_string(S) + ")");
-    if (a < 0 || a >= A) throw InputError(ew + "[1]", "action " + std::to_string(a) + " out of range [0, " + std::to_string(A) + ")");
-    if (s2 < 0 || s2 >= S) throw InputError(ew + "[2]", "state " + std::to_string(s2) + " out of range [0, " + std::to_string(S) + ")");
+    if (s < 0 || s >= S)
+      throw InputError(ew + "[0]", "state " + std::to_string(s) + " out of range [0, " +
+                                       std::to_string(S) + ")");
+    if (a < 0 || a >= A)
+      throw InputError(ew + "[1]", "action " + std::to_string(a) + " out of range [0, " +
+                                       std::to_string(A) + ")");
+    if (s2 < 0 || s2 >= S)
+      throw InputError(ew + "[2]", "state " + std::to_string(s2) + " out of range [0, " +
+                                       std::to_string(S) + ")");
     if (!(p >= 0.0)) throw InputError(ew + "[3]", "negative probability " + std::to_string(p));
     triplets.emplace_back(s * A + a, s2, p);
   }
@@ -123,14 +133,15 @@ Cmdp model_from_json(const Json& j, const std::string& where) {
   std::vector<std::size_t> order(triplets.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
   std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-    return std::pair(triplets[x].row(), triplets[x].col()) < std::pair(triplets[y].row(), triplets[y].col());
+    return std::pair(triplets[x].row(), triplets[x].col()) <
+           std::pair(triplets[y].row(), triplets[y].col());
   });
   for (std::size_t k = 1; k < order.size(); ++k) {
     const Triplet &u = triplets[order[k - 1]], &v = triplets[order[k]];
     if (u.row() == v.row() && u.col() == v.col())
       throw InputError(tw + "[" + std::to_string(std::max(order[k - 1], order[k])) + "]",
-                       "duplicate entry for (s=" + std::to_string(v.row() / A) +
-                           ", a=" + std::to_string(v.row() % A) + ", s'=" + std::to_string(v.col()) + ")");
+                       "duplicate entry for (s=" + std::to_string(v.row() / A) + ", a=" +
+                           std::to_string(v.row() % A) + ", s'=" + std::to_string(v.col()) + ")");
   }
   m.P.resize(S * A, S);
   m.P.setFromTriplets(triplets.begin(), triplets.end());
@@ -141,7 +152,8 @@ Cmdp model_from_json(const Json& j, const std::string& where) {
     const Json& names = array_of(j["state_names"], S, field(where, "state_names"));
     for (Index s = 0; s < S; ++s) {
       if (!names[s].is_string())
-        throw InputError(field(where, "state_names[" + std::to_string(s) + "]"), "expected a string");
+        throw InputError(field(where, "state_names[" + std::to_string(s) + "]"),
+                         "expected a string");
       m.state_names.push_back(names[s].get<std::string>());
     }
   }

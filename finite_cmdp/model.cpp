@@ -21,8 +21,9 @@ void check_finite_table(const RowMat& t, const std::string& where, const std::st
   for (Index s = 0; s < t.rows(); ++s)
     for (Index a = 0; a < t.cols(); ++a)
       if (!std::isfinite(t(s, a)))
-        throw InputError(at(where, field + "[" + std::to_string(s) + "][" + std::to_string(a) + "]"),
-                         "value is not finite");
+        throw InputError(
+            at(where, field + "[" + std::to_string(s) + "][" + std::to_string(a) + "]"),
+            "value is not finite");
 }
 
 }  // namespace
@@ -35,15 +36,15 @@ void validate(const Cmdp& m, const std::string& where) {
   if (A <= 0) throw InputError(at(where, "actions"), "must be positive, got " + std::to_string(A));
   if (m.P.rows() != S * A || m.P.cols() != S)
     throw InputError(at(where, "transitions"),
-                     "matrix is " + std::to_string(m.P.rows()) + " x " + std::to_string(m.P.cols()) +
-                         ", expected (states*actions) x states = " + std::to_string(S * A) + " x " +
-                         std::to_string(S));
+                     "matrix is " + std::to_string(m.P.rows()) + " x " +
+                         std::to_string(m.P.cols()) + ", expected (states*actions) x states = " +
+                         std::to_string(S * A) + " x " + std::to_string(S));
   if (m.R.rows() != S || m.R.cols() != A)
-    throw InputError(at(where, "reward"), "must be states x actions = " + std::to_string(S) + " x " +
-                                              std::to_string(A));
+    throw InputError(at(where, "reward"),
+                     "must be states x actions = " + std::to_string(S) + " x " + std::to_string(A));
   if (m.C.rows() != S || m.C.cols() != A)
-    throw InputError(at(where, "cost"), "must be states x actions = " + std::to_string(S) + " x " +
-                                            std::to_string(A));
+    throw InputError(at(where, "cost"),
+                     "must be states x actions = " + std::to_string(S) + " x " + std::to_string(A));
   if (m.rho.size() != S)
     throw InputError(at(where, "initial"), "has " + std::to_string(m.rho.size()) +
                                                " entries, expected " + std::to_string(S));
@@ -57,8 +58,7 @@ void validate(const Cmdp& m, const std::string& where) {
   // Scalars.
   if (!(m.gamma >= 0.0 && m.gamma < 1.0))
     throw InputError(at(where, "gamma"), "must be in [0, 1), got " + std::to_string(m.gamma));
-  if (!std::isfinite(m.threshold))
-    throw InputError(at(where, "threshold"), "value is not finite");
+  if (!std::isfinite(m.threshold)) throw InputError(at(where, "threshold"), "value is not finite");
 
   // Tables.
   check_finite_table(m.R, where, "reward");
@@ -71,8 +71,8 @@ void validate(const Cmdp& m, const std::string& where) {
     for (SpMat::InnerIterator it(m.P, row); it; ++it) {
       const double p = it.value();
       if (!std::isfinite(p) || p < 0.0)
-        throw InputError(at(where, "transitions " + sa_name(row / A, row % A) + " -> s'=" +
-                                       std::to_string(it.col())),
+        throw InputError(at(where, "transitions " + sa_name(row / A, row % A) +
+                                       " -> s'=" + std::to_string(it.col())),
                          "probability " + std::to_string(p) + " is negative or not finite");
       sum += p;
     }
@@ -90,8 +90,8 @@ void validate(const Cmdp& m, const std::string& where) {
     sum += m.rho[s];
   }
   if (std::abs(sum - 1.0) > kSimplexTolerance)
-    throw InputError(at(where, "initial"), "probabilities sum to " + std::to_string(sum) +
-                                               ", expected 1");
+    throw InputError(at(where, "initial"),
+                     "probabilities sum to " + std::to_string(sum) + ", expected 1");
 }
 
 void validate_policy(const Cmdp& m, const Policy& pi, const std::string& where) {

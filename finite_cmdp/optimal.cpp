@@ -64,8 +64,8 @@ OptimalSolution policy_iteration(const Cmdp& m, const RowMat& stage, Sense sense
   return sol;
 }
 
-OptimalSolution value_iteration(const Cmdp& m, const RowMat& stage, Sense sense,
-                                double tolerance, int max_sweeps) {
+OptimalSolution value_iteration(const Cmdp& m, const RowMat& stage, Sense sense, double tolerance,
+                                int max_sweeps) {
   const Index S = m.num_states;
   OptimalSolution sol;
   sol.V = Vec::Zero(S);

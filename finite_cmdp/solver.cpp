@@ -14,9 +14,12 @@ namespace mice::cmdp {
 
 std::string to_string(SolverKind kind) {
   switch (kind) {
-    case SolverKind::Auto: return "auto";
-    case SolverKind::LU: return "lu";
-    case SolverKind::Krylov: return "krylov";
+    case SolverKind::Auto:
+      return "auto";
+    case SolverKind::LU:
+      return "lu";
+    case SolverKind::Krylov:
+      return "krylov";
   }
   return "?";
 }
@@ -129,9 +132,10 @@ inline void spmm_row(const SpMat& M, const double* x, double* y, Index i) {
 // (its step sizes set to 0). Up to four restarts from the true residual absorb
 // round-off drift. Returns false on breakdown or when a target is not met.
 template <int K>
-bool block_bicgstab(const SpMat& M, const RowMat& B, RowMat& Xout, const std::vector<double>& target,
-                    int max_iterations, int& iterations) {
-  using Block = Eigen::Matrix<double, Eigen::Dynamic, K, K == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
+bool block_bicgstab(const SpMat& M, const RowMat& B, RowMat& Xout,
+                    const std::vector<double>& target, int max_iterations, int& iterations) {
+  using Block =
+      Eigen::Matrix<double, Eigen::Dynamic, K, K == 1 ? Eigen::ColMajor : Eigen::RowMajor>;
   const Index n = M.rows();
   Vec inv_diag(n);
   for (Index i = 0; i < n; ++i) inv_diag[i] = 1.0 / M.coeff(i, i);
@@ -184,12 +188,13 @@ bool block_bicgstab(const SpMat& M, const RowMat& B, RowMat& Xout, const std::ve
           y[j] = dinv[i] * p[j];
         }
       // Pass 2: v = M y and <rh, v>; alpha = rho / <rh, v>.
-      const auto rv = reduce_rows<K>(n, slots1, [&](Index i0, Index i1, std::array<double, K>& acc) {
-        for (Index i = i0; i < i1; ++i) {
-          spmm_row<K>(M, y, v, i);
-          for (int c = 0; c < K; ++c) acc[c] += rh[i * K + c] * v[i * K + c];
-        }
-      });
+      const auto rv =
+          reduce_rows<K>(n, slots1, [&](Index i0, Index i1, std::array<double, K>& acc) {
+            for (Index i = i0; i < i1; ++i) {
+              spmm_row<K>(M, y, v, i);
+              for (int c = 0; c < K; ++c) acc[c] += rh[i * K + c] * v[i * K + c];
+            }
+          });
       for (int c = 0; c < K; ++c) {
         if (!active[c]) {
           alpha[c] = 0.0;
@@ -208,28 +213,30 @@ bool block_bicgstab(const SpMat& M, const RowMat& B, RowMat& Xout, const std::ve
           z[j] = dinv[i] * s[j];
         }
       // Pass 4: t = M z, <t, s> and <t, t>; omega = <t, s> / <t, t>.
-      const auto ts = reduce_rows<2 * K>(n, slots2, [&](Index i0, Index i1, std::array<double, 2 * K>& acc) {
-        for (Index i = i0; i < i1; ++i) {
-          spmm_row<K>(M, z, t, i);
-          for (int c = 0; c < K; ++c) {
-            const Index j = i * K + c;
-            acc[c] += t[j] * s[j];
-            acc[K + c] += t[j] * t[j];
-          }
-        }
-      });
+      const auto ts =
+          reduce_rows<2 * K>(n, slots2, [&](Index i0, Index i1, std::array<double, 2 * K>& acc) {
+            for (Index i = i0; i < i1; ++i) {
+              spmm_row<K>(M, z, t, i);
+              for (int c = 0; c < K; ++c) {
+                const Index j = i * K + c;
+                acc[c] += t[j] * s[j];
+                acc[K + c] += t[j] * t[j];
+              }
+            }
+          });
       for (int c = 0; c < K; ++c) omega[c] = active[c] && ts[K + c] > 0.0 ? ts[c] / ts[K + c] : 0.0;
       // Pass 5: x += omega z, r = s - omega t, <rh, r> and max |r|.
-      const auto next = reduce_rows<2 * K>(n, slots2, [&](Index i0, Index i1, std::array<double, 2 * K>& acc) {
-        for (Index i = i0; i < i1; ++i)
-          for (int c = 0; c < K; ++c) {
-            const Index j = i * K + c;
-            x[j] += omega[c] * z[j];
-            r[j] = s[j] - omega[c] * t[j];
-            acc[c] += rh[j] * r[j];
-            acc[K + c] = std::max(acc[K + c], std::abs(r[j]));
-          }
-      });
+      const auto next =
+          reduce_rows<2 * K>(n, slots2, [&](Index i0, Index i1, std::array<double, 2 * K>& acc) {
+            for (Index i = i0; i < i1; ++i)
+              for (int c = 0; c < K; ++c) {
+                const Index j = i * K + c;
+                x[j] += omega[c] * z[j];
+                r[j] = s[j] - omega[c] * t[j];
+                acc[c] += rh[j] * r[j];
+                acc[K + c] = std::max(acc[K + c], std::abs(r[j]));
+              }
+          });
       // Sums add the thread maxima: an upper bound of max |r|, safe for stopping.
       any = false;
       for (int c = 0; c < K; ++c) {
@@ -257,7 +264,9 @@ bool block_bicgstab(const SpMat& M, const RowMat& B, RowMat& Xout, const std::ve
 
 }  // namespace
 
-SpMat policy_transition_matrix(const Cmdp& m, const Policy& pi) { return policy_matrix(m, pi, 0.0, 1.0); }
+SpMat policy_transition_matrix(const Cmdp& m, const Policy& pi) {
+  return policy_matrix(m, pi, 0.0, 1.0);
+}
 
 double relative_residual(const SpMat& M, const Vec& x, const Vec& b) {
   const Vec r = b - M * x;
@@ -275,12 +284,14 @@ class PolicySystem::Lu {
     int status = umfpack_di_symbolic(n, n, M.outerIndexPtr(), M.innerIndexPtr(), M.valuePtr(),
                                      &symbolic, control_, nullptr);
     if (status != UMFPACK_OK)
-      throw NumericalError("UMFPACK symbolic factorization failed (status " + std::to_string(status) + ")");
+      throw NumericalError("UMFPACK symbolic factorization failed (status " +
+                           std::to_string(status) + ")");
     status = umfpack_di_numeric(M.outerIndexPtr(), M.innerIndexPtr(), M.valuePtr(), symbolic,
                                 &numeric_, control_, nullptr);
     umfpack_di_free_symbolic(&symbolic);
     if (status != UMFPACK_OK)
-      throw NumericalError("UMFPACK numeric factorization failed (status " + std::to_string(status) + ")");
+      throw NumericalError("UMFPACK numeric factorization failed (status " +
+                           std::to_string(status) + ")");
   }
   ~Lu() { umfpack_di_free_numeric(&numeric_); }
   Lu(const Lu&) = delete;
@@ -291,7 +302,8 @@ class PolicySystem::Lu {
     const int sys = transposed ? UMFPACK_A : UMFPACK_At;
     const int status = umfpack_di_solve(sys, M_.outerIndexPtr(), M_.innerIndexPtr(), M_.valuePtr(),
                                         x.data(), b.data(), numeric_, control_, nullptr);
-    if (status != UMFPACK_OK) throw NumericalError("UMFPACK solve failed (status " + std::to_string(status) + ")");
+    if (status != UMFPACK_OK)
+      throw NumericalError("UMFPACK solve failed (status " + std::to_string(status) + ")");
     return x;
   }
 
@@ -305,8 +317,9 @@ PolicySystem::PolicySystem(const Cmdp& m, const Policy& pi, const SolveOptions& 
     : options_(options) {
   const auto t0 = Clock::now();
   M_ = policy_matrix(m, pi, 1.0, -m.gamma);
-  const bool use_lu = options.solver == SolverKind::LU ||
-                      (options.solver == SolverKind::Auto && m.num_states <= options.auto_lu_max_states);
+  const bool use_lu =
+      options.solver == SolverKind::LU ||
+      (options.solver == SolverKind::Auto && m.num_states <= options.auto_lu_max_states);
   report_.solver = use_lu ? SolverKind::LU : SolverKind::Krylov;
   if (use_lu) ensure_lu();
   report_.seconds += seconds_since(t0);
@@ -377,8 +390,10 @@ Mat PolicySystem::solve_krylov(const Mat& B, bool transposed) {
     for (Index c = 0; c < k; ++c)
       target[c] = options_.tolerance * std::max(1.0, Bk.col(c).lpNorm<Eigen::Infinity>());
     RowMat Xk = RowMat::Zero(B.rows(), k);
-    const bool ok = k == 2 ? block_bicgstab<2>(M, Bk, Xk, target, options_.krylov_max_iterations, report_.iterations)
-                           : block_bicgstab<1>(M, Bk, Xk, target, options_.krylov_max_iterations, report_.iterations);
+    const bool ok = k == 2 ? block_bicgstab<2>(M, Bk, Xk, target, options_.krylov_max_iterations,
+                                               report_.iterations)
+                           : block_bicgstab<1>(M, Bk, Xk, target, options_.krylov_max_iterations,
+                                               report_.iterations);
     if (!ok || !Xk.allFinite()) {
       // BiCGSTAB stalled: fall back to LU from here on, and say so in the report.
       report_.fell_back = true;

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <ostream>
 #include <stdexcept>
 
@@ -22,7 +22,8 @@ bool looks_numeric(const std::string& s) {
 }  // namespace
 
 void TextTable::add_row(std::vector<std::string> row) {
-  if (row.size() != header_.size()) throw std::logic_error("TextTable: row width differs from header");
+  if (row.size() != header_.size())
+    throw std::logic_error("TextTable: row width differs from header");
   rows_.push_back(std::move(row));
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "lib/error.hpp"
+#include "lib/table.hpp"
 
 namespace mice::proofs {
 
@@ -101,6 +102,19 @@ bool expected_failure(const std::vector<VariantSummary>& summaries) {
   for (const VariantSummary& s : summaries)
     if (s.info().expected_to_hold && s.failures > 0) return true;
   return false;
+}
+
+void print_table(const std::vector<VariantSummary>& summaries, std::ostream& out) {
+  TextTable t({"check", "variant", "expected", "instances", "skipped", "failures", "min slack",
+               "instance"});
+  for (const VariantSummary& s : summaries) {
+    const bool run = s.check->available;
+    t.add_row({s.check->name, s.info().name, s.info().expected_to_hold ? "holds" : "may fail",
+               run ? std::to_string(s.instances) : "-", run ? std::to_string(s.skipped) : "-",
+               run ? std::to_string(s.failures) : "-",
+               run ? fmt_g(s.min_slack, 4) : "not yet available", run ? s.min_id : ""});
+  }
+  t.print(out);
 }
 
 }  // namespace mice::proofs

@@ -1,6 +1,8 @@
 // Running checks over many instances: per-variant counts, failures and tightest cases.
 #pragma once
 
+#include <iosfwd>
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -41,6 +43,10 @@ void record(VariantSummary& s, const Outcome& o, const Instance& x);
 /// Runs every check in `options` on the random and built-in instances. Summaries
 /// come in registry order, one per variant; unavailable checks get instances = 0.
 std::vector<VariantSummary> run_suite(const SuiteOptions& options);
+
+/// Prints the summary table: check, variant, expected, instances, skipped (statement
+/// not applicable), failures, smallest slack and the instance that gave it.
+void print_table(const std::vector<VariantSummary>& summaries, std::ostream& out);
 
 /// Runs every variant of `check` on one instance (throws InputError for an unavailable check).
 std::vector<Outcome> run_check(const Check& check, const Instance& x);

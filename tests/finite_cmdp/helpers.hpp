@@ -10,7 +10,8 @@
 namespace mice::cmdp::testing {
 
 /// A small random model (Garnet) with a fixed seed.
-inline Cmdp small_garnet(std::uint64_t seed, Index S = 12, Index A = 3, Index b = 4, double gamma = 0.9) {
+inline Cmdp small_garnet(std::uint64_t seed, Index S = 12, Index A = 3, Index b = 4,
+                         double gamma = 0.9) {
   GarnetParams p;
   p.states = S;
   p.actions = A;

@@ -37,9 +37,12 @@ TEST_CASE("evaluation equals a dense LU solve and value iteration", "[evaluate]"
       REQUIRE(e.report.residual <= 1e-10);
       const Vec rR = policy_average(pi, m.R), rC = policy_average(pi, m.C);
       // The dense solve has its own round-off: allow 1e-13 on top of our bound.
-      CHECK((e.V_R - dense_values(m, pi, m.R)).lpNorm<Eigen::Infinity>() <= error_bound(m, e.report.residual, rR) + 1e-13);
-      CHECK((e.V_C - dense_values(m, pi, m.C)).lpNorm<Eigen::Infinity>() <= error_bound(m, e.report.residual, rC) + 1e-13);
-      CHECK((e.V_R - iterate_values(m, pi, m.R)).lpNorm<Eigen::Infinity>() <= error_bound(m, e.report.residual, rR) + 1e-12);
+      CHECK((e.V_R - dense_values(m, pi, m.R)).lpNorm<Eigen::Infinity>() <=
+            error_bound(m, e.report.residual, rR) + 1e-13);
+      CHECK((e.V_C - dense_values(m, pi, m.C)).lpNorm<Eigen::Infinity>() <=
+            error_bound(m, e.report.residual, rC) + 1e-13);
+      CHECK((e.V_R - iterate_values(m, pi, m.R)).lpNorm<Eigen::Infinity>() <=
+            error_bound(m, e.report.residual, rR) + 1e-12);
     }
   }
 }
@@ -76,7 +79,8 @@ TEST_CASE("occupancy sums to one and solves the transposed system", "[evaluate]"
     const Vec lhs = e.occupancy - m.gamma * Ppi.transpose() * e.occupancy;
     CHECK((lhs - (1.0 - m.gamma) * m.rho).lpNorm<Eigen::Infinity>() <= 1e-10);
     // J = <d, r_pi> / (1 - gamma), the occupancy form of the return (eq. 49).
-    CHECK(e.occupancy.dot(policy_average(pi, m.R)) / (1.0 - m.gamma) == Approx(e.J_R).epsilon(1e-10));
+    CHECK(e.occupancy.dot(policy_average(pi, m.R)) / (1.0 - m.gamma) ==
+          Approx(e.J_R).epsilon(1e-10));
   }
 }
 
@@ -101,7 +105,8 @@ TEST_CASE("LU and BiCGSTAB agree on a grid within their residual bounds", "[eval
   // Occupancies: ||M^-T||_1 = ||M^-1||_inf <= 1/(1-gamma), so the 1-norm error is
   // bounded by the 1-norms of the two residuals, computed here independently.
   const SpMat Mt = SpMat(SpMat(Eigen::MatrixXd::Identity(m.num_states, m.num_states).sparseView()) -
-                         m.gamma * policy_transition_matrix(m, pi)).transpose();
+                         m.gamma * policy_transition_matrix(m, pi))
+                       .transpose();
   const Vec b0 = (1.0 - m.gamma) * m.rho;
   const double r1 = (b0 - Mt * a.occupancy).lpNorm<1>() + (b0 - Mt * b.occupancy).lpNorm<1>();
   CHECK((a.occupancy - b.occupancy).lpNorm<1>() <= r1 / (1.0 - m.gamma) + 1e-15);

@@ -108,7 +108,8 @@ TEST_CASE("truncated and missing files are reported with their position", "[io]"
     load_model(path);
     FAIL("truncated file accepted");
   } catch (const InputError& e) {
-    CHECK_THAT(std::string(e.what()), Catch::Contains(path + ":") && Catch::Contains("invalid JSON"));
+    CHECK_THAT(std::string(e.what()),
+               Catch::Contains(path + ":") && Catch::Contains("invalid JSON"));
   }
   std::filesystem::remove(path);
   try {

@@ -23,7 +23,8 @@ TEST_CASE("Q*_C from policy iteration equals value iteration", "[optimal]") {
 TEST_CASE("the optimal value satisfies the Bellman optimality equation", "[optimal]") {
   const Cmdp m = small_garnet(9, 25, 4, 3, 0.95);
   const OptimalSolution sol = min_cost(m);
-  for (Index s = 0; s < m.num_states; ++s) CHECK(sol.Q.row(s).minCoeff() == Approx(sol.V[s]).margin(1e-12));
+  for (Index s = 0; s < m.num_states; ++s)
+    CHECK(sol.Q.row(s).minCoeff() == Approx(sol.V[s]).margin(1e-12));
   CHECK((q_from_v(m, m.C, sol.V) - sol.Q).cwiseAbs().maxCoeff() <= 1e-13);
 }
 

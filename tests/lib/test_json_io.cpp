@@ -27,7 +27,8 @@ TEST_CASE("syntax errors report line and column", "[json]") {
     std::ofstream out(path);
     out << "{\n  \"a\": 1,\n  \"b\": ]\n}\n";
   }
-  CHECK_THROWS_WITH(read_json_file(path), Catch::Contains(path + ":3:8") && Catch::Contains("invalid JSON"));
+  CHECK_THROWS_WITH(read_json_file(path),
+                    Catch::Contains(path + ":3:8") && Catch::Contains("invalid JSON"));
   fs::remove_all(d);
 }
 
@@ -49,8 +50,10 @@ TEST_CASE("atomic writes replace the file and leave no temporary behind", "[json
 TEST_CASE("json_get names the missing or mistyped field", "[json]") {
   const Json j = Json::parse(R"({"gamma": 0.9, "name": "x"})");
   CHECK(json_get<double>(j, "gamma", "cfg") == 0.9);
-  CHECK_THROWS_WITH(json_get<double>(j, "delta", "cfg"), Catch::Contains("cfg.delta") && Catch::Contains("missing"));
-  CHECK_THROWS_WITH(json_get<double>(j, "name", "cfg"), Catch::Contains("cfg.name") && Catch::Contains("wrong type"));
+  CHECK_THROWS_WITH(json_get<double>(j, "delta", "cfg"),
+                    Catch::Contains("cfg.delta") && Catch::Contains("missing"));
+  CHECK_THROWS_WITH(json_get<double>(j, "name", "cfg"),
+                    Catch::Contains("cfg.name") && Catch::Contains("wrong type"));
 }
 
 TEST_CASE("derived seeds are distinct and reproducible", "[rng]") {
