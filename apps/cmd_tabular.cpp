@@ -267,7 +267,14 @@ void add_qlearn(CLI::App& cmdp, Action& action) {
       p.intrinsic = intrinsic_source_from_string(a->intrinsic, "--intrinsic");
       p.clock = decay_clock_from_string(a->clock, "--clock");
       MemorySource source;
-      for (const std::string& kv : a->cost) cost::apply_assignment(source.cost, kv);
+      for (const std::string& kv : a->cost) {
+        // h and gamma_I of the learner come from --h and --gamma-I; say so, never ignore.
+        const std::string key = kv.substr(0, kv.find('='));
+        if (key == "h" || key == "gamma_I")
+          throw InputError("--cost " + key, "set by the learner's own flag " +
+                                                std::string(key == "h" ? "--h" : "--gamma-I"));
+        cost::apply_assignment(source.cost, kv);
+      }
       cost::validate(source.cost);
       if (source.cost.variant != cost::Variant::Paper)
         throw InputError("cost.variant", "the tabular memory source implements the paper variant");

@@ -78,6 +78,11 @@ case "$case_name" in
     echo '{"format":"mice-policy","version":1,"states":4,"actions":2,"probabilities":[[1,0],[0.5,0.6],[1,0],[0,1]]}' >"$work/p.json"
     expect 2 "probabilities\[1\].*sum" "$mice" cmdp solve "$work/ok.json" --policy "$work/p.json"
     expect 2 "unknown solver" "$mice" cmdp solve "$work/ok.json" --solver magic
+    # Unknown tasks and versions, and cost keys that belong to the learner's own flags.
+    expect 2 "unknown task 'Foo-v0'" "$mice" bench env --task Foo-v0 --steps 10
+    expect 2 "unknown version 'v3'" "$mice" bench env --task SafetyHopperVelocity-v3 --steps 10
+    expect 2 "own flag --h" "$mice" cmdp qlearn "$work/ok.json" --intrinsic memory --cost h=2
+    expect 2 "cost.capacity" "$mice" cmdp qlearn "$work/ok.json" --intrinsic memory --cost capacity=0
     # A failed optimum run leaves an existing policy file untouched.
     echo keep >"$work/keep.json"
     expect 2 "cannot open" "$mice" cmdp optimum "$work/none.json" --policy-out "$work/keep.json"
