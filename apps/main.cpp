@@ -8,6 +8,7 @@
 
 #include "apps/commands.hpp"
 #include "lib/error.hpp"
+#include "lib/version.hpp"
 
 namespace mice::app {
 
@@ -52,7 +53,7 @@ int main(int argc, char** argv) {
   mice::app::use_huge_pages(argv);
   CLI::App root{"mice: memory-driven intrinsic cost estimation for constrained RL"};
   root.require_subcommand(1);
-  root.set_version_flag("--version", std::string("mice 0.1.0 (") + MICE_GIT_REVISION + ")");
+  root.set_version_flag("--version", std::string("mice 0.1.0 (") + mice::git_revision() + ")");
   mice::app::Action action;
   for (auto add : mice::app::registered_commands()) add(root, action);
 
