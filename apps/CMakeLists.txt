@@ -3,7 +3,7 @@
 file(GLOB MICE_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(mice main.cpp ${MICE_COMMAND_SOURCES})
 target_link_libraries(mice PRIVATE mice_cmdp CLI11::CLI11)
-foreach(lib mice_nn mice_cost mice_tabular mice_deep mice_proofs)
+foreach(lib mice_nn mice_cost mice_tabular mice_deep mice_proofs mice_plot)
   if(TARGET ${lib})
     target_link_libraries(mice PRIVATE ${lib})
   endif()

@@ -1,0 +1,146 @@
+// mice_plot: every function writes a real PNG; gnuplot failures leave no file.
+#include <unistd.h>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "lib/error.hpp"
+#include "lib/plot/plot.hpp"
+
+namespace fs = std::filesystem;
+using namespace mice;
+using namespace mice::plot;
+
+namespace {
+
+// A fresh empty folder for one test case.
+fs::path scratch(const std::string& name) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("mice-test-plot-" + std::to_string(::getpid()) + "-" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// True when `path` starts with the 8-byte PNG signature and is larger than `min_bytes`.
+bool is_png(const fs::path& path, std::uintmax_t min_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[8] = {};
+  in.read(reinterpret_cast<char*>(head), 8);
+  const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  return in.gcount() == 8 && std::equal(head, head + 8, signature) &&
+         fs::file_size(path) > min_bytes;
+}
+
+// Number of entries in a folder (a failed run must not leave a temporary file behind).
+std::size_t entries(const fs::path& dir) {
+  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), {}));
+}
+
+// Skips the calling test case when gnuplot is missing.
+#define REQUIRE_GNUPLOT()                           \
+  if (!gnuplot_available()) {                       \
+    WARN("gnuplot is not installed: test skipped"); \
+    SUCCEED();                                      \
+    return;                                         \
+  }
+
+}  // namespace
+
+TEST_CASE("heatmap writes a PNG, with and without labels", "[plot]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("heatmap");
+  RowMat v(3, 4);
+  for (Index y = 0; y < 3; ++y)
+    for (Index x = 0; x < 4; ++x) v(y, x) = std::sin(double(x + 2 * y));
+  heatmap(v, "plain", (dir / "plain.png").string());
+  std::vector<std::string> labels(12, "\u2191");
+  labels[5] = "\u2192";
+  heatmap(v, "labels", (dir / "labels.png").string(), labels);
+  CHECK(is_png(dir / "plain.png", 2000));
+  CHECK(is_png(dir / "labels.png", 2000));
+  // Labels add ink: the labelled picture differs from the plain one.
+  CHECK(fs::file_size(dir / "plain.png") != fs::file_size(dir / "labels.png"));
+  CHECK(entries(dir) == 2);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("heatmap accepts a constant grid and rejects bad input", "[plot]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("heatmap-bad");
+  heatmap(RowMat::Constant(2, 2, 1.5), "constant", (dir / "c.png").string());
+  CHECK(is_png(dir / "c.png", 1000));
+  CHECK_THROWS_AS(heatmap(RowMat::Zero(2, 2), "t", (dir / "x.png").string(), {"a"}), InputError);
+  RowMat bad = RowMat::Zero(2, 2);
+  bad(1, 0) = std::nan("");
+  CHECK_THROWS_AS(heatmap(bad, "t", (dir / "x.png").string()), InputError);
+  CHECK(entries(dir) == 1);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("line_plot writes a PNG on linear and log axes", "[plot]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("line");
+  Series a{"squares", {}, {}}, b{"linear", {}, {}};
+  for (int i = 1; i <= 100; ++i) {
+    a.x.push_back(i);
+    a.y.push_back(double(i) * i);
+    b.x.push_back(i);
+    b.y.push_back(i);
+  }
+  line_plot({a, b}, {"x", "y", false, false}, "linear", (dir / "lin.png").string());
+  line_plot({a, b}, {"x", "y", true, true}, "log-log", (dir / "log.png").string());
+  CHECK(is_png(dir / "lin.png", 2000));
+  CHECK(is_png(dir / "log.png", 2000));
+  Series zero{"zero", {0.0}, {1.0}};
+  CHECK_THROWS_AS(line_plot({zero}, {"", "", true, false}, "t", (dir / "x.png").string()),
+                  InputError);
+  CHECK_THROWS_AS(
+      line_plot({Series{"short", {1.0, 2.0}, {1.0}}}, {}, "t", (dir / "x.png").string()),
+      InputError);
+  CHECK(entries(dir) == 2);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("histogram counts match a hand count and the PNG is written", "[plot]") {
+  // Bins of [0, 4] in 4: [0,1) [1,2) [2,3) [3,4]; 4.0 falls in the closed last bin.
+  const std::vector<double> values = {0.0, 0.5, 1.0, 2.5, 2.9, 3.0, 4.0};
+  CHECK(histogram_counts(values, 4) == std::vector<Index>{2, 1, 2, 2});
+  CHECK(histogram_counts({7.0, 7.0}, 3) == std::vector<Index>{2, 0, 0});
+  CHECK_THROWS_AS(histogram_counts(values, 0), InputError);
+  CHECK_THROWS_AS(histogram_counts({}, 3), InputError);
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("hist");
+  histogram(values, 4, "hist", (dir / "h.png").string());
+  CHECK(is_png(dir / "h.png", 1000));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a failing gnuplot gives InputError and leaves no file", "[plot]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("fail");
+  RowMat v = RowMat::Identity(2, 2);
+
+  // gnuplot cannot open its output in a missing folder.
+  const fs::path missing = dir / "no-such-folder" / "x.png";
+  CHECK_THROWS_AS(heatmap(v, "t", missing.string()), InputError);
+  CHECK_FALSE(fs::exists(missing.parent_path()));
+
+  // A "gnuplot" that fails without drawing anything.
+  PlotOptions failing;
+  failing.gnuplot = "false";
+  CHECK_THROWS_AS(heatmap(v, "t", (dir / "f.png").string(), {}, failing), InputError);
+  CHECK_THROWS_AS(histogram({1.0, 2.0}, 2, "t", (dir / "h.png").string(), failing), InputError);
+  CHECK(entries(dir) == 0);
+
+  // A missing program is reported, not run.
+  PlotOptions absent;
+  absent.gnuplot = "mice-no-such-gnuplot";
+  CHECK_FALSE(gnuplot_available(absent));
+  CHECK_THROWS_WITH(
+      line_plot({Series{"s", {1.0}, {1.0}}}, {}, "t", (dir / "l.png").string(), absent),
+      Catch::Contains("not found"));
+  CHECK(entries(dir) == 0);
+  fs::remove_all(dir);
+}
