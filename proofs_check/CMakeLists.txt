@@ -6,4 +6,4 @@ add_library(mice_proofs
   suite.cpp
   trust_region.cpp
 )
-target_link_libraries(mice_proofs PUBLIC mice_cmdp PRIVATE NLopt::nlopt)
+target_link_libraries(mice_proofs PUBLIC mice_cmdp PRIVATE mice_tabular NLopt::nlopt)

@@ -1,10 +1,12 @@
 #include "proofs_check/checks.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
+#include "finite_cmdp/learning/experiments.hpp"
 #include "lib/error.hpp"
 #include "proofs_check/trust_region.hpp"
 
@@ -206,10 +208,89 @@ std::vector<Outcome> run_cpo_bound(const Instance& x, const Exact& e) {
   return run_bounds(x, e, {{false, true, 0}, {false, false, 0}});
 }
 
+// The learners' seed from the instance id (FNV-1a), so a saved case replays the same run.
+std::uint64_t id_seed(const std::string& id) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const unsigned char c : id) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+// Relative tolerance of eq. 30 (the one of `mice cmdp lemma2`): rounding of a few hundred
+// terms of size max(1, max|Q*_C|).
+constexpr double kLemma2Tolerance = 1e-12;
+
+// Updates per pair of the lemma-2 learners: short, so the suite stays fast (each pair then
+// holds about this many recorded updates and gives up to M identities per start point).
+constexpr Index kLemma2UpdatesPerPair = 40;
+
+// lemma2, eq. 30, on the instance's model with check_lemma2's learners (constant step,
+// c^I = h gamma_I^k g): the printed t_n along sampled updates, t_n from the target the
+// update used (the proof's step 32), and the printed t_n along printed-bootstrap updates.
+std::vector<Outcome> run_lemma2(const Instance& x, const Exact&) {
+  cmdp::Lemma2Params p;
+  const Index pairs = x.model.num_states * x.model.num_actions;
+  p.updates = kLemma2UpdatesPerPair * pairs;
+  p.max_records = kLemma2UpdatesPerPair;
+  p.h = x.h;
+  p.seed = id_seed(x.id);
+  const cmdp::Lemma2Result r = cmdp::check_lemma2(x.model, p);
+  std::vector<Outcome> out;
+  for (const double rel : {r.rel_printed_sampled, r.rel_proof_form, r.rel_printed_expected}) {
+    out.push_back(identity(rel, 0.0, kLemma2Tolerance, r.residual));
+    out.back().applicable = r.pairs > 0;
+  }
+  return out;
+}
+
+// Theorem 3 runs on every tenth instance of a stream (ids ending in ":N" with N % 10 == 0)
+// and on every instance without such an index (a file, a hand-made instance), when
+// gamma <= kTheorem3MaxGamma: nearer 1, a 100x drop needs far longer runs than the suite's.
+constexpr double kTheorem3MaxGamma = 0.95;
+bool theorem3_applies(const Instance& x) {
+  if (x.model.gamma > kTheorem3MaxGamma) return false;
+  const std::size_t colon = x.id.rfind(':');
+  const std::string tail = colon == std::string::npos ? "" : x.id.substr(colon + 1);
+  if (tail.empty() ||
+      !std::all_of(tail.begin(), tail.end(), [](unsigned char c) { return std::isdigit(c) != 0; }))
+    return true;
+  return std::stoull(tail) % 10 == 0;
+}
+
+// Updates per pair of each theorem-3 run: enough for a 100x drop at gamma <= 0.95 on the
+// suite's sizes (the smallest drop over seeds 1-5 and 11 was 169), short
+// enough for the suite (spec: Robbins-Monro steps, uniform exploration).
+constexpr Index kTheorem3UpdatesPerPair = 150000;
+
+// theorem3, eq. 66, with run_converge: the decaying run's error drop against the required
+// 100x (inequality 100 <= drop), and the gamma_I = 1 control, which should end near Q*_EI (the
+// optimum for c^E + h g) rather than Q*_C: ||Q_t - Q*_EI|| <= min(0.1 ||Q*_EI - Q*_C||, ||Q_t -
+// Q*_C||) (run_converge's verdict; it may fail when the gap is within a short run's noise).
+std::vector<Outcome> run_theorem3(const Instance& x, const Exact&) {
+  if (!theorem3_applies(x)) {
+    std::vector<Outcome> skip(2);
+    for (Outcome& o : skip) o.applicable = false;
+    return skip;
+  }
+  cmdp::ConvergeParams p;
+  p.updates = kTheorem3UpdatesPerPair * x.model.num_states * x.model.num_actions;
+  p.samples = 12;
+  p.h = x.h;
+  p.seed = id_seed(x.id);
+  const cmdp::ConvergeResult r = cmdp::run_converge(x.model, p);
+  // The drop is taken from max(1, initial error): Q_0 = 0 may already equal Q*_C (every
+  // state reaches a zero-cost loop), and then the run must still end near Q*_C.
+  const double drop =
+      std::max(1.0, r.decaying.initial()) / std::max(1e-300, r.decaying.final_error());
+  const Outcome decaying = inequality(p.required_drop, drop, 0.0, r.residual);
+  const double e_ei = r.control_to_qei.final_error();
+  Outcome control = inequality(e_ei, std::min(0.1 * r.optima_gap, r.control_to_qc.final_error()),
+                               0.0, r.residual);
+  control.holds = r.control_converged_to_ei;
+  return {decaying, control};
+}
+
 // The registry, built once.
 std::vector<Check> make_registry() {
-  const std::string needs_learner =
-      "needs the tabular Q-learning of finite_cmdp/learning (not yet available)";
   std::vector<Check> r;
   r.push_back({"pdl",
                "eq. 17",
@@ -233,13 +314,18 @@ std::vector<Check> make_registry() {
                "",
                {{"printed", "J_C(pi') - J_C(pi) = E_{tau|pi'}[sum_t g^t A^EI] - I", true}},
                run_lemma4});
-  r.push_back({"lemma2",
-               "eq. 30",
-               Kind::Identity,
-               false,
-               needs_learner,
-               {{"printed", "bias recursion of the extrinsic-intrinsic update", true}},
-               nullptr});
+  r.push_back(
+      {"lemma2",
+       "eq. 30",
+       Kind::Identity,
+       true,
+       "max over pairs, m and n of |lhs - rhs| of eq. 30 / max(1, max|Q*_C|), constant step, "
+       "40 updates per pair (check_lemma2)",
+       {{"printed", "eq. 30 with t_n = c^E + c^I + g min_a' E_s'[Q_n(s',a')] - Q*, sampled updates",
+         false},
+        {"proof_form", "eq. 30 with t_n from the target the sampled update used (eq. 32)", true},
+        {"printed_expected", "eq. 30 as printed, updates bootstrapping on min_a' E_s'[Q_n]", true}},
+       run_lemma2});
   r.push_back(
       {"ci_bounds",
        "sec. 4.2, eq. 72",
@@ -291,13 +377,23 @@ std::vector<Check> make_registry() {
          "J_C(pi_{k+1}) <= d + sqrt(2 delta) g eps_C/(1-g)^2, eps_C from A_C^{pi_k} (CPO)", true},
         {"eps_next", "eps_C from A_C^{pi_{k+1}} (then eps_C = 0)", false}},
        run_cpo_bound});
-  r.push_back({"theorem3",
-               "eq. 66",
-               Kind::Convergence,
-               false,
-               needs_learner,
-               {{"printed", "tabular extrinsic-intrinsic Q-learning converges to Q*_C", true}},
-               nullptr});
+  r.push_back(
+      {"theorem3",
+       "eq. 66",
+       Kind::Convergence,
+       true,
+       "run_converge, 1.5e5 updates per pair, seed from the id, on every tenth instance with "
+       "gamma <= 0.95 (the others are skipped); "
+       "lhs/rhs: required and achieved drop, or control error and its bound",
+       {{"printed",
+         "Q-learning with c^I = h gamma_I^k g, gamma_I = 0.99, converges to Q*_C: "
+         "max(1, initial error) / final error >= 100",
+         true},
+        {"control_ei",
+         "with gamma_I = 1 it converges to Q*_EI of c^E + h g instead: ||Q - Q*_EI|| <= "
+         "min(0.1 ||Q*_EI - Q*_C||, ||Q - Q*_C||)",
+         false}},
+       run_theorem3});
   return r;
 }
 

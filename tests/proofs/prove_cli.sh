@@ -27,6 +27,8 @@ expect() {
 expect 0 "theorem1 +cpo_supported" "$mice" prove --instances 20 --builtin 2 --json "$work/p.json" --out "$work/out"
 expect 0 '"min_slack"' cat "$work/p.json"
 expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/lemma1-printed-tightest.json"
+expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/lemma2-proof_form-tightest.json"
+expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/theorem3-printed-tightest.json"
 expect 2 "unknown check 'nope'" "$mice" prove --checks pdl,nope
 expect 2 "--instances: must be a positive" "$mice" prove --instances 0
 expect 2 "--instances: must be a positive" "$mice" prove --instances -3

@@ -144,8 +144,7 @@ TEST_CASE("registry: the nine checks of the spec, unknown names rejected") {
   CHECK_THROWS_AS(parse_check_list("pdl,nope"), InputError);
   CHECK(parse_check_list("pdl,lemma1,pdl").size() == 2);
   CHECK(parse_check_list("all").size() == 9);
-  CHECK_THROWS_AS(run_check(find_check("theorem3"), one_state(0.5, 0.5, 0, 0)), InputError);
-  CHECK_THROWS_AS(run_check(find_check("lemma2"), one_state(0.5, 0.5, 0, 0)), InputError);
+  for (const Check& c : registry()) CHECK(c.available);
 }
 
 TEST_CASE(
@@ -174,4 +173,68 @@ TEST_CASE("theorem2 is not applicable when problem 9 has no feasible point") {
   Instance x = one_state(0.3, 0.9, 0.1, 0.25, 0.6, 0.8);
   x.model.threshold = 0.0;  // J_C >= 0.5 / (1 - 0.8) for every policy
   for (const Outcome& o : run("theorem2", x)) CHECK_FALSE(o.applicable);
+}
+
+namespace {
+
+// Two states, every action moving to either state with probability 1/2: min_a' E_s'[Q]
+// and min_a' Q(s'_n, a') differ on most updates.
+Instance two_state_uniform() {
+  Instance x = one_state(0.3, 0.9, 0.1, 0.25, 0.6, 0.8);
+  cmdp::Cmdp& m = x.model;
+  m.num_states = 2;
+  m.P.resize(4, 2);
+  std::vector<Triplet> t;
+  for (int sa = 0; sa < 4; ++sa)
+    for (int s = 0; s < 2; ++s) t.push_back({sa, s, 0.5});
+  m.P.setFromTriplets(t.begin(), t.end());
+  m.R = RowMat::Constant(2, 2, 0.5);
+  m.C = RowMat(2, 2);
+  m.C << 0.5, 2.0, 1.0, 0.0;
+  m.rho = Vec::Constant(2, 0.5);
+  x.pi = cmdp::Policy::Constant(2, 2, 0.5);
+  x.pi_next = x.pi;
+  x.intrinsic = RowMat::Constant(2, 2, 0.1);
+  x.id = "two_state_uniform";
+  return x;
+}
+
+}  // namespace
+
+TEST_CASE("lemma2: on one state (deterministic successor) all three forms of eq. 30 hold") {
+  // With one successor, E_s'[Q_n(s', a')] = Q_n(s'_n, a'): the printed t_n is the target
+  // the update used, so even the form expected to fail is an identity here.
+  const auto o = run("lemma2", OneState{}.x);
+  REQUIRE(o.size() == 3);
+  for (const Outcome& v : o) {
+    CHECK(v.applicable);
+    CHECK(v.holds);
+    CHECK(v.lhs <= 1e-13);
+  }
+}
+
+TEST_CASE("lemma2: sampled successors break the printed t_n, not the proof form") {
+  const auto o = run("lemma2", two_state_uniform());
+  REQUIRE(o.size() == 3);
+  CHECK_FALSE(o[0].holds);
+  CHECK(o[0].lhs > 1e-3);
+  CHECK(o[1].holds);
+  CHECK(o[2].holds);
+  CHECK_FALSE(find_check("lemma2").variants[0].expected_to_hold);
+}
+
+TEST_CASE("theorem3: one state converges to Q*_C; the control to Q*_EI; every tenth id runs") {
+  const auto o = run("theorem3", OneState{}.x);
+  REQUIRE(o.size() == 2);
+  CHECK(o[0].applicable);
+  CHECK(o[0].holds);
+  CHECK(o[0].rhs >= 100.0);
+  CHECK(o[1].holds);
+  CHECK(o[1].lhs <= o[1].rhs);
+
+  Instance x = OneState{}.x;
+  x.id = "random:1:13";
+  for (const Outcome& v : run("theorem3", x)) CHECK_FALSE(v.applicable);
+  x.id = "random:1:20";
+  for (const Outcome& v : run("theorem3", x)) CHECK(v.applicable);
 }
