@@ -7,26 +7,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 failures=0
 
-# expect STATUS PATTERN CMD...: run CMD, require exit STATUS and PATTERN in its output.
-expect() {
-  local status=$1 pattern=$2
-  shift 2
-  local out rc
-  out=$("$@" 2>&1)
-  rc=$?
-  if [ "$rc" -ne "$status" ]; then
-    echo "FAIL: '$*' exited $rc, expected $status"; echo "$out" | head -5; failures=$((failures + 1))
-  elif ! grep -qE -- "$pattern" <<<"$out"; then
-    echo "FAIL: '$*' output lacks /$pattern/"; echo "$out" | head -5; failures=$((failures + 1))
-  else
-    echo "ok: $* -> $rc"
-  fi
-}
-
-# no_file PATH: the failed command must not have written PATH.
-no_file() {
-  if [ -e "$1" ]; then echo "FAIL: $1 was written"; failures=$((failures + 1)); fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/expect.sh"
 
 case "$case_name" in
   demo)

@@ -8,21 +8,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 failures=0
 
-# expect STATUS PATTERN CMD...: run CMD, require exit STATUS and PATTERN in its output.
-expect() {
-  local status=$1 pattern=$2
-  shift 2
-  local out rc
-  out=$("$@" 2>&1)
-  rc=$?
-  if [ "$rc" -ne "$status" ]; then
-    echo "FAIL: '$*' exited $rc, expected $status"; echo "$out" | head -5; failures=$((failures + 1))
-  elif ! grep -qE -- "$pattern" <<<"$out"; then
-    echo "FAIL: '$*' output lacks /$pattern/"; echo "$out" | head -5; failures=$((failures + 1))
-  else
-    echo "ok: $* -> $rc"
-  fi
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../cli/expect.sh"
 
 expect 0 "theorem1 +cpo_supported" "$mice" prove --instances 20 --builtin 2 --json "$work/p.json" --out "$work/out"
 expect 0 '"min_slack"' cat "$work/p.json"

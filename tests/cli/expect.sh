@@ -1,0 +1,23 @@
+# expect.sh: shared helpers of the shell tests of the mice command line (sourced).
+# The caller keeps a counter `failures`, starting at 0.
+
+# expect STATUS PATTERN CMD...: run CMD, require exit STATUS and PATTERN in its output.
+expect() {
+  local status=$1 pattern=$2
+  shift 2
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  if [ "$rc" -ne "$status" ]; then
+    echo "FAIL: '$*' exited $rc, expected $status"; echo "$out" | head -5; failures=$((failures + 1))
+  elif ! grep -qE -- "$pattern" <<<"$out"; then
+    echo "FAIL: '$*' output lacks /$pattern/"; echo "$out" | head -5; failures=$((failures + 1))
+  else
+    echo "ok: $* -> $rc"
+  fi
+}
+
+# no_file PATH: a failed command must not have written PATH.
+no_file() {
+  if [ -e "$1" ]; then echo "FAIL: $1 was written"; failures=$((failures + 1)); fi
+}
