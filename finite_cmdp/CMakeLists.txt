@@ -1,4 +1,4 @@
-# finite_cmdp: the model, exact solves, generators (learners come with the tabular issue).
+# finite_cmdp: the model, exact solves, generators, the exact problem-9 trust-region solver.
 add_library(mice_cmdp
   constrained.cpp
   evaluate.cpp
@@ -7,8 +7,9 @@ add_library(mice_cmdp
   model.cpp
   optimal.cpp
   solver.cpp
+  trust_region.cpp
 )
-target_link_libraries(mice_cmdp PUBLIC mice_lib PRIVATE mice_umfpack)
+target_link_libraries(mice_cmdp PUBLIC mice_lib PRIVATE mice_umfpack NLopt::nlopt)
 
 # Tabular learners (eq. 6 Q-learning, tabular CPO/PIDLag) live in learning/.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning/CMakeLists.txt)

@@ -4,6 +4,5 @@ add_library(mice_proofs
   exact.cpp
   instance.cpp
   suite.cpp
-  trust_region.cpp
 )
-target_link_libraries(mice_proofs PUBLIC mice_cmdp PRIVATE mice_tabular NLopt::nlopt)
+target_link_libraries(mice_proofs PUBLIC mice_cmdp PRIVATE mice_tabular)

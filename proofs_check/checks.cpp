@@ -8,7 +8,7 @@
 
 #include "finite_cmdp/learning/experiments.hpp"
 #include "lib/error.hpp"
-#include "proofs_check/trust_region.hpp"
+#include "finite_cmdp/trust_region.hpp"
 
 namespace mice::proofs {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "proofs_check/exact.hpp"
-#include "proofs_check/trust_region.hpp"
+#include "finite_cmdp/trust_region.hpp"
 #include "tests/proofs/fixtures.hpp"
 
 using namespace mice;

@@ -1,4 +1,4 @@
-#include "proofs_check/trust_region.hpp"
+#include "finite_cmdp/trust_region.hpp"
 
 #include <algorithm>
 #include <cmath>
