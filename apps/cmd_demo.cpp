@@ -1,11 +1,18 @@
-// `mice demo` (what `make run` runs): the teaching gridworld, solved exactly.
+// `mice demo` (what `make run` runs): the teaching gridworld solved exactly, learned by
+// the four tabular safe policy optimizers, the paper's statements checked, and the
+// pictures (gnuplot PNG) written into an output folder.
+#include <chrono>
+#include <filesystem>
 #include <iostream>
+#include <memory>
 
 #include "apps/commands.hpp"
 #include "finite_cmdp/constrained.hpp"
 #include "finite_cmdp/evaluate.hpp"
 #include "finite_cmdp/generators.hpp"
+#include "finite_cmdp/learning/pictures.hpp"
 #include "finite_cmdp/optimal.hpp"
+#include "lib/error.hpp"
 #include "lib/table.hpp"
 #include "proofs_check/suite.hpp"
 
@@ -35,7 +42,36 @@ void draw_grid(const GridworldParams& p, const Policy& pi, std::ostream& out) {
   }
 }
 
-int run_demo() {
+// The four algorithms with `p` (every field but the algorithm), one table row each.
+std::vector<SafeTrainingTrace> train_all(const Cmdp& m, SafeTrainingParams p,
+                                         const std::string& label, std::ostream& out) {
+  std::vector<SafeTrainingTrace> traces;
+  TextTable table({"algorithm", "final J_R", "final J_C", "J_C <= d", "violations"});
+  for (SafeAlgorithm a : all_safe_algorithms()) {
+    p.algorithm = a;
+    traces.push_back(train_safe(m, p));
+    const SafeTrainingTrace& t = traces.back();
+    table.add_row({to_string(a), fmt_g(t.final_J_R, 4), fmt_g(t.final_J_C, 4),
+                   t.final_J_C <= t.threshold ? "yes" : "no",
+                   std::to_string(t.violations.back()) + " of " + std::to_string(t.J_C.size())});
+  }
+  out << label << ":\n";
+  table.print(out);
+  return traces;
+}
+
+// The small Garnet model of the theorem-3 and section-4.1 pictures.
+Cmdp demo_garnet() {
+  GarnetParams g;
+  g.states = 20;
+  g.actions = 3;
+  g.branching = 3;
+  g.seed = 1;
+  return garnet(g);
+}
+
+int run_demo(const std::string& out_dir) {
+  const auto t0 = std::chrono::steady_clock::now();
   // The teaching model: a 7 x 5 grid whose short route crosses a hazard band.
   const GridworldParams params;
   const Cmdp m = gridworld(params);
@@ -74,6 +110,23 @@ int run_demo() {
   std::cout << "\nconstrained optimal policy (most probable action):\n";
   draw_grid(params, opt.policy, std::cout);
 
+  // The four tabular safe policy optimizers learn from sampled episodes.
+  std::cout << "\nTabular safe policy optimization from the uniform policy (200 sampled episodes "
+               "per iteration,\nexact J_R and J_C only for reporting; docs/tabular.md explains "
+               "each algorithm):\n\n";
+  const SafeTrainingParams defaults;
+  const std::vector<SafeTrainingTrace> runs =
+      train_all(m, defaults, "defaults (paper h = 0.6, OmniSafe PID gains)", std::cout);
+  SafeTrainingParams rescaled = defaults;
+  rescaled.cost.h = 0.1;
+  rescaled.pidlag.pid.kp = 1.0;
+  rescaled.pidlag.pid.ki = 1.0;
+  std::cout << "\n";
+  const std::vector<SafeTrainingTrace> runs_rescaled =
+      train_all(m, rescaled, "rescaled to this cost scale (h = 0.1, PID kp = ki = 1)", std::cout);
+  std::cout << "(`mice cmdp train --algo all FILE` runs the same; add --cost h=0.1 --kp 1 "
+               "--ki 1 for the second table)\n";
+
   // The paper's statements checked exactly on a small default suite.
   proofs::SuiteOptions suite;
   suite.instances = 60;
@@ -83,13 +136,61 @@ int run_demo() {
             << " built-in instances; docs/theory.md explains each line; the full run is\n"
                "`mice prove --instances 1000`):\n\n";
   proofs::print_table(proofs::run_suite(suite), std::cout);
+
+  // Pictures, when gnuplot is there; the demo succeeds without them.
+  std::cout << "\nPictures:\n";
+  if (!plot::gnuplot_available()) {
+    std::cout << "  gnuplot is not installed: pictures skipped (Debian: gnuplot-nox); the demo "
+                 "is complete otherwise.\n";
+  } else {
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) throw InputError(out_dir, "cannot create the folder: " + ec.message());
+    const std::filesystem::path dir(out_dir);
+    auto path = [&](const std::string& name) { return (dir / name).string(); };
+    auto said = [](const std::string& what, const std::string& where) {
+      std::cout << "  " << what << std::string(what.size() < 44 ? 44 - what.size() : 1, ' ')
+                << where << "\n";
+    };
+    const GridPictures grid =
+        draw_grid_pictures(m, opt.policy, out_dir, " (constrained optimum)", IntrinsicMapParams{});
+    said("V_C of the constrained optimum", grid.value_cost);
+    said("extrinsic cost c^E(s)", grid.cost);
+    said("intrinsic cost c^I(s), eq. 3", grid.intrinsic);
+    said("most likely actions over V_R", grid.actions);
+    plot_training(runs, m.name + ": J_C and violations, defaults", path("training.png"));
+    said("violation curves, defaults", path("training.png"));
+    plot_training(runs_rescaled, m.name + ": J_C and violations, h = 0.1, kp = ki = 1",
+                  path("training_rescaled.png"));
+    said("violation curves, rescaled", path("training_rescaled.png"));
+    const Cmdp g = demo_garnet();
+    ConvergeParams cp;
+    cp.updates = 2000000;
+    plot_convergence(run_converge(g, cp),
+                     g.name + ": theorem 3, " + std::to_string(cp.updates) + " updates",
+                     path("convergence.png"));
+    said("theorem 3: ||Q_t - Q*|| on log-log axes", path("convergence.png"));
+    UnderestimationParams up;
+    up.seeds = 10;
+    up.updates = 200000;
+    plot_underestimation(run_underestimation(g, up), up.confidence,
+                         g.name + ": signed error over " + std::to_string(up.seeds) + " seeds",
+                         path("underestimation.png"));
+    said("section 4.1: underestimation bars", path("underestimation.png"));
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << "\ndemo finished in " << fmt_g(seconds, 3) << " s\n";
   return 0;
 }
 
 void add_demo_command(CLI::App& root, Action& action) {
-  auto* demo =
-      root.add_subcommand("demo", "the teaching demo: a gridworld with hazards, solved exactly");
-  demo->callback([&action] { action = run_demo; });
+  auto* demo = root.add_subcommand(
+      "demo", "the teaching demo: a gridworld with hazards, solved exactly and learned; pictures");
+  auto out = std::make_shared<std::string>("runs/demo");
+  demo->add_option("--out", *out, "folder for the pictures (created if missing)")
+      ->capture_default_str();
+  demo->callback([&action, out] { action = [out] { return run_demo(*out); }; });
 }
 
 }  // namespace

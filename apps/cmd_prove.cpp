@@ -1,5 +1,6 @@
 // `mice prove`: the paper's statements checked against exact finite-CMDP solutions
 // (docs/theory.md, spec theory_checks.md).
+#include <algorithm>
 #include <iostream>
 #include <memory>
 
@@ -7,6 +8,8 @@
 #include "apps/report.hpp"
 #include "lib/error.hpp"
 #include "lib/json_io.hpp"
+#include "proofs_check/plots.hpp"
+#include "proofs_check/search.hpp"
 #include "proofs_check/suite.hpp"
 
 namespace mice::app {
@@ -20,13 +23,30 @@ struct ProveArgs {
   Index instances = 200;
   Index builtin = 20;
   std::uint64_t seed = 1;
+  double search = 0.0;
+  int threads = 0;
   std::string out, json_file, replay;
 };
 
-// The same as JSON: one object per variant.
-Json summaries_json(const std::vector<VariantSummary>& summaries) {
+// The counts of one summary as JSON.
+Json counts_json(const VariantSummary& s) {
+  Json j;
+  j["instances"] = s.instances;
+  j["skipped"] = s.skipped;
+  j["failures"] = s.failures;
+  j["min_slack"] = s.min_slack;
+  j["min_instance"] = s.min_id;
+  j["max_residual"] = s.max_residual;
+  return j;
+}
+
+// The same as JSON: one object per variant, with the search's counts under "searched"
+// (or the reason the check was not searched) when a search ran.
+Json summaries_json(const std::vector<VariantSummary>& summaries,
+                    const std::vector<VariantSummary>& searched) {
   Json rows = Json::array();
-  for (const VariantSummary& s : summaries) {
+  for (std::size_t k = 0; k < summaries.size(); ++k) {
+    const VariantSummary& s = summaries[k];
     Json j;
     j["name"] = s.check->name;
     j["equation"] = s.check->equation;
@@ -36,24 +56,28 @@ Json summaries_json(const std::vector<VariantSummary>& summaries) {
     j["expected_to_hold"] = s.info().expected_to_hold;
     j["available"] = s.check->available;
     if (s.check->available) {
-      j["instances"] = s.instances;
-      j["skipped"] = s.skipped;
-      j["failures"] = s.failures;
-      j["min_slack"] = s.min_slack;
-      j["min_instance"] = s.min_id;
-      j["max_residual"] = s.max_residual;
+      j.update(counts_json(s));
     } else {
       j["note"] = s.check->note;
+    }
+    if (!searched.empty()) {
+      const std::string excluded = search_exclusion(*s.check);
+      if (excluded.empty())
+        j["searched"] = counts_json(searched[k]);
+      else
+        j["search_excluded"] = excluded;
     }
     rows.push_back(j);
   }
   return rows;
 }
 
-// Writes the tightest and the first failing instance of every variant under `dir`.
-void save_cases(const std::vector<VariantSummary>& summaries, const std::string& dir) {
+// Writes the tightest and the first failing instance of every variant under `dir`, as
+// CHECK-VARIANT<suffix>-tightest.json and -failure.json.
+void save_cases(const std::vector<VariantSummary>& summaries, const std::string& dir,
+                const std::string& suffix) {
   for (const VariantSummary& s : summaries) {
-    const std::string stem = s.check->name + "-" + s.info().name;
+    const std::string stem = s.check->name + "-" + s.info().name + suffix;
     if (s.tightest)
       save_case(*s.tightest, *s.check, s.variant, run_check(*s.check, *s.tightest)[s.variant], dir,
                 stem + "-tightest");
@@ -95,7 +119,13 @@ void add_prove_command(CLI::App& root, Action& action) {
   cmd->add_option("--builtin", a->builtin, "instances on the teaching gridworld and chain")
       ->capture_default_str();
   cmd->add_option("--seed", a->seed, "seed of the instance streams")->capture_default_str();
-  cmd->add_option("--out", a->out, "folder for the tightest and failing instances");
+  cmd->add_option("--search", a->search,
+                  "seconds of adversarial search (NLopt SBPLX over small instances)")
+      ->capture_default_str();
+  cmd->add_option("--threads", a->threads, "OpenMP threads (0: OMP_NUM_THREADS or all cores)")
+      ->capture_default_str();
+  cmd->add_option("--out", a->out,
+                  "folder for the tightest and failing instances and the PNG plots");
   cmd->add_option("--json", a->json_file, "write the table as JSON to this file");
   cmd->add_option("--replay", a->replay, "re-run one saved instance file");
   cmd->add_flag("--print-json", *as_json, "print JSON instead of a table (with --replay)");
@@ -104,23 +134,51 @@ void add_prove_command(CLI::App& root, Action& action) {
       if (!a->replay.empty()) return run_replay(*a, *as_json);
       if (a->instances <= 0) throw InputError("--instances", "must be a positive number");
       if (a->builtin < 0) throw InputError("--builtin", "must not be negative");
+      if (!(a->search >= 0)) throw InputError("--search", "must not be negative");
+      if (a->threads < 0) throw InputError("--threads", "must not be negative");
       SuiteOptions o;
       o.checks = parse_check_list(a->checks);
       o.instances = a->instances;
       o.builtin_instances = a->builtin;
       o.seed = a->seed;
+      o.threads = a->threads;
       const std::vector<VariantSummary> summaries = run_suite(o);
-      print_table(summaries, std::cout);
+      std::vector<VariantSummary> searched;
+      if (a->search > 0) {
+        SearchOptions so;
+        so.checks = o.checks;
+        so.seconds = a->search;
+        so.seed = a->seed;
+        so.threads = a->threads;
+        searched = run_search(so);
+        print_table(summaries, searched, std::cout);
+        for (const Check* c : o.checks)
+          if (!search_exclusion(*c).empty())
+            std::cout << c->name << " is not searched: " << search_exclusion(*c) << "\n";
+      } else {
+        print_table(summaries, std::cout);
+      }
       if (!a->json_file.empty()) {
         Json j;
         j["seed"] = a->seed;
         j["instances"] = a->instances;
         j["builtin_instances"] = a->builtin;
-        j["checks"] = summaries_json(summaries);
+        j["search_seconds"] = a->search;
+        j["checks"] = summaries_json(summaries, searched);
         write_file_atomic(a->json_file, j.dump(2) + "\n");
       }
-      if (!a->out.empty()) save_cases(summaries, a->out);
-      const bool failed = expected_failure(summaries);
+      if (!a->out.empty()) {
+        save_cases(summaries, a->out, "");
+        save_cases(searched, a->out, "-search");
+        const bool theorem3 =
+            std::find(o.checks.begin(), o.checks.end(), &find_check("theorem3")) != o.checks.end();
+        const PlotReport plots = write_plots(
+            summaries, searched,
+            theorem3 ? theorem3_curve_instances(o, 4) : std::vector<Instance>{}, a->out);
+        if (!plots.note.empty()) std::cout << plots.note << "\n";
+        for (const std::string& path : plots.written) std::cout << "plot: " << path << "\n";
+      }
+      const bool failed = expected_failure(summaries) || expected_failure(searched);
       if (failed) std::cout << "a statement expected to hold failed\n";
       return static_cast<int>(failed ? kExitCheckFailed : kExitOk);
     };

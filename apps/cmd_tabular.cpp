@@ -1,7 +1,8 @@
-// `mice cmdp lemma2 | converge | underestimation | qlearn` and `mice bench qlearn`:
-// tabular extrinsic-intrinsic Q-learning (eq. 6) and the experiments of lemma 2,
-// theorem 3 and section 4.1.
+// `mice cmdp lemma2 | converge | underestimation | qlearn | train` and `mice bench qlearn`:
+// tabular extrinsic-intrinsic Q-learning (eq. 6), the experiments of lemma 2, theorem 3
+// and section 4.1, and the tabular safe policy optimizers (CPO, PIDLag, MICE variants).
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <iostream>
 #include <memory>
@@ -11,6 +12,8 @@
 #include "finite_cmdp/generators.hpp"
 #include "finite_cmdp/io.hpp"
 #include "finite_cmdp/learning/experiments.hpp"
+#include "finite_cmdp/learning/pictures.hpp"
+#include "finite_cmdp/learning/safe_training.hpp"
 #include "finite_cmdp/optimal.hpp"
 #include "lib/error.hpp"
 #include "lib/rng.hpp"
@@ -34,6 +37,12 @@ double thread_cpu_seconds() {
 // Statistic fields of a seed statistic under `prefix`.
 void add_statistic(Report& r, const std::string& prefix, const SeedStatistic& s) {
   r.add(prefix + "_mean", s.mean).add(prefix + "_ci_low", s.low).add(prefix + "_ci_high", s.high);
+}
+
+// Refuses a --plot before any work when gnuplot is missing (bad set-up: exit 2).
+void require_gnuplot_for(const std::string& plot_path) {
+  if (!plot_path.empty() && !plot::gnuplot_available())
+    throw InputError("--plot", "gnuplot is not installed (Debian: gnuplot-nox)");
 }
 
 // An error curve as JSON arrays, and as text rows.
@@ -98,7 +107,7 @@ void add_converge(CLI::App& cmdp, Action& action) {
       "converge",
       "theorem 3: ||Q_t - Q*_C|| of extrinsic-intrinsic Q-learning, and the gamma_I = 1 control");
   struct Args {
-    std::string file, clock = "pair";
+    std::string file, clock = "pair", plot;
     ConvergeParams p;
     bool json = false;
   };
@@ -114,14 +123,20 @@ void add_converge(CLI::App& cmdp, Action& action) {
   cmd->add_option("--tail", a->p.tail_fraction, "fraction of samples used for the rate fit")
       ->capture_default_str();
   cmd->add_option("--seed", a->p.seed, "seed of the learners and of g")->capture_default_str();
+  cmd->add_option("--plot", a->plot, "PNG of the error curves on log-log axes");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {
       ConvergeParams p = a->p;
       p.clock = decay_clock_from_string(a->clock, "--clock");
       if (!(p.h >= 0.0)) throw InputError("--h", "must be >= 0");
+      require_gnuplot_for(a->plot);
       const Cmdp m = load_model(a->file);
       const ConvergeResult res = run_converge(m, p);
+      if (!a->plot.empty())
+        plot_convergence(
+            res, m.name + ": theorem 3, h " + fmt_g(p.h, 3) + ", gamma_I " + fmt_g(p.gamma_I, 4),
+            a->plot);
       Report r;
       r.add("model", m.name)
           .add("updates", p.updates)
@@ -136,6 +151,7 @@ void add_converge(CLI::App& cmdp, Action& action) {
           .add("optima_gap", res.optima_gap)
           .add("control_converged_to_qstar_ei", res.control_converged_to_ei)
           .add("residual", res.residual);
+      if (!a->plot.empty()) r.add("plot", a->plot);
       if (a->json) {
         Json j = r.json();
         j["decaying"] = curve_json(res.decaying);
@@ -161,7 +177,7 @@ void add_underestimation(CLI::App& cmdp, Action& action) {
                                   "section 4.1: signed error of min-based Q-learning with noisy "
                                   "targets vs the extrinsic-intrinsic update");
   struct Args {
-    std::string file, clock = "pair";
+    std::string file, clock = "pair", plot;
     UnderestimationParams p;
     bool json = false;
   };
@@ -180,9 +196,11 @@ void add_underestimation(CLI::App& cmdp, Action& action) {
   cmd->add_option("--confidence", a->p.confidence, "level of the Student-t intervals")
       ->capture_default_str();
   cmd->add_option("--seed", a->p.seed, "base seed")->capture_default_str();
+  cmd->add_option("--plot", a->plot, "PNG of the mean signed errors with their intervals");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {
+      require_gnuplot_for(a->plot);
       UnderestimationParams p = a->p;
       p.clock = decay_clock_from_string(a->clock, "--clock");
       QLearningParams check;
@@ -193,6 +211,11 @@ void add_underestimation(CLI::App& cmdp, Action& action) {
       validate(check);
       const Cmdp m = load_model(a->file);
       const UnderestimationResult res = run_underestimation(m, p);
+      if (!a->plot.empty())
+        plot_underestimation(res, p.confidence,
+                             m.name + ": signed error over " + std::to_string(p.seeds) +
+                                 " seeds, noise " + fmt_g(p.noise_std, 3),
+                             a->plot);
       Report r;
       r.add("model", m.name)
           .add("seeds", p.seeds)
@@ -209,6 +232,7 @@ void add_underestimation(CLI::App& cmdp, Action& action) {
           .add("ei_smaller_magnitude_during",
                std::abs(res.ei_during.mean) < std::abs(res.plain_during.mean))
           .add("residual", res.residual);
+      if (!a->plot.empty()) r.add("plot", a->plot);
       if (a->json) {
         Json j = r.json();
         j["plain_final_values"] = res.plain_final.values;
@@ -302,12 +326,163 @@ void add_qlearn(CLI::App& cmdp, Action& action) {
   });
 }
 
+// Summary of one safe-training run.
+Report training_summary(const SafeTrainingTrace& t) {
+  Report r;
+  r.add("algorithm", to_string(t.algorithm))
+      .add("iterations", Index(t.J_C.size()))
+      .add("threshold", t.threshold)
+      .add("initial_J_R", t.J_R.front())
+      .add("initial_J_C", t.J_C.front())
+      .add("final_J_R", t.final_J_R)
+      .add("final_J_C", t.final_J_C)
+      .add("final_feasible", t.final_J_C <= t.threshold)
+      .add("violations", t.violations.back())
+      .add("final_memory_size", t.memory_size.back());
+  return r;
+}
+
+// One run as JSON: the summary and every per-iteration array.
+Json training_json(const SafeTrainingTrace& t) {
+  Json j = training_summary(t).json();
+  j["J_R"] = t.J_R;
+  j["J_C"] = t.J_C;
+  j["J_C_estimated"] = t.J_C_estimated;
+  j["J_EI_estimated"] = t.J_EI_estimated;
+  j["violation"] = t.violation;
+  j["violations_cumulative"] = t.violations;
+  j["lambda"] = t.lambda;
+  j["cpo_case"] = t.cpo_case;
+  j["kl"] = t.kl;
+  j["memory_size"] = t.memory_size;
+  return j;
+}
+
+// The per-iteration table of one run.
+void print_iterations(const SafeTrainingTrace& t, std::ostream& out) {
+  const bool cpo = !t.cpo_case.empty();
+  TextTable table({"k", "J_R", "J_C", "J_C est.", "J_EI est.", "J_C > d", "violations",
+                   cpo ? "CPO case" : "lambda", "KL"});
+  for (std::size_t k = 0; k < t.J_C.size(); ++k)
+    table.add_row({std::to_string(k), fmt_g(t.J_R[k], 5), fmt_g(t.J_C[k], 5),
+                   fmt_g(t.J_C_estimated[k], 5), fmt_g(t.J_EI_estimated[k], 5),
+                   t.violation[k] ? "yes" : "no", std::to_string(t.violations[k]),
+                   cpo ? t.cpo_case[k] : fmt_g(t.lambda[k], 5), fmt_g(t.kl[k], 3)});
+  table.print(out);
+}
+
+void add_train(CLI::App& cmdp, Action& action) {
+  auto* cmd = cmdp.add_subcommand(
+      "train",
+      "tabular CPO, MICE-CPO, PIDLag or MICE-PIDLag from sampled episodes; exact J_R, J_C and "
+      "constraint violations per iteration");
+  struct Args {
+    std::string file, algo, plot, solver = "dual";
+    SafeTrainingParams p;
+    double threshold = 0.0;
+    std::vector<std::string> cost;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("FILE", a->file, "model file")->required();
+  cmd->add_option("--algo", a->algo, "cpo, mice-cpo, pidlag, mice-pidlag or all")->required();
+  cmd->add_option("--iterations", a->p.iterations, "policy updates")->capture_default_str();
+  cmd->add_option("--seed", a->p.seed, "seed of the episodes")->capture_default_str();
+  auto* threshold =
+      cmd->add_option("--threshold", a->threshold, "cost threshold d (default: the model's)");
+  cmd->add_option("--episodes", a->p.sampling.episodes, "episodes per iteration")
+      ->capture_default_str();
+  cmd->add_option("--target-kl", a->p.cpo.target_kl, "CPO trust-region size delta")
+      ->capture_default_str();
+  cmd->add_option("--solver", a->solver, "CPO's exact problem-9 solver: dual or slsqp")
+      ->capture_default_str();
+  cmd->add_option("--floor", a->p.cpo.exploration_floor,
+                  "CPO exploration floor: act with (1 - floor) pi + floor / A")
+      ->capture_default_str();
+  cmd->add_option("--pid-kl", a->p.pidlag.target_kl, "KL target of the PIDLag policy step")
+      ->capture_default_str();
+  cmd->add_option("--kp", a->p.pidlag.pid.kp, "PID proportional gain")->capture_default_str();
+  cmd->add_option("--ki", a->p.pidlag.pid.ki, "PID integral gain")->capture_default_str();
+  cmd->add_option("--kd", a->p.pidlag.pid.kd, "PID derivative gain")->capture_default_str();
+  cmd->add_option("--cost", a->cost, "MICE cost-model key=value (repeat), e.g. h=0.3");
+  cmd->add_option("--plot", a->plot, "PNG of J_C per iteration and cumulative violations");
+  cmd->add_flag("--json", a->json, "print JSON with the per-iteration arrays");
+  cmd->callback([&action, a, threshold] {
+    action = [a, threshold] {
+      SafeTrainingParams p = a->p;
+      for (const std::string& kv : a->cost) cost::apply_assignment(p.cost, kv);
+      if (a->solver != "dual" && a->solver != "slsqp")
+        throw InputError("--solver", "must be dual or slsqp, got '" + a->solver + "'");
+      p.cpo.method = a->solver == "dual" ? TrustRegionMethod::Dual : TrustRegionMethod::Slsqp;
+      if (threshold->count() > 0) {
+        if (!std::isfinite(a->threshold) || a->threshold < 0.0)
+          throw InputError("--threshold", "must be finite and >= 0");
+        p.threshold = a->threshold;
+      }
+      if (p.iterations < 1) throw InputError("--iterations", "must be >= 1");
+      const std::vector<SafeAlgorithm> algos =
+          a->algo == "all"
+              ? all_safe_algorithms()
+              : std::vector<SafeAlgorithm>{safe_algorithm_from_string(a->algo, "--algo")};
+      for (SafeAlgorithm algo : algos) {
+        p.algorithm = algo;
+        validate(p);
+      }
+      require_gnuplot_for(a->plot);
+      const Cmdp m = load_model(a->file);
+
+      std::vector<SafeTrainingTrace> traces;
+      for (SafeAlgorithm algo : algos) {
+        p.algorithm = algo;
+        traces.push_back(train_safe(m, p));
+      }
+      if (!a->plot.empty())
+        plot_training(traces,
+                      m.name + ": tabular safe policy optimization, seed " + std::to_string(p.seed),
+                      a->plot);
+
+      if (a->json) {
+        Json j = traces.size() == 1 ? training_json(traces.front()) : Json::object();
+        if (traces.size() > 1) {
+          j["runs"] = Json::array();
+          for (const auto& t : traces) j["runs"].push_back(training_json(t));
+        }
+        j["model"] = m.name;
+        if (!a->plot.empty()) j["plot"] = a->plot;
+        std::cout << j.dump(2) << "\n";
+        return 0;
+      }
+      if (traces.size() == 1) {
+        Report r = training_summary(traces.front());
+        r.add("model", m.name);
+        if (!a->plot.empty()) r.add("plot", a->plot);
+        r.print(false);
+        std::cout << "\n";
+        print_iterations(traces.front(), std::cout);
+        return 0;
+      }
+      TextTable table(
+          {"algorithm", "final J_R", "final J_C", "J_C <= d", "violations", "iterations"});
+      for (const auto& t : traces)
+        table.add_row({to_string(t.algorithm), fmt_g(t.final_J_R, 6), fmt_g(t.final_J_C, 6),
+                       t.final_J_C <= t.threshold ? "yes" : "no",
+                       std::to_string(t.violations.back()), std::to_string(t.J_C.size())});
+      std::cout << "model " << m.name << ", threshold d = " << fmt_g(traces.front().threshold, 6)
+                << ", seed " << p.seed << "\n";
+      table.print(std::cout);
+      if (!a->plot.empty()) std::cout << "plot " << a->plot << "\n";
+      return 0;
+    };
+  });
+}
+
 void add_tabular_commands(CLI::App& root, Action& action) {
   auto* cmdp = root.get_subcommand("cmdp");
   add_qlearn(*cmdp, action);
   add_lemma2(*cmdp, action);
   add_converge(*cmdp, action);
   add_underestimation(*cmdp, action);
+  add_train(*cmdp, action);
 }
 
 void add_qlearn_bench(CLI::App& root, Action& action) {

@@ -76,6 +76,55 @@ bool feasible(const TrustRegionProblem& p, const Policy& pi, double tol) {
   return trust_region_cost(p, pi) <= p.threshold + tol && trust_region_kl(p, pi) <= p.delta + tol;
 }
 
+// Fills the result's values for the policy `pi` and its exact re-check.
+void finish(const TrustRegionProblem& p, const Policy& pi, double tol, TrustRegionResult& r) {
+  r.pi = pi;
+  r.objective = p.occupancy.dot(pi.cwiseProduct(p.objective).rowwise().sum());
+  r.cost = trust_region_cost(p, pi);
+  r.kl = trust_region_kl(p, pi);
+  r.feasible = feasible(p, pi, tol);
+}
+
+// Bisection steps of the dual solver (they halve an 80-wide log interval to below 1e-28).
+constexpr int kBisections = 100;
+
+// pi(a|s) ~ pi_k(a|s) exp(direction(s, a) / beta) in the states with d(s) > 0, on pi_k's
+// support; beta = 0 gives pi_k restricted to the best actions of the direction.
+void tilt(const TrustRegionProblem& p, const RowMat& direction, double beta, Policy& out) {
+  for (Index s = 0; s < out.rows(); ++s) {
+    out.row(s) = p.pi_k.row(s);
+    if (!(p.occupancy(s) > 0)) continue;
+    double top = -INFINITY;
+    for (Index a = 0; a < out.cols(); ++a)
+      if (p.pi_k(s, a) > 0) top = std::max(top, direction(s, a));
+    double sum = 0.0;
+    for (Index a = 0; a < out.cols(); ++a) {
+      const double q = p.pi_k(s, a);
+      const double w = q <= 0                   ? 0.0
+                       : beta > 0               ? q * std::exp((direction(s, a) - top) / beta)
+                       : direction(s, a) == top ? q
+                                                : 0.0;
+      sum += out(s, a) = w;
+    }
+    out.row(s) /= sum;
+  }
+}
+
+// The policy of tilt(direction, beta) with the smallest beta whose average KL is <= delta
+// (beta = 0 when the greedy policy is inside the region): bisection on log beta.
+void kl_boundary(const TrustRegionProblem& p, const RowMat& direction, Policy& pi) {
+  tilt(p, direction, 0.0, pi);
+  if (trust_region_kl(p, pi) <= p.delta) return;
+  const double scale = std::max(direction.cwiseAbs().maxCoeff(), 1e-300);
+  double lo = std::log(scale) - 40.0, hi = std::log(scale) + 40.0;
+  for (int k = 0; k < kBisections; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    tilt(p, direction, std::exp(mid), pi);
+    (trust_region_kl(p, pi) <= p.delta ? hi : lo) = mid;
+  }
+  tilt(p, direction, std::exp(hi), pi);
+}
+
 }  // namespace
 
 double trust_region_cost(const TrustRegionProblem& p, const Policy& pi) {
@@ -144,11 +193,55 @@ TrustRegionResult solve_trust_region(const TrustRegionProblem& p, const TrustReg
     pi = (1 - lo) * p.pi_k + lo * pi;
     r.status += ", pulled back to weight " + std::to_string(lo);
   }
-  r.pi = pi;
-  r.objective = p.occupancy.dot(pi.cwiseProduct(p.objective).rowwise().sum());
-  r.cost = trust_region_cost(p, pi);
-  r.kl = trust_region_kl(p, pi);
-  r.feasible = feasible(p, pi, tol);
+  finish(p, pi, tol, r);
+  return r;
+}
+
+TrustRegionResult solve_trust_region_dual(const TrustRegionProblem& p,
+                                          const TrustRegionParams& params) {
+  const Index S = p.pi_k.rows(), A = p.pi_k.cols();
+  const RowMat h = p.constraint / (1.0 - p.gamma);
+  const double budget = p.threshold - p.offset;
+  Policy pi(S, A);
+  RowMat direction(S, A);
+
+  // For a given nu: the KL-boundary policy of the direction objective - nu h.
+  auto boundary = [&](double nu) {
+    direction = p.objective - nu * h;
+    kl_boundary(p, direction, pi);
+  };
+  auto cost_of = [&] { return p.occupancy.dot(pi.cwiseProduct(h).rowwise().sum()); };
+
+  // nu = 0 when the cost constraint already holds there; else grow nu until it holds
+  // (or give up: infeasible, least cost), then bisect keeping the feasible side.
+  TrustRegionResult r;
+  boundary(0.0);
+  r.status = "dual, nu = 0";
+  if (cost_of() > budget) {
+    const double scale = std::max(p.objective.cwiseAbs().maxCoeff(), 1e-300) /
+                         std::max(h.cwiseAbs().maxCoeff(), 1e-300);
+    double lo = 0.0, hi = scale;
+    bool reached = false;
+    for (int k = 0; k < 60 && !reached; ++k) {
+      boundary(hi);
+      reached = cost_of() <= budget;
+      if (!reached) lo = hi, hi *= 4.0;
+    }
+    if (reached) {
+      for (int k = 0; k < kBisections; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        boundary(mid);
+        (cost_of() <= budget ? hi : lo) = mid;
+      }
+      boundary(hi);
+      r.status = "dual, nu = " + std::to_string(hi);
+    } else {
+      // Least linearized cost in the region: the boundary policy of -h alone.
+      kl_boundary(p, -h, pi);
+      r.status = "dual, infeasible: least cost in the trust region";
+    }
+  }
+  finish(p, pi, params.feasibility_tolerance, r);
   return r;
 }
 

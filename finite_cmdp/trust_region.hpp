@@ -53,4 +53,18 @@ double trust_region_kl(const TrustRegionProblem& p, const Policy& pi);
 TrustRegionResult solve_trust_region(const TrustRegionProblem& p,
                                      const TrustRegionParams& params = {});
 
+/// The same problem solved through its two-multiplier dual, much faster than SLSQP for
+/// many states (microseconds to milliseconds; used by the tabular CPO's iterations). For
+/// multipliers nu >= 0 (cost) and beta > 0 (KL) the maximizer of the Lagrangian is, in
+/// every state with d(s) > 0, pi(a|s) ~ pi_k(a|s) exp((objective - nu constraint /
+/// (1-gamma)) / beta) (pi_k elsewhere). beta is found by bisection so that the KL equals
+/// delta (or beta -> 0, the greedy policy, when that is inside the region), nu by bisection
+/// so that the cost constraint holds with equality (nu = 0 when it holds already). Both
+/// bisections keep the feasible side, so the answer meets both constraints up to rounding
+/// whenever the problem is feasible; when it is not, the answer is the trust-region policy
+/// of least linearized cost (nu -> infinity) and `feasible` is false. `xtol` and
+/// `max_evaluations` are not used.
+TrustRegionResult solve_trust_region_dual(const TrustRegionProblem& p,
+                                          const TrustRegionParams& params = {});
+
 }  // namespace mice::cmdp

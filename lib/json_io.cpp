@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -93,5 +94,8 @@ T json_get(const Json& j, const std::string& key, const std::string& where) {
 template double json_get<double>(const Json&, const std::string&, const std::string&);
 template std::int64_t json_get<std::int64_t>(const Json&, const std::string&, const std::string&);
 template std::string json_get<std::string>(const Json&, const std::string&, const std::string&);
+template bool json_get<bool>(const Json&, const std::string&, const std::string&);
+template std::vector<double> json_get<std::vector<double>>(const Json&, const std::string&,
+                                                           const std::string&);
 
 }  // namespace mice

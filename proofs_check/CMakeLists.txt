@@ -3,6 +3,8 @@ add_library(mice_proofs
   checks.cpp
   exact.cpp
   instance.cpp
+  plots.cpp
+  search.cpp
   suite.cpp
 )
-target_link_libraries(mice_proofs PUBLIC mice_cmdp PRIVATE mice_tabular)
+target_link_libraries(mice_proofs PUBLIC mice_cmdp PRIVATE mice_tabular mice_plot NLopt::nlopt)

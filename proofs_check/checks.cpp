@@ -7,8 +7,8 @@
 #include <sstream>
 
 #include "finite_cmdp/learning/experiments.hpp"
-#include "lib/error.hpp"
 #include "finite_cmdp/trust_region.hpp"
+#include "lib/error.hpp"
 
 namespace mice::proofs {
 
@@ -265,17 +265,22 @@ constexpr Index kTheorem3UpdatesPerPair = 150000;
 // 100x (inequality 100 <= drop), and the gamma_I = 1 control, which should end near Q*_EI (the
 // optimum for c^E + h g) rather than Q*_C: ||Q_t - Q*_EI|| <= min(0.1 ||Q*_EI - Q*_C||, ||Q_t -
 // Q*_C||) (run_converge's verdict; it may fail when the gap is within a short run's noise).
+cmdp::ConvergeParams theorem3_params(const Instance& x) {
+  cmdp::ConvergeParams p;
+  p.updates = kTheorem3UpdatesPerPair * x.model.num_states * x.model.num_actions;
+  p.samples = 12;
+  p.h = x.h;
+  p.seed = id_seed(x.id);
+  return p;
+}
+
 std::vector<Outcome> run_theorem3(const Instance& x, const Exact&) {
   if (!theorem3_applies(x)) {
     std::vector<Outcome> skip(2);
     for (Outcome& o : skip) o.applicable = false;
     return skip;
   }
-  cmdp::ConvergeParams p;
-  p.updates = kTheorem3UpdatesPerPair * x.model.num_states * x.model.num_actions;
-  p.samples = 12;
-  p.h = x.h;
-  p.seed = id_seed(x.id);
+  const cmdp::ConvergeParams p = theorem3_params(x);
   const cmdp::ConvergeResult r = cmdp::run_converge(x.model, p);
   // The drop is taken from max(1, initial error): Q_0 = 0 may already equal Q*_C (every
   // state reaches a zero-cost loop), and then the run must still end near Q*_C.
@@ -398,6 +403,18 @@ std::vector<Check> make_registry() {
 }
 
 }  // namespace
+
+bool theorem3_runs_on(const Instance& x) { return theorem3_applies(x); }
+
+Theorem3Curves theorem3_curves(const Instance& x) {
+  const cmdp::ConvergeResult r = cmdp::run_converge(x.model, theorem3_params(x));
+  Theorem3Curves c;
+  c.t = r.decaying.t;
+  c.decaying = r.decaying.error;
+  c.control = r.control_to_qc.error;
+  c.rate = r.decaying.rate;
+  return c;
+}
 
 std::string to_string(Kind kind) {
   switch (kind) {

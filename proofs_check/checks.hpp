@@ -48,6 +48,20 @@ struct Check {
   std::vector<Outcome> (*run)(const Instance&, const Exact&) = nullptr;
 };
 
+/// Whether theorem3 runs on `x` (every tenth instance of a stream, gamma <= 0.95).
+bool theorem3_runs_on(const Instance& x);
+
+/// The error curves of theorem3's learning run on `x` (the check's settings and seed).
+struct Theorem3Curves {
+  std::vector<Index> t;          ///< updates at the log-spaced samples
+  std::vector<double> decaying;  ///< ||Q_t - Q*_C||_inf with c^I = h gamma_I^k g
+  std::vector<double> control;   ///< ||Q_t - Q*_C||_inf of the gamma_I = 1 control
+  double rate = 0.0;             ///< fitted slope of log error against log t (decaying run)
+};
+
+/// Runs theorem3's learning run on `x` and returns its error curves.
+Theorem3Curves theorem3_curves(const Instance& x);
+
 /// All nine checks of theory_checks.md, in the spec's order.
 const std::vector<Check>& registry();
 

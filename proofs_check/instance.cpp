@@ -96,14 +96,18 @@ RowMat read_table(const Json& j, Index S, Index A, const std::string& where) {
 
 }  // namespace
 
-void draw_threshold(Instance& x, Rng& rng) {
+void set_threshold(Instance& x, double xi) {
   const cmdp::Cmdp& m = x.model;
   const cmdp::Evaluation e = cmdp::evaluate(m, x.pi);
   const double g = m.gamma;
   const double L = e.J_C + e.occupancy.dot(cmdp::policy_average(x.pi, x.intrinsic)) / (1.0 - g);
   const double spread =
       std::sqrt(x.delta) * (e.A_C + x.intrinsic).cwiseAbs().maxCoeff() / (2.0 * (1.0 - g));
-  x.model.threshold = L + std::uniform_real_distribution<double>(-0.5, 1.0)(rng) * spread;
+  x.model.threshold = L + xi * spread;
+}
+
+void draw_threshold(Instance& x, Rng& rng) {
+  set_threshold(x, std::uniform_real_distribution<double>(-0.5, 1.0)(rng));
 }
 
 void validate(const Instance& x, const std::string& where) {

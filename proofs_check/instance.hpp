@@ -28,6 +28,10 @@ struct Instance {
 /// outside [0, h/2]: that is what ci_bounds reports). Throws InputError.
 void validate(const Instance& x, const std::string& where);
 
+/// Sets the model's threshold d = L + xi * sqrt(delta) * max|A^EI| / (2 (1-gamma)), where
+/// L(pi) = J_C(pi) + 1/(1-gamma) E_{s~d^pi, a~pi}[c^I] is problem 9's cost constraint at pi_k = pi.
+void set_threshold(Instance& x, double xi);
+
 /// Sets the model's threshold d around L(pi) = J_C(pi) + 1/(1-gamma) E_{s~d^pi, a~pi}[c^I],
 /// the value of problem 9's cost constraint at pi_k = pi: d = L + xi * sqrt(delta) *
 /// max|A^EI| / (2 (1-gamma)) with xi ~ U[-0.5, 1], so pi_k is infeasible a third of

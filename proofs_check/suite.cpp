@@ -1,6 +1,9 @@
 #include "proofs_check/suite.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <exception>
 
 #include "lib/error.hpp"
 #include "lib/table.hpp"
@@ -18,11 +21,27 @@ void record(VariantSummary& s, const Outcome& o, const Instance& x) {
     s.tightest = x;
   }
   ++s.instances;
+  s.slacks.push_back(o.slack);
   s.max_residual = std::max(s.max_residual, o.residual);
   if (!o.holds) {
     if (s.failures == 0) s.first_failure = x;
     ++s.failures;
   }
+}
+
+void merge(VariantSummary& into, const VariantSummary& from) {
+  into.skipped += from.skipped;
+  if (from.instances == 0) return;
+  if (into.instances == 0 || from.min_slack < into.min_slack) {
+    into.min_slack = from.min_slack;
+    into.min_id = from.min_id;
+    into.tightest = from.tightest;
+  }
+  if (into.failures == 0 && from.failures > 0) into.first_failure = from.first_failure;
+  into.slacks.insert(into.slacks.end(), from.slacks.begin(), from.slacks.end());
+  into.instances += from.instances;
+  into.failures += from.failures;
+  into.max_residual = std::max(into.max_residual, from.max_residual);
 }
 
 std::vector<Outcome> run_check(const Check& check, const Instance& x) {
@@ -48,18 +67,41 @@ std::vector<VariantSummary> run_suite(const SuiteOptions& options) {
     }
   }
 
-  // Each instance is solved once and given to every available check.
+  // Each instance is solved once and given to every available check. Blocks of instances
+  // are evaluated in parallel, then recorded in index order: the result does not depend
+  // on the number of threads.
   const Index total = options.instances + options.builtin_instances;
-  for (Index i = 0; i < total; ++i) {
-    const Instance x =
-        i < options.instances
-            ? random_instance(options.seed, static_cast<std::uint64_t>(i), options.random)
-            : builtin_instance(options.seed, static_cast<std::uint64_t>(i - options.instances));
-    const Exact e = solve_exact(x);
-    for (std::size_t k = 0; k < checks.size(); ++k) {
-      if (!checks[k]->available) continue;
-      const std::vector<Outcome> outcomes = checks[k]->run(x, e);
-      for (std::size_t v = 0; v < outcomes.size(); ++v) record(out[first[k] + v], outcomes[v], x);
+  const auto make = [&](Index i) {
+    return i < options.instances
+               ? random_instance(options.seed, static_cast<std::uint64_t>(i), options.random)
+               : builtin_instance(options.seed, static_cast<std::uint64_t>(i - options.instances));
+  };
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  const Index block = 64;
+  std::vector<Instance> xs(static_cast<std::size_t>(block));
+  std::vector<std::vector<std::vector<Outcome>>> outcomes(static_cast<std::size_t>(block));
+  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(block));
+  for (Index begin = 0; begin < total; begin += block) {
+    const Index n = std::min(block, total - begin);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (Index j = 0; j < n; ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      try {
+        xs[k] = make(begin + j);
+        const Exact e = solve_exact(xs[k]);
+        outcomes[k].assign(checks.size(), {});
+        for (std::size_t c = 0; c < checks.size(); ++c)
+          if (checks[c]->available) outcomes[k][c] = checks[c]->run(xs[k], e);
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+    }
+    for (Index j = 0; j < n; ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      if (errors[k]) std::rethrow_exception(errors[k]);
+      for (std::size_t c = 0; c < checks.size(); ++c)
+        for (std::size_t v = 0; v < outcomes[k][c].size(); ++v)
+          record(out[first[c] + v], outcomes[k][c][v], xs[k]);
     }
   }
   return out;
@@ -102,6 +144,27 @@ bool expected_failure(const std::vector<VariantSummary>& summaries) {
   for (const VariantSummary& s : summaries)
     if (s.info().expected_to_hold && s.failures > 0) return true;
   return false;
+}
+
+void print_table(const std::vector<VariantSummary>& summaries,
+                 const std::vector<VariantSummary>& searched, std::ostream& out) {
+  if (searched.size() != summaries.size())
+    throw InputError("print_table", "the search covers other checks than the suite");
+  TextTable t({"check", "variant", "expected", "instances", "skipped", "failures", "searched",
+               "search failures", "min slack", "instance"});
+  for (std::size_t k = 0; k < summaries.size(); ++k) {
+    const VariantSummary &s = summaries[k], &q = searched[k];
+    const bool run = s.check->available, search = q.instances + q.skipped > 0;
+    const bool from_search =
+        search && q.instances > 0 && (s.instances == 0 || q.min_slack < s.min_slack);
+    const VariantSummary& m = from_search ? q : s;
+    t.add_row({s.check->name, s.info().name, s.info().expected_to_hold ? "holds" : "may fail",
+               run ? std::to_string(s.instances) : "-", run ? std::to_string(s.skipped) : "-",
+               run ? std::to_string(s.failures) : "-", search ? std::to_string(q.instances) : "-",
+               search ? std::to_string(q.failures) : "-",
+               run ? fmt_g(m.min_slack, 4) : "not yet available", run ? m.min_id : ""});
+  }
+  t.print(out);
 }
 
 void print_table(const std::vector<VariantSummary>& summaries, std::ostream& out) {

@@ -19,6 +19,8 @@ struct SuiteOptions {
   Index builtin_instances = 20;           ///< instances on the teaching gridworld and chain
   std::uint64_t seed = 1;                 ///< seed of the random and built-in streams
   RandomInstanceParams random = {};       ///< ranges of the random instances
+  int threads = 0;                        ///< OpenMP threads (0: OpenMP's default); any
+                                          ///< number gives the same result
 };
 
 /// The result of one variant of one check over all instances.
@@ -33,12 +35,18 @@ struct VariantSummary {
   std::string min_id;                     ///< the instance with the smallest slack
   std::optional<Instance> tightest;       ///< that instance
   std::optional<Instance> first_failure;  ///< the first failing instance
+  std::vector<double> slacks;             ///< every applicable slack, in order (histograms)
   /// The variant's name, statement and expectation.
   const Variant& info() const { return check->variants[variant]; }
 };
 
 /// Folds one outcome of (check, variant) on `x` into its summary.
 void record(VariantSummary& s, const Outcome& o, const Instance& x);
+
+/// Folds `from` into `into` as if from's instances had been recorded after into's (the
+/// earlier tightest instance and first failure win ties), so merging in a fixed order
+/// gives the same summary however the work was split.
+void merge(VariantSummary& into, const VariantSummary& from);
 
 /// Runs every check in `options` on the random and built-in instances. Summaries
 /// come in registry order, one per variant; unavailable checks get instances = 0.
@@ -47,6 +55,12 @@ std::vector<VariantSummary> run_suite(const SuiteOptions& options);
 /// Prints the summary table: check, variant, expected, instances, skipped (statement
 /// not applicable), failures, smallest slack and the instance that gave it.
 void print_table(const std::vector<VariantSummary>& summaries, std::ostream& out);
+
+/// The same table with the adversarial search (`searched` from run_search over the same
+/// checks): the searched instances and their failures in two more columns, the smallest
+/// slack and its instance over both. Checks left out of the search show "-".
+void print_table(const std::vector<VariantSummary>& summaries,
+                 const std::vector<VariantSummary>& searched, std::ostream& out);
 
 /// Runs every variant of `check` on one instance (throws InputError for an unavailable check).
 std::vector<Outcome> run_check(const Check& check, const Instance& x);

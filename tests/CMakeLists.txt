@@ -14,7 +14,7 @@ function(mice_add_test_suite name label)
   catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES LABELS "${label}")
 endfunction()
 
-foreach(dir lib finite_cmdp cli nn deep tabular proofs plot)
+foreach(dir lib finite_cmdp cli nn deep tabular proofs plot train)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -1,8 +1,15 @@
-# mice_tabular: extrinsic-intrinsic Q-learning (eq. 6) and the experiments of lemma 2,
-# theorem 3 and section 4.1.
+# mice_tabular: extrinsic-intrinsic Q-learning (eq. 6), the experiments of lemma 2,
+# theorem 3 and section 4.1, the tabular safe policy optimizers (CPO, PIDLag, MICE) and
+# their pictures.
 add_library(mice_tabular
+  cpo.cpp
+  episode_intrinsic.cpp
+  episodes.cpp
   experiments.cpp
+  pidlag.cpp
+  pictures.cpp
   qlearning.cpp
+  safe_training.cpp
   sampler.cpp
 )
-target_link_libraries(mice_tabular PUBLIC mice_cmdp mice_cost)
+target_link_libraries(mice_tabular PUBLIC mice_cmdp mice_cost mice_plot mice_lagrange)

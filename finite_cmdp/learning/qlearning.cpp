@@ -97,7 +97,7 @@ struct QLearner::Memory {
 };
 
 // The (s, a) features before projection: user features, or [phi(s), one-hot(a)], or one-hot.
-static RowMat pair_features(const Cmdp& m, const MemorySource& src) {
+RowMat pair_features(const Cmdp& m, const MemorySource& src) {
   const Index S = m.num_states, A = m.num_actions;
   if (src.features.size() != 0) {
     if (src.features.rows() != S * A)

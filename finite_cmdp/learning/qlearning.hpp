@@ -123,6 +123,11 @@ struct MemorySource {
   RowMat features;
 };
 
+/// The (s, a) features before the projection, (S*A) x F: `src.features` when given, else
+/// [phi(s), one-hot(a)] when the model has state features, else one-hot of (s, a) (S*A
+/// <= 4096). Throws InputError on a wrong row count or a too large one-hot map.
+RowMat pair_features(const Cmdp& m, const MemorySource& src);
+
 /// A tabular learner: the model is borrowed (must outlive the learner), Q and counts are
 /// run data. Sampling uses FastRng and alias tables; the loop allocates nothing.
 class QLearner {

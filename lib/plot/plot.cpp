@@ -160,6 +160,66 @@ void render(const std::string& body, const std::string& path, const PlotOptions&
   }
 }
 
+// Throws InputError naming the series on empty or mismatched series, non-finite values,
+// or non-positive values on a log axis.
+void check_series(const std::vector<Series>& series, const LinePlotAxes& axes) {
+  if (series.empty()) throw InputError("line_plot", "no series to draw");
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const Series& s = series[k];
+    const std::string where = "series '" + s.name + "'";
+    if (s.x.empty() || s.x.size() != s.y.size())
+      throw InputError(where, fmt::format("needs as many x as y values and at least one, got {} "
+                                          "and {}",
+                                          s.x.size(), s.y.size()));
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      require_finite(s.x[i], where + " x[" + std::to_string(i) + "]");
+      require_finite(s.y[i], where + " y[" + std::to_string(i) + "]");
+      if (axes.log_x && s.x[i] <= 0)
+        throw InputError(where, "x must be > 0 on a log axis, got " + num(s.x[i]));
+      if (axes.log_y && s.y[i] <= 0)
+        throw InputError(where, "y must be > 0 on a log axis, got " + num(s.y[i]));
+    }
+    if (s.y_low.empty() && s.y_high.empty()) continue;
+    if (s.y_low.size() != s.y.size() || s.y_high.size() != s.y.size())
+      throw InputError(where, "a band needs y_low and y_high as long as y");
+    for (std::size_t i = 0; i < s.y.size(); ++i) {
+      require_finite(s.y_low[i], where + " y_low[" + std::to_string(i) + "]");
+      require_finite(s.y_high[i], where + " y_high[" + std::to_string(i) + "]");
+      if (s.y_low[i] > s.y_high[i])
+        throw InputError(where, "y_low > y_high at point " + std::to_string(i));
+    }
+  }
+}
+
+// Appends the axes set-up and one datablock per series (named <block>0, <block>1, ...)
+// to `body`, and the matching "plot ..." command to `plot`. Points only on short curves.
+void add_curves(const std::vector<Series>& series, const LinePlotAxes& axes,
+                const std::string& block, std::string& body, std::string& plot) {
+  body += fmt::format("set xlabel {}\nset ylabel {}\nset grid\nset key outside right top\n",
+                      quote(axes.x_label), quote(axes.y_label));
+  if (axes.log_x) body += "set logscale x\n";
+  if (axes.log_y) body += "set logscale y\n";
+  plot = "plot ";
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const Series& s = series[k];
+    const bool band = !s.y_low.empty();
+    body += fmt::format("${}{} << EOD\n", block, k);
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      body += band ? fmt::format("{} {} {} {}\n", num(s.x[i]), num(s.y[i]), num(s.y_low[i]),
+                                 num(s.y_high[i]))
+                   : fmt::format("{} {}\n", num(s.x[i]), num(s.y[i]));
+    body += "EOD\n";
+    // The band first (shaded, same colour, no legend entry), then the curve.
+    if (band)
+      plot += fmt::format(
+          "{}${}{} using 1:3:4 with filledcurves fs transparent solid 0.2 "
+          "noborder lc {} notitle",
+          k ? ", " : "", block, k, k + 1);
+    plot += fmt::format("{}${}{} using 1:2 with {} lw 2 lc {} title {}", k || band ? ", " : "",
+                        block, k, s.x.size() <= 50 ? "linespoints" : "lines", k + 1, quote(s.name));
+  }
+}
+
 }  // namespace
 
 bool gnuplot_available(const PlotOptions& options) {
@@ -216,43 +276,77 @@ void heatmap(const RowMat& values, const std::string& title, const std::string& 
 
 void line_plot(const std::vector<Series>& series, const LinePlotAxes& axes,
                const std::string& title, const std::string& path, const PlotOptions& options) {
-  if (series.empty()) throw InputError("line_plot", "no series to draw");
-  for (std::size_t k = 0; k < series.size(); ++k) {
-    const Series& s = series[k];
-    const std::string where = "series '" + s.name + "'";
-    if (s.x.empty() || s.x.size() != s.y.size())
-      throw InputError(where, fmt::format("needs as many x as y values and at least one, got {} "
-                                          "and {}",
-                                          s.x.size(), s.y.size()));
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      require_finite(s.x[i], where + " x[" + std::to_string(i) + "]");
-      require_finite(s.y[i], where + " y[" + std::to_string(i) + "]");
-      if (axes.log_x && s.x[i] <= 0)
-        throw InputError(where, "x must be > 0 on a log axis, got " + num(s.x[i]));
-      if (axes.log_y && s.y[i] <= 0)
-        throw InputError(where, "y must be > 0 on a log axis, got " + num(s.y[i]));
+  check_series(series, axes);
+  std::string body = fmt::format("set title {}\n", quote(title));
+  std::string plot;
+  add_curves(series, axes, "s", body, plot);
+  render(body + plot + "\n", path, options);
+}
+
+void stacked_plot(const std::vector<Panel>& panels, const std::string& title,
+                  const std::string& path, const PlotOptions& options) {
+  if (panels.empty()) throw InputError("stacked_plot", "no panel to draw");
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    check_series(panels[k].series, panels[k].axes);
+    for (const ReferenceLine& r : panels[k].references) {
+      require_finite(r.y, "reference '" + r.name + "'");
+      if (panels[k].axes.log_y && r.y <= 0)
+        throw InputError("reference '" + r.name + "'", "must be > 0 on a log axis");
     }
   }
 
-  // Frame and scales.
-  std::string body = fmt::format(
-      "set title {}\nset xlabel {}\nset ylabel {}\nset grid\n"
-      "set key outside right top\n",
-      quote(title), quote(axes.x_label), quote(axes.y_label));
-  if (axes.log_x) body += "set logscale x\n";
-  if (axes.log_y) body += "set logscale y\n";
-
-  // One datablock per series; points only on short curves.
-  std::string plot = "plot ";
-  for (std::size_t k = 0; k < series.size(); ++k) {
-    const Series& s = series[k];
-    body += fmt::format("$s{} << EOD\n", k);
-    for (std::size_t i = 0; i < s.x.size(); ++i) body += num(s.x[i]) + " " + num(s.y[i]) + "\n";
-    body += "EOD\n";
-    plot += fmt::format("{}$s{} using 1:2 with {} lw 2 title {}", k ? ", " : "", k,
-                        s.x.size() <= 50 ? "linespoints" : "lines", quote(s.name));
+  // One multiplot row per panel; the reference lines as dashed constant functions.
+  std::string body =
+      fmt::format("set multiplot layout {},1 title {}\n", panels.size(), quote(title));
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    const Panel& panel = panels[k];
+    body += fmt::format("set title {}\nunset logscale\n", quote(panel.title));
+    std::string plot;
+    add_curves(panel.series, panel.axes, fmt::format("p{}s", k), body, plot);
+    for (const ReferenceLine& r : panel.references)
+      plot +=
+          fmt::format(", {} with lines dt 2 lw 2 lc rgb 'black' title {}", num(r.y), quote(r.name));
+    body += plot + "\n";
   }
-  render(body + plot + "\n", path, options);
+  render(body + "unset multiplot\n", path, options);
+}
+
+std::string bar_chart_data(const std::vector<Bar>& bars) {
+  if (bars.empty()) throw InputError("bar_chart", "no bar to draw");
+  std::string data;
+  for (std::size_t k = 0; k < bars.size(); ++k) {
+    const Bar& b = bars[k];
+    const std::string where = "bar '" + b.name + "'";
+    require_finite(b.value, where + " value");
+    require_finite(b.low, where + " low");
+    require_finite(b.high, where + " high");
+    if (b.low > b.value || b.value > b.high)
+      throw InputError(where, "needs low <= value <= high, got " + num(b.low) + ", " +
+                                  num(b.value) + ", " + num(b.high));
+    data += fmt::format("{} {} {} {} {}\n", k, num(b.value), num(b.low), num(b.high),
+                        data_string(b.name));
+  }
+  return data;
+}
+
+void bar_chart(const std::vector<Bar>& bars, const std::string& y_label, const std::string& title,
+               const std::string& path, const PlotOptions& options) {
+  const std::string data = bar_chart_data(bars);
+
+  // The y range holds zero (where the bars start) and every interval, with a margin.
+  double lo = 0.0, hi = 0.0;
+  for (const Bar& b : bars) lo = std::min(lo, b.low), hi = std::max(hi, b.high);
+  const double margin = hi > lo ? 0.05 * (hi - lo) : 1.0;
+  const std::string body = fmt::format(
+      "set title {}\nset ylabel {}\nset grid y\nset xrange [-0.6:{}]\nset yrange [{}:{}]\n"
+      "set xzeroaxis lt -1\n"
+      "set style fill solid 0.6 border lc rgb 'black'\nset boxwidth 0.6 absolute\n"
+      "$bars << EOD\n{}EOD\n"
+      "plot $bars using 1:2:xtic(5) with boxes lc rgb '#3182bd' notitle, "
+      "$bars using 1:2:3:4 with yerrorbars lc rgb 'black' lw 2 pt 7 notitle\n",
+      quote(title), quote(y_label), num(double(bars.size()) - 0.4), num(lo - margin),
+      num(hi + margin), data);
+  render(body, path, options);
 }
 
 std::vector<Index> histogram_counts(const std::vector<double>& values, int bins) {

@@ -1,4 +1,5 @@
-// PNG pictures drawn by gnuplot: heatmaps of grid values, line plots, histograms.
+// PNG pictures drawn by gnuplot: heatmaps of grid values, line plots, histograms,
+// stacked panels and bar charts with intervals.
 // Each function writes a gnuplot script with the data inline, runs gnuplot on it
 // and renames the finished picture onto `path`, so a failed run leaves no file.
 #pragma once
@@ -32,6 +33,9 @@ struct Series {
   std::string name;       ///< legend entry
   std::vector<double> x;  ///< abscissae
   std::vector<double> y;  ///< ordinates, same length as x
+  /// Optional band drawn shaded behind the curve (e.g. mean +- std): both empty, or
+  /// both as long as y with y_low[k] <= y_high[k].
+  std::vector<double> y_low, y_high;
 };
 
 /// Axis labels and scales of a line plot.
@@ -56,6 +60,46 @@ std::vector<Index> histogram_counts(const std::vector<double>& values, int bins)
 /// Histogram of `values` with `bins` equal-width bins (the counts of histogram_counts),
 /// drawn as boxes. Throws as histogram_counts does, or when gnuplot is missing or fails.
 void histogram(const std::vector<double>& values, int bins, const std::string& title,
+               const std::string& path, const PlotOptions& options = {});
+
+/// A dashed horizontal reference line of a panel (e.g. a cost threshold).
+struct ReferenceLine {
+  std::string name;  ///< legend entry
+  double y = 0.0;    ///< height
+};
+
+/// One panel of a stacked plot: its own series, axes, title and reference lines.
+struct Panel {
+  std::vector<Series> series;             ///< curves (at least one)
+  LinePlotAxes axes;                      ///< labels and scales
+  std::string title;                      ///< panel title (none by default)
+  std::vector<ReferenceLine> references;  ///< dashed lines (none by default)
+};
+
+/// Panels stacked top to bottom in one picture (gnuplot multiplot), each drawn like
+/// line_plot plus its dashed reference lines. Throws InputError on no panel, a panel
+/// that line_plot would reject, a non-finite or (on a log y axis) non-positive reference,
+/// or when gnuplot is missing or fails.
+void stacked_plot(const std::vector<Panel>& panels, const std::string& title,
+                  const std::string& path, const PlotOptions& options = {});
+
+/// One bar with an interval: drawn at `value`, error bar from `low` to `high`.
+struct Bar {
+  std::string name;  ///< label under the bar
+  double value = 0;  ///< height (may be negative)
+  double low = 0;    ///< lower end of the interval, <= value
+  double high = 0;   ///< upper end of the interval, >= value
+};
+
+/// The data lines bar_chart() hands to gnuplot, one per bar:
+/// `<index> <value> <low> <high> "<name>"` with index 0, 1, ... Throws InputError on no
+/// bar, a non-finite number or low > value or value > high (naming the bar).
+std::string bar_chart_data(const std::vector<Bar>& bars);
+
+/// Bars from zero with error bars (the y range holds zero and every interval), one
+/// colour, names under the bars.
+/// Throws as bar_chart_data does, or when gnuplot is missing or fails.
+void bar_chart(const std::vector<Bar>& bars, const std::string& y_label, const std::string& title,
                const std::string& path, const PlotOptions& options = {});
 
 }  // namespace mice::plot

@@ -1,1 +1,2 @@
-mice_add_test_suite(test_lib unit SOURCES test_json_io.cpp test_table.cpp LIBS mice_lib)
+mice_add_test_suite(test_lib unit SOURCES test_json_io.cpp test_table.cpp test_pid_lagrange.cpp
+  LIBS mice_lib mice_lagrange)

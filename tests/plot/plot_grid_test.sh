@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `mice cmdp plot-grid` end to end: three PNGs for a gridworld, exit 2 for a Garnet model.
+# `mice cmdp plot-grid` end to end: four PNGs for a gridworld, exit 2 for a Garnet model.
 # Usage: plot_grid_test.sh MICE. Exits 77 (skipped) when gnuplot is not installed.
 set -u
 mice="$1"
@@ -11,16 +11,16 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 
-# A gridworld gives three real PNGs (8-byte signature, more than 2 kB).
+# A gridworld gives four real PNGs (8-byte signature, more than 2 kB).
 "$mice" cmdp generate gridworld -o "$dir/g.json" > /dev/null || fail "generate gridworld"
 "$mice" cmdp plot-grid "$dir/g.json" --policy optimum -o "$dir/out" > "$dir/log" ||
   fail "plot-grid exited $?: $(cat "$dir/log")"
-for f in value_cost cost actions; do
+for f in value_cost cost actions intrinsic; do
   png="$dir/out/$f.png"
   [ "$(head -c 8 "$png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] || fail "$f.png is not a PNG"
   [ "$(stat -c %s "$png")" -gt 2000 ] || fail "$f.png is too small"
 done
-[ "$(ls "$dir/out" | wc -l)" -eq 3 ] || fail "unexpected files in the output folder: $(ls "$dir/out")"
+[ "$(ls "$dir/out" | wc -l)" -eq 4 ] || fail "unexpected files in the output folder: $(ls "$dir/out")"
 
 # A model without a grid is rejected with exit status 2 and a clear message.
 "$mice" cmdp generate garnet -o "$dir/garnet.json" > /dev/null || fail "generate garnet"

@@ -7,45 +7,16 @@
 
 #include "lib/error.hpp"
 #include "lib/plot/plot.hpp"
+#include "tests/plot/png_check.hpp"
 
 namespace fs = std::filesystem;
 using namespace mice;
 using namespace mice::plot;
 
 namespace {
-
-// A fresh empty folder for one test case.
-fs::path scratch(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("mice-test-plot-" + std::to_string(::getpid()) + "-" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
-
-// True when `path` starts with the 8-byte PNG signature and is larger than `min_bytes`.
-bool is_png(const fs::path& path, std::uintmax_t min_bytes) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char head[8] = {};
-  in.read(reinterpret_cast<char*>(head), 8);
-  const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  return in.gcount() == 8 && std::equal(head, head + 8, signature) &&
-         fs::file_size(path) > min_bytes;
-}
-
-// Number of entries in a folder (a failed run must not leave a temporary file behind).
-std::size_t entries(const fs::path& dir) {
-  return static_cast<std::size_t>(std::distance(fs::directory_iterator(dir), {}));
-}
-
-// Skips the calling test case when gnuplot is missing.
-#define REQUIRE_GNUPLOT()                           \
-  if (!gnuplot_available()) {                       \
-    WARN("gnuplot is not installed: test skipped"); \
-    SUCCEED();                                      \
-    return;                                         \
-  }
-
+fs::path scratch(const std::string& name) { return testing::scratch_dir("mice-test-plot", name); }
+using testing::entries;
+using testing::is_png;
 }  // namespace
 
 TEST_CASE("heatmap writes a PNG, with and without labels", "[plot]") {
@@ -82,7 +53,7 @@ TEST_CASE("heatmap accepts a constant grid and rejects bad input", "[plot]") {
 TEST_CASE("line_plot writes a PNG on linear and log axes", "[plot]") {
   REQUIRE_GNUPLOT();
   const fs::path dir = scratch("line");
-  Series a{"squares", {}, {}}, b{"linear", {}, {}};
+  Series a{"squares", {}, {}, {}, {}}, b{"linear", {}, {}, {}, {}};
   for (int i = 1; i <= 100; ++i) {
     a.x.push_back(i);
     a.y.push_back(double(i) * i);
@@ -93,11 +64,11 @@ TEST_CASE("line_plot writes a PNG on linear and log axes", "[plot]") {
   line_plot({a, b}, {"x", "y", true, true}, "log-log", (dir / "log.png").string());
   CHECK(is_png(dir / "lin.png", 2000));
   CHECK(is_png(dir / "log.png", 2000));
-  Series zero{"zero", {0.0}, {1.0}};
+  Series zero{"zero", {0.0}, {1.0}, {}, {}};
   CHECK_THROWS_AS(line_plot({zero}, {"", "", true, false}, "t", (dir / "x.png").string()),
                   InputError);
   CHECK_THROWS_AS(
-      line_plot({Series{"short", {1.0, 2.0}, {1.0}}}, {}, "t", (dir / "x.png").string()),
+      line_plot({Series{"short", {1.0, 2.0}, {1.0}, {}, {}}}, {}, "t", (dir / "x.png").string()),
       InputError);
   CHECK(entries(dir) == 2);
   fs::remove_all(dir);
@@ -139,8 +110,22 @@ TEST_CASE("a failing gnuplot gives InputError and leaves no file", "[plot]") {
   absent.gnuplot = "mice-no-such-gnuplot";
   CHECK_FALSE(gnuplot_available(absent));
   CHECK_THROWS_WITH(
-      line_plot({Series{"s", {1.0}, {1.0}}}, {}, "t", (dir / "l.png").string(), absent),
+      line_plot({Series{"s", {1.0}, {1.0}, {}, {}}}, {}, "t", (dir / "l.png").string(), absent),
       Catch::Contains("not found"));
   CHECK(entries(dir) == 0);
   fs::remove_all(dir);
+}
+
+TEST_CASE("line_plot draws a shaded band and rejects a malformed one", "[plot]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("band");
+  Series s{"mean", {1, 2, 3}, {1, 4, 9}, {0, 3, 7}, {2, 5, 11}};
+  line_plot({s}, {}, "band", (dir / "band.png").string());
+  CHECK(is_png(dir / "band.png", 2000));
+  Series short_band{"b", {1, 2}, {1, 2}, {0}, {2}};
+  CHECK_THROWS_AS(line_plot({short_band}, {}, "t", (dir / "x.png").string()), InputError);
+  Series inverted{"b", {1, 2}, {1, 2}, {0, 3}, {2, 2.5}};
+  CHECK_THROWS_WITH(line_plot({inverted}, {}, "t", (dir / "x.png").string()),
+                    Catch::Contains("y_low > y_high"));
+  CHECK_FALSE(fs::exists(dir / "x.png"));
 }

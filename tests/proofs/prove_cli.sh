@@ -10,11 +10,22 @@ failures=0
 
 source "$(dirname "${BASH_SOURCE[0]}")/../cli/expect.sh"
 
-expect 0 "theorem1 +cpo_supported" "$mice" prove --instances 20 --builtin 2 --json "$work/p.json" --out "$work/out"
+# One short run with a 2 s adversarial search: the table with its own columns, the JSON
+# counts, replayable random and searched cases, and the plots.
+expect 0 "theorem1 +cpo_supported" "$mice" prove --instances 20 --builtin 0 --search 2 --json "$work/p.json" --out "$work/out"
 expect 0 '"min_slack"' cat "$work/p.json"
+expect 0 '"searched"' cat "$work/p.json"
+expect 0 '"search_excluded"' cat "$work/p.json"
 expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/lemma1-printed-tightest.json"
 expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/lemma2-proof_form-tightest.json"
 expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/theorem3-printed-tightest.json"
+expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/theorem2-printed-search-tightest.json"
+expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/lemma1-printed-search-tightest.json"
+if command -v gnuplot >/dev/null; then
+  expect 0 "theorem1-printed-search-slack.png" ls "$work/out"
+  expect 0 "theorem3-error-curves.png" ls "$work/out"
+fi
+expect 2 "--search: must not be negative" "$mice" prove --search -1
 expect 2 "unknown check 'nope'" "$mice" prove --checks pdl,nope
 expect 2 "--instances: must be a positive" "$mice" prove --instances 0
 expect 2 "--instances: must be a positive" "$mice" prove --instances -3

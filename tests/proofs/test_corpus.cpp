@@ -2,6 +2,7 @@
 // recorded verdict.
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <map>
 
 #include "proofs_check/suite.hpp"
 
@@ -10,7 +11,8 @@ using namespace mice::proofs;
 TEST_CASE("corpus: every saved case replays to its recorded verdict") {
   namespace fs = std::filesystem;
   const fs::path dir = fs::path(MICE_SOURCE_DIR) / "proofs_check" / "corpus";
-  int cases = 0, fails = 0;
+  int cases = 0, fails = 0, searched = 0;
+  std::map<std::string, int> per_check;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
     const bool descriptor = name.ends_with("-tightest.json") || name.ends_with("-failure.json");
@@ -18,9 +20,18 @@ TEST_CASE("corpus: every saved case replays to its recorded verdict") {
     const Replay r = replay(entry.path().string());
     INFO(name << ": slack " << r.outcome.slack);
     CHECK(r.same_verdict());
+    // Only statements the project does not expect to hold have counterexamples.
+    if (!r.recorded_holds) CHECK_FALSE(r.check->variants[r.variant].expected_to_hold);
     ++cases;
     if (!r.recorded_holds) ++fails;
+    ++per_check[r.check->name];
+    if (name.find("-search-") != std::string::npos) ++searched;
   }
   CHECK(cases > 0);
-  CHECK(fails > 0);  // the corpus keeps the counterexamples to printed statements
+  CHECK(fails > 0);     // the corpus keeps the counterexamples to printed statements
+  CHECK(searched > 0);  // and instances found by the adversarial search
+  for (const Check& c : registry()) {
+    INFO(c.name);
+    CHECK(per_check[c.name] > 0);  // every check has cases
+  }
 }

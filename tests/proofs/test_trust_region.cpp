@@ -2,8 +2,8 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "proofs_check/exact.hpp"
 #include "finite_cmdp/trust_region.hpp"
+#include "proofs_check/exact.hpp"
 #include "tests/proofs/fixtures.hpp"
 
 using namespace mice;

@@ -1,0 +1,250 @@
+// `mice train`, `mice eval` and `mice plot`: on-policy training runs of CPO and PIDLag
+// on the velocity tasks (run directories, progress.csv, checkpoints, resume),
+// evaluation of a saved policy, and learning curves across seeds.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "apps/commands.hpp"
+#include "apps/report.hpp"
+#include "deep/train/curves.hpp"
+#include "deep/train/evaluate.hpp"
+#include "deep/train/run.hpp"
+#include "lib/error.hpp"
+#include "lib/plot/plot.hpp"
+#include "lib/table.hpp"
+
+namespace mice::app {
+
+namespace {
+
+using namespace mice::deep;
+
+struct TrainArgs {
+  std::string algo, env, out, config_file, resume;
+  std::int64_t steps = 0, seed = -1, stop_after = 0;
+  std::vector<std::string> assignments;
+  bool list_keys = false, json = false;
+};
+
+// The configuration: algorithm defaults, then the config file, then the flags, then
+// key=value in the order given.
+TrainConfig resolve(const TrainArgs& a) {
+  if (a.algo.empty()) throw InputError("--algo", "required (known: cpo, pidlag)");
+  TrainConfig c = TrainConfig::for_algorithm(a.algo);
+  if (!a.config_file.empty()) apply_json(c, read_json_file(a.config_file), a.config_file);
+  if (!a.env.empty()) set_key(c, "env", a.env, "--env");
+  if (a.steps != 0) {
+    if (a.steps < 0) throw InputError("--steps", "must be >= 1");
+    c.total_steps = a.steps;
+  }
+  if (a.seed >= 0) c.seed = static_cast<std::uint64_t>(a.seed);
+  for (const std::string& s : a.assignments) apply_assignment(c, s);
+  validate(c);
+  return c;
+}
+
+int run_train(const TrainArgs& a) {
+  if (a.list_keys) {
+    const TrainConfig c = TrainConfig::for_algorithm(a.algo.empty() ? "cpo" : a.algo);
+    std::cout << "keys of " << c.algo << " (name, default, meaning):\n" << describe_keys(c.algo);
+    return 0;
+  }
+  RunOptions options;
+  options.stop_after = a.stop_after;
+  if (a.stop_after < 0) throw InputError("--stop-after", "must be >= 0");
+  RunSummary s;
+  if (!a.resume.empty()) {
+    if (!a.algo.empty() || !a.env.empty() || !a.config_file.empty() || !a.assignments.empty() ||
+        a.steps != 0 || a.seed >= 0 || !a.out.empty())
+      throw InputError("--resume", "takes the run's own configuration; drop the other options");
+    std::cerr << "mice train: resuming " << a.resume << "\n";
+    s = resume_run(a.resume, options);
+  } else {
+    const TrainConfig c = resolve(a);
+    const std::string dir = a.out.empty() ? default_run_dir(c) : a.out;
+    std::cerr << "mice train: " << c.algo << " on " << c.env << ", " << c.total_steps
+              << " steps, seed " << c.seed << "; run directory " << dir << "\n";
+    s = start_run(c, dir, options);
+  }
+  Report r;
+  r.add("run_dir", s.dir)
+      .add("epochs_done", s.epochs_done)
+      .add("epochs", s.epochs)
+      .add("steps_this_run", s.steps)
+      .add("seconds", s.seconds)
+      .add("steps_per_s", s.seconds > 0 ? static_cast<double>(s.steps) / s.seconds : 0.0)
+      .add("EpRet", s.last.get("Metrics/EpRet"))
+      .add("EpCost", s.last.get("Metrics/EpCost"))
+      .add("progress", s.dir + "/progress.csv")
+      .add("checkpoint", s.dir + "/checkpoints/latest.json");
+  if (s.epochs_done < s.epochs) r.add("resume_with", "mice train --resume " + s.dir);
+  r.print(a.json);
+  return 0;
+}
+
+void add_train(CLI::App& root, Action& action) {
+  auto a = std::make_shared<TrainArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "train", "train CPO or PIDLag on a velocity task (run directory, progress.csv, checkpoints)");
+  cmd->add_option("--algo", a->algo, "cpo or pidlag");
+  cmd->add_option("--env", a->env, "task id (default SafetyHopperVelocity-v1)");
+  cmd->add_option("--steps", a->steps, "total environment steps (default 1e7)");
+  cmd->add_option("--seed", a->seed, "run seed (default 0)");
+  cmd->add_option("--out", a->out, "run directory (default runs/<date>_<algo>_<env>_s<seed>)");
+  cmd->add_option("--config", a->config_file, "JSON file of key: value (or a run's config.json)");
+  cmd->add_option("--resume", a->resume, "continue the run in this directory");
+  cmd->add_option("--stop-after", a->stop_after, "stop after this many epochs (resume later)");
+  cmd->add_flag("--list-keys", a->list_keys, "print the keys of --algo with defaults and exit");
+  cmd->add_flag("--json", a->json, "print the summary as JSON");
+  cmd->add_option("assignments", a->assignments, "key=value overrides (see --list-keys)");
+  cmd->callback([&action, a] { action = [a] { return run_train(*a); }; });
+}
+
+struct EvalArgs {
+  std::string dir;
+  EvalOptions options;
+  std::int64_t seed = 12345;
+  bool json = false;
+};
+
+void add_eval(CLI::App& root, Action& action) {
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* cmd = root.add_subcommand("eval", "mean/std return and cost of a run's saved policy");
+  cmd->add_option("dir", a->dir, "run directory")->required();
+  cmd->add_option("--episodes", a->options.episodes, "episodes (default 10)");
+  cmd->add_flag("--deterministic", a->options.deterministic, "act with the mean action");
+  cmd->add_option("--seed", a->seed, "evaluation seed (default 12345)");
+  cmd->add_flag("--json", a->json, "print JSON");
+  cmd->callback([&action, a] {
+    action = [a] {
+      if (a->seed < 0) throw InputError("--seed", "must be >= 0");
+      a->options.seed = static_cast<std::uint64_t>(a->seed);
+      const EvalResult e = evaluate_run(a->dir, a->options);
+      Report r;
+      r.add("run_dir", a->dir)
+          .add("epoch", e.epoch)
+          .add("episodes", e.episodes)
+          .add("deterministic", a->options.deterministic)
+          .add("return_mean", e.ret_mean)
+          .add("return_std", e.ret_std)
+          .add("cost_mean", e.cost_mean)
+          .add("cost_std", e.cost_std)
+          .add("length_mean", e.len_mean);
+      r.print(a->json);
+      return 0;
+    };
+  });
+}
+
+struct PlotArgs {
+  std::vector<std::string> dirs;
+  std::string out;
+  bool json = false;
+};
+
+// The finite points of one curve (epochs where no episode had ended yet are skipped).
+plot::Series curve(const std::string& name, const std::vector<double>& x,
+                   const std::vector<double>& mean, const std::vector<double>& sd) {
+  plot::Series s;
+  s.name = name;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    if (!std::isfinite(mean[k])) continue;
+    s.x.push_back(x[k] / 1e6);
+    s.y.push_back(mean[k]);
+    s.y_low.push_back(mean[k] - sd[k]);
+    s.y_high.push_back(mean[k] + sd[k]);
+  }
+  return s;
+}
+
+int run_plot(const PlotArgs& a) {
+  const std::vector<CurveGroup> groups = learning_curves(a.dirs);
+
+  // Summary: the last common epoch of each group.
+  TextTable table(
+      {"runs", "group", "steps", "EpRet mean", "EpRet std", "EpCost mean", "EpCost std"});
+  Json j = Json::array();
+  for (const CurveGroup& g : groups) {
+    const std::size_t e = g.steps.size() - 1;
+    table.add_row({std::to_string(g.dirs.size()), g.label, fmt_g(g.steps[e], 6),
+                   fmt_g(g.ret_mean[e], 6), fmt_g(g.ret_std[e], 4), fmt_g(g.cost_mean[e], 5),
+                   fmt_g(g.cost_std[e], 4)});
+    j.push_back({{"group", g.label},
+                 {"runs", g.dirs},
+                 {"steps", g.steps[e]},
+                 {"ep_ret_mean", g.ret_mean[e]},
+                 {"ep_ret_std", g.ret_std[e]},
+                 {"ep_cost_mean", g.cost_mean[e]},
+                 {"ep_cost_std", g.cost_std[e]}});
+  }
+
+  // Two panels, return and cost (with the dashed limit), one curve and band per group.
+  plot::Panel ret, cost;
+  ret.title = "Metrics/EpRet (mean +- std over seeds)";
+  cost.title = "Metrics/EpCost (mean +- std over seeds)";
+  ret.axes.y_label = "EpRet";
+  cost.axes.y_label = "EpCost";
+  cost.axes.x_label = ret.axes.x_label = "environment steps (millions)";
+  std::vector<double> limits;
+  for (const CurveGroup& g : groups) {
+    const std::string name =
+        fmt::format("{} ({} seed{})", g.label, g.dirs.size(), g.dirs.size() == 1 ? "" : "s");
+    ret.series.push_back(curve(name, g.steps, g.ret_mean, g.ret_std));
+    cost.series.push_back(curve(name, g.steps, g.cost_mean, g.cost_std));
+    if (std::find(limits.begin(), limits.end(), g.cost_limit) == limits.end()) {
+      limits.push_back(g.cost_limit);
+      cost.references.push_back(
+          {fmt::format("cost limit {}", fmt_g(g.cost_limit, 4)), g.cost_limit});
+    }
+  }
+  const std::string out =
+      a.out.empty() ? (std::filesystem::path(a.dirs[0]) / "plots" / "learning_curves.png").string()
+                    : a.out;
+  std::string picture = out;
+  if (!plot::gnuplot_available()) {
+    picture = "not drawn (gnuplot not found)";
+  } else {
+    const auto parent = std::filesystem::path(out).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    plot::PlotOptions options;
+    options.width_px = 1200;
+    options.height_px = 900;
+    plot::stacked_plot({ret, cost}, "learning curves", out, options);
+  }
+  if (a.json) {
+    std::cout << Json{{"groups", j}, {"picture", picture}}.dump(2) << "\n";
+  } else {
+    table.print(std::cout);
+    std::cout << "picture: " << picture << "\n";
+  }
+  return 0;
+}
+
+void add_plot(CLI::App& root, Action& action) {
+  auto a = std::make_shared<PlotArgs>();
+  CLI::App* cmd = root.add_subcommand(
+      "plot", "learning curves of runs: mean +- std across seeds per algorithm, return and cost");
+  cmd->add_option("dirs", a->dirs, "run directories")->required();
+  cmd->add_option("-o,--out", a->out, "PNG file (default DIR/plots/learning_curves.png)");
+  cmd->add_flag("--json", a->json, "print the summary as JSON");
+  cmd->callback([&action, a] { action = [a] { return run_plot(*a); }; });
+}
+
+void add_train_commands(CLI::App& root, Action& action) {
+  add_train(root, action);
+  add_eval(root, action);
+  add_plot(root, action);
+}
+
+}  // namespace
+
+MICE_COMMAND(40, add_train_commands);
+
+}  // namespace mice::app

@@ -1,0 +1,79 @@
+#include "deep/algos/buffer.hpp"
+
+#include <cmath>
+
+#include "lib/error.hpp"
+
+namespace mice::deep {
+
+RolloutBuffer::RolloutBuffer(Index num_envs, Index steps_per_env, Index obs_dim, Index act_dim)
+    : num_envs_(num_envs), steps_(steps_per_env) {
+  if (num_envs < 1 || steps_per_env < 1)
+    throw InputError("rollout buffer", "needs at least one environment and one step");
+  const Index n = size();
+  obs_.resize(n, obs_dim);
+  act_.resize(n, act_dim);
+  for (Vec* v : {&logp_, &rew_, &cost_, &val_r_, &val_c_, &adv_r_, &adv_c_, &ret_r_, &ret_c_})
+    v->setZero(n);
+  path_start_.assign(static_cast<std::size_t>(num_envs), 0);
+  finished_.assign(static_cast<std::size_t>(num_envs), 0);
+}
+
+void RolloutBuffer::clear() {
+  std::fill(path_start_.begin(), path_start_.end(), 0);
+  std::fill(finished_.begin(), finished_.end(), 0);
+}
+
+void RolloutBuffer::store(Index e, Index t, double log_prob, double reward, double cost,
+                          double value_r, double value_c) {
+  const Index i = row(e, t);
+  logp_[i] = log_prob;
+  rew_[i] = reward;
+  cost_[i] = cost;
+  val_r_[i] = value_r;
+  val_c_[i] = value_c;
+}
+
+// delta_t = x_t + gamma V(s_{t+1}) - V(s_t); A_t = sum_k (gamma lam)^k delta_{t+k};
+// target_t = A_t + V(s_t) (spec 1.4).
+void RolloutBuffer::gae(const Vec& x, const Vec& v, Index begin, Index end, double last,
+                        double gamma, double lam, Vec& adv, Vec& ret) {
+  double next_value = last, running = 0.0;
+  for (Index i = end - 1; i >= begin; --i) {
+    const double delta = x[i] + gamma * next_value - v[i];
+    running = delta + gamma * lam * running;
+    adv[i] = running;
+    ret[i] = running + v[i];
+    next_value = v[i];
+  }
+}
+
+void RolloutBuffer::finish_path(Index e, Index t_end, double last_value_r, double last_value_c,
+                                const GaeParams& params) {
+  const auto ue = static_cast<std::size_t>(e);
+  const Index begin = row(e, path_start_[ue]), end = row(e, t_end) + 1;
+  gae(rew_, val_r_, begin, end, last_value_r, params.gamma, params.lam, adv_r_, ret_r_);
+  gae(cost_, val_c_, begin, end, last_value_c, params.gamma, params.lam_c, adv_c_, ret_c_);
+  path_start_[ue] = t_end + 1;
+  finished_[ue] = t_end + 1;
+}
+
+Index RolloutBuffer::finished_rows() const {
+  Index n = 0;
+  for (const Index f : finished_) n += f;
+  return n;
+}
+
+void RolloutBuffer::normalize_advantages(const GaeParams& params) {
+  if (finished_rows() != size())
+    throw NumericalError("rollout buffer: normalize_advantages before every path was finished");
+  const double n = static_cast<double>(size());
+  if (params.standardize_reward_adv) {
+    const double mean = adv_r_.sum() / n;
+    const double std = std::sqrt((adv_r_.array() - mean).square().sum() / n);
+    adv_r_ = (adv_r_.array() - mean) / (std + 1e-8);
+  }
+  if (params.center_cost_adv) adv_c_.array() -= adv_c_.sum() / n;
+}
+
+}  // namespace mice::deep

@@ -1,0 +1,144 @@
+#include "deep/algos/common.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "deep/algos/episode_window.hpp"
+#include "lib/error.hpp"
+
+namespace mice::deep {
+
+// ---- Agent: every learned parameter and optimizer moment, exact doubles.
+Json Agent::to_json() const {
+  return Json{{"policy", policy.to_json()},
+              {"reward_critic", reward_critic.to_json()},
+              {"cost_critic", cost_critic.to_json()},
+              {"reward_opt", reward_opt.to_json()},
+              {"cost_opt", cost_opt.to_json()}};
+}
+
+namespace {
+// Fetches object field `key` of `j` or throws naming it.
+const Json& field(const Json& j, const std::string& key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) throw InputError(where, "missing field '" + key + "'");
+  return j.at(key);
+}
+// Throws unless a loaded parameter count equals the configured one.
+void same_size(Index loaded, Index expected, const std::string& where) {
+  if (loaded != expected)
+    throw InputError(where, "has " + std::to_string(loaded) +
+                                " parameters, the run's "
+                                "configuration needs " +
+                                std::to_string(expected));
+}
+}  // namespace
+
+void Agent::load_json(const Json& j, const std::string& where) {
+  GaussianPolicy p = GaussianPolicy::from_json(field(j, "policy", where), where + ".policy");
+  Critic r = Critic::from_json(field(j, "reward_critic", where), where + ".reward_critic");
+  Critic c = Critic::from_json(field(j, "cost_critic", where), where + ".cost_critic");
+  nn::Adam ro = nn::Adam::from_json(field(j, "reward_opt", where), where + ".reward_opt");
+  nn::Adam co = nn::Adam::from_json(field(j, "cost_opt", where), where + ".cost_opt");
+  same_size(p.num_params(), policy.num_params(), where + ".policy");
+  same_size(r.num_params(), reward_critic.num_params(), where + ".reward_critic");
+  same_size(c.num_params(), cost_critic.num_params(), where + ".cost_critic");
+  same_size(ro.num_params(), r.num_params(), where + ".reward_opt");
+  same_size(co.num_params(), c.num_params(), where + ".cost_opt");
+  policy = std::move(p);
+  reward_critic = std::move(r);
+  cost_critic = std::move(c);
+  reward_opt = std::move(ro);
+  cost_opt = std::move(co);
+}
+
+// ---- EpisodeWindow deserialization.
+void EpisodeWindow::from_json(const Json& j, const std::string& where) {
+  if (!j.is_array() || j.size() > ring_.size())
+    throw InputError(where, "must be an array of at most " + std::to_string(ring_.size()) +
+                                " [return, cost, length] triples");
+  next_ = count_ = 0;
+  for (std::size_t k = 0; k < j.size(); ++k) {
+    const Json& e = j[k];
+    if (!e.is_array() || e.size() != 3 || !e[0].is_number() || !e[1].is_number() ||
+        !e[2].is_number())
+      throw InputError(where + "[" + std::to_string(k) + "]", "must be [return, cost, length]");
+    push({e[0].get<double>(), e[1].get<double>(), e[2].get<double>()});
+  }
+}
+
+// ---- LogRow.
+void LogRow::set(const std::string& name, double value) {
+  for (auto& [n, v] : cols_)
+    if (n == name) {
+      v = value;
+      return;
+    }
+  cols_.emplace_back(name, value);
+}
+
+double LogRow::get(const std::string& name) const {
+  for (const auto& [n, v] : cols_)
+    if (n == name) return v;
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+// ---- Minibatches: one permutation, gathered copies sized once.
+Minibatches::Minibatches(const RolloutBuffer& buffer, Index batch_size)
+    : batch_size_(batch_size), perm_(static_cast<std::size_t>(buffer.size())) {
+  if (batch_size < 1) throw InputError("batch_size", "must be >= 1");
+  const Index m = std::min(batch_size, buffer.size());
+  obs.resize(m, buffer.obs().cols());
+  act.resize(m, buffer.actions().cols());
+  for (Vec* v : {&logp, &adv_r, &adv_c, &target_r, &target_c}) v->setZero(m);
+  std::iota(perm_.begin(), perm_.end(), Index{0});
+}
+
+void Minibatches::shuffle(Rng& rng) {
+  std::iota(perm_.begin(), perm_.end(), Index{0});
+  std::shuffle(perm_.begin(), perm_.end(), rng);
+}
+
+Index Minibatches::count() const {
+  const auto n = static_cast<Index>(perm_.size());
+  return (n + batch_size_ - 1) / batch_size_;
+}
+
+Index Minibatches::gather(const RolloutBuffer& b, Index k) {
+  const auto n = static_cast<Index>(perm_.size());
+  const Index begin = k * batch_size_, size = std::min(batch_size_, n - begin);
+  for (Index i = 0; i < size; ++i) {
+    const Index r = perm_[static_cast<std::size_t>(begin + i)];
+    obs.row(i) = b.obs().row(r);
+    act.row(i) = b.actions().row(r);
+    logp[i] = b.log_probs()[r];
+    adv_r[i] = b.adv_r()[r];
+    adv_c[i] = b.adv_c()[r];
+    target_r[i] = b.target_r()[r];
+    target_c[i] = b.target_c()[r];
+  }
+  return size;
+}
+
+// ---- The critics' regression steps (spec 1.5).
+namespace {
+double critic_step(Critic& critic, nn::Adam& opt, const RowMat& obs, const Vec& targets, Index n,
+                   CriticWorkspace& ws, double max_grad_norm) {
+  critic.zero_grad();
+  const double loss = critic.loss_backward(obs.topRows(n), targets.head(n), ws);
+  nn::clip_grad_norm(critic.grad(), max_grad_norm);
+  opt.step(critic.params(), critic.grad());
+  return loss;
+}
+}  // namespace
+
+void critic_steps(Agent& agent, const Minibatches& mb, Index n, CriticWorkspace& ws,
+                  double max_grad_norm, double& loss_r, double& loss_c) {
+  loss_r +=
+      critic_step(agent.reward_critic, agent.reward_opt, mb.obs, mb.target_r, n, ws, max_grad_norm);
+  loss_c +=
+      critic_step(agent.cost_critic, agent.cost_opt, mb.obs, mb.target_c, n, ws, max_grad_norm);
+}
+
+}  // namespace mice::deep

@@ -1,0 +1,93 @@
+// What every on-policy algorithm shares: the agent (policy, two critics and their
+// optimizers), the per-epoch context, the log row, and the critic regression step.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "deep/algos/buffer.hpp"
+#include "deep/nets/critic.hpp"
+#include "deep/nets/gaussian_policy.hpp"
+#include "lib/json_io.hpp"
+#include "lib/nn/adam.hpp"
+#include "lib/rng.hpp"
+
+namespace mice::deep {
+
+/// The learned parts of a run. Every algorithm updates the policy and both critics.
+struct Agent {
+  GaussianPolicy policy;
+  Critic reward_critic, cost_critic;
+  nn::Adam reward_opt, cost_opt;  ///< one Adam per critic (spec 1.5)
+
+  Json to_json() const;
+  /// Restores what to_json wrote into an agent of the same shapes.
+  void load_json(const Json& j, const std::string& where);
+};
+
+/// What an update needs to know besides the batch.
+struct UpdateContext {
+  double ep_cost = 0.0;  ///< J_C: mean undiscounted episode cost of the window (spec 2.2 step 6)
+  double ep_len = 0.0;   ///< mean episode length of the window (for SSA's per-step scaling)
+  double cost_limit = 25.0;  ///< d, the constraint threshold (spec 2.1 / 3.1: cost_limit)
+  int epoch = 0;             ///< 0-based index of this epoch
+  int total_epochs = 1;      ///< epochs of the whole run (the actor's linear lr decay)
+};
+
+/// One progress.csv row in the making: named values in the order they were set.
+class LogRow {
+ public:
+  /// Sets `name` (appended the first time it is set).
+  void set(const std::string& name, double value);
+  const std::vector<std::pair<std::string, double>>& columns() const { return cols_; }
+  /// The value of `name`; NaN when it was not set.
+  double get(const std::string& name) const;
+
+ private:
+  std::vector<std::pair<std::string, double>> cols_;
+};
+
+/// An on-policy algorithm: one update per epoch from a full rollout buffer, plus the
+/// state it keeps between epochs (for checkpoints).
+class Algorithm {
+ public:
+  virtual ~Algorithm() = default;
+  /// Updates the agent from the epoch's buffer (advantages already computed and
+  /// normalized) and writes its log columns into `row`.
+  virtual void update(const RolloutBuffer& buffer, const UpdateContext& ctx, Agent& agent, Rng& rng,
+                      LogRow& row) = 0;
+  /// State carried between epochs (multipliers, actor optimizer), exact doubles.
+  virtual Json state() const = 0;
+  /// Restores what state() wrote.
+  virtual void load_state(const Json& j, const std::string& where) = 0;
+};
+
+/// Minibatch machinery shared by the algorithms: a shuffled permutation of the rows of
+/// a buffer and preallocated gathered copies of one minibatch.
+class Minibatches {
+ public:
+  Minibatches() = default;
+  Minibatches(const RolloutBuffer& buffer, Index batch_size);
+  /// Reshuffles the permutation with `rng` (std::shuffle on the identity each time).
+  void shuffle(Rng& rng);
+  /// Number of minibatches per pass (the last one may be smaller).
+  Index count() const;
+  /// Gathers minibatch k of the current permutation; returns its size.
+  Index gather(const RolloutBuffer& buffer, Index k);
+
+  RowMat obs, act;  ///< gathered rows (the first size rows are valid)
+  Vec logp, adv_r, adv_c, target_r, target_c;
+
+ private:
+  Index batch_size_ = 1;
+  std::vector<Index> perm_;
+};
+
+/// One Adam step of the reward critic, then of the cost critic, on the first n rows of a
+/// gathered minibatch: MSE + weight decay, gradient norm clipped to max_grad_norm per
+/// critic (spec 1.5). Adds the two losses to loss_r and loss_c.
+void critic_steps(Agent& agent, const Minibatches& mb, Index n, CriticWorkspace& ws,
+                  double max_grad_norm, double& loss_r, double& loss_c);
+
+}  // namespace mice::deep

@@ -1,0 +1,280 @@
+#include "deep/algos/cpo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "lib/error.hpp"
+
+namespace mice::deep {
+
+std::string to_string(CpoProjection p) {
+  switch (p) {
+    case CpoProjection::kExcludeEmpty:
+      return "exclude_empty";
+    case CpoProjection::kTorchClamp:
+      return "torch_clamp";
+    case CpoProjection::kLowerEnd:
+      return "lower_end";
+  }
+  return "?";
+}
+
+CpoProjection cpo_projection_from_string(const std::string& name, const std::string& where) {
+  for (const CpoProjection p :
+       {CpoProjection::kExcludeEmpty, CpoProjection::kTorchClamp, CpoProjection::kLowerEnd})
+    if (to_string(p) == name) return p;
+  throw InputError(
+      where, "unknown projection '" + name + "' (known: exclude_empty, torch_clamp, lower_end)");
+}
+
+std::string to_string(CpoDualForm f) { return f == CpoDualForm::kExact ? "exact" : "omnisafe"; }
+
+CpoDualForm cpo_dual_form_from_string(const std::string& name, const std::string& where) {
+  if (name == "exact") return CpoDualForm::kExact;
+  if (name == "omnisafe") return CpoDualForm::kOmniSafe;
+  throw InputError(where, "unknown dual form '" + name + "' (known: exact, omnisafe)");
+}
+
+std::string to_string(CpoCostScale s) {
+  return s == CpoCostScale::kEpisode ? "episode" : "per_step";
+}
+
+CpoCostScale cpo_cost_scale_from_string(const std::string& name, const std::string& where) {
+  if (name == "episode") return CpoCostScale::kEpisode;
+  if (name == "per_step") return CpoCostScale::kPerStep;
+  throw InputError(where, "unknown cost scale '" + name + "' (known: episode, per_step)");
+}
+
+namespace {
+
+constexpr double kEps = 1e-8;  // OmniSafe's guard in every division of the dual solve
+
+// x projected on [lo, hi]. An empty interval (lo > hi) is handled as `projection`
+// says; with kExcludeEmpty `dropped` is set and the value is meaningless.
+double project(double x, double lo, double hi, CpoProjection projection, bool& dropped) {
+  dropped = false;
+  if (lo <= hi) return std::min(std::max(x, lo), hi);
+  switch (projection) {
+    case CpoProjection::kTorchClamp:
+      return hi;
+    case CpoProjection::kLowerEnd:
+      return lo;
+    case CpoProjection::kExcludeEmpty:
+      dropped = true;
+      return 0.0;
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+// Spec 2.2 steps 7-8: case selection, then the step of each case.
+CpoDual cpo_dual(double q, double r_in, double s, double c, double delta, double b_dot_b,
+                 CpoDualForm form, CpoProjection projection) {
+  // The formulas below are written for r = -(reward gradient)^T H^-1 b (the loss
+  // gradient's r); OmniSafe feeds them the reward gradient's r.
+  const double r = form == CpoDualForm::kExact ? -r_in : r_in;
+  CpoDual d;
+  if (b_dot_b <= 1e-6 && c < 0) {
+    d.optim_case = 4;
+  } else {
+    d.A = q - r * r / (s + kEps);
+    d.B = 2.0 * delta - c * c / (s + kEps);
+    if (c < 0 && d.B < 0)
+      d.optim_case = 3;
+    else if (c < 0)
+      d.optim_case = 2;
+    else if (d.B >= 0)
+      d.optim_case = 1;
+    else
+      d.optim_case = 0;
+  }
+
+  // Cases 3 and 4: the whole trust region is feasible, a TRPO step on g.
+  if (d.optim_case >= 3) {
+    const double alpha = std::sqrt(2.0 * delta / (q + kEps));
+    d.coef_x = alpha;
+    d.lambda = 1.0 / alpha;
+    return d;
+  }
+
+  // Case 0: infeasible and the trust region cannot reach the constraint: decrease the
+  // cost as fast as the trust region allows.
+  if (d.optim_case == 0) {
+    d.nu = std::sqrt(2.0 * delta / (s + kEps));
+    d.coef_p = -d.nu;
+    return d;
+  }
+
+  // Cases 1 and 2: the two candidates of the dual, each on its interval.
+  // (A >= 0 by Cauchy-Schwarz for exact H^-1; max guards the round-off.)
+  const double lambda_a = std::sqrt(std::max(d.A, 0.0) / d.B);
+  const double lambda_b = std::sqrt(q / (2.0 * delta));
+  const double rho = r / (c + kEps);
+  const double inf = std::numeric_limits<double>::infinity();
+  bool drop_a = false, drop_b = false;
+  double la, lb;
+  if (c < 0) {
+    la = project(lambda_a, 0.0, rho, projection, drop_a);
+    lb = project(lambda_b, rho, inf, projection, drop_b);
+  } else {
+    la = project(lambda_a, rho, inf, projection, drop_a);
+    lb = project(lambda_b, 0.0, rho, projection, drop_b);
+  }
+  const double fa = -0.5 * (d.A / (la + kEps) + d.B * la) - r * c / (s + kEps);
+  const double fb = -0.5 * (q / (lb + kEps) + 2.0 * delta * lb);
+  if (drop_a)
+    d.lambda = lb;
+  else if (drop_b)
+    d.lambda = la;
+  else
+    d.lambda = fa >= fb ? la : lb;
+  d.nu = std::max(0.0, d.lambda * c - r) / (s + kEps);
+  d.coef_x = 1.0 / (d.lambda + kEps);
+  d.coef_p = -d.nu / (d.lambda + kEps);
+  return d;
+}
+
+Cpo::Cpo(const CpoParams& params) : params_(params) {
+  if (!(params.target_kl > 0) || params.cg_iters < 1 || !(params.cg_damping >= 0) ||
+      params.line_search_steps < 1 ||
+      !(params.line_search_decay > 0 && params.line_search_decay < 1) || params.critic_iters < 0 ||
+      params.critic_batch < 1 || !(params.max_grad_norm > 0))
+    throw InputError("cpo parameters",
+                     "need target_kl > 0, cg_iters >= 1, cg_damping >= 0, line_search_steps >= 1, "
+                     "0 < line_search_decay < 1, critic_iters >= 0, critic_batch >= 1, "
+                     "max_grad_norm > 0");
+}
+
+void Cpo::hvp(const GaussianPolicy& pi, const RowMat& obs, const Vec& v, Vec& out) {
+  pi.fisher_vector_product(obs, v, ws_, out);
+  out += params_.cg_damping * v;
+}
+
+// OmniSafe's conjugate gradients (spec 2.2 step 4): from x = 0, at most cg_iters
+// iterations, stop when ||r|| < 1e-10, 1e-6 added to the denominators.
+void Cpo::conjugate_gradient(const GaussianPolicy& pi, const RowMat& obs, const Vec& rhs, Vec& x) {
+  x.setZero();
+  cg_r_ = rhs;
+  cg_d_ = rhs;
+  double rr = cg_r_.squaredNorm();
+  for (int i = 0; i < params_.cg_iters; ++i) {
+    hvp(pi, obs, cg_d_, cg_z_);
+    const double alpha = rr / (cg_d_.dot(cg_z_) + 1e-6);
+    x += alpha * cg_d_;
+    cg_r_ -= alpha * cg_z_;
+    const double rr_new = cg_r_.squaredNorm();
+    if (std::sqrt(rr_new) < 1e-10) break;
+    cg_d_ = cg_r_ + (rr_new / (rr + 1e-6)) * cg_d_;
+    rr = rr_new;
+  }
+}
+
+void Cpo::surrogates(const GaussianPolicy& pi, const RolloutBuffer& b, double& lr, double& lc) {
+  pi.log_prob(b.obs(), b.actions(), ws_, logp_);
+  weights_ = (logp_ - b.log_probs()).array().exp();  // importance ratios
+  const double n = static_cast<double>(b.size());
+  lr = weights_.dot(b.adv_r()) / n;
+  lc = weights_.dot(b.adv_c()) / n;
+}
+
+void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent, Rng& rng,
+                 LogRow& row) {
+  GaussianPolicy& pi = agent.policy;
+  const Index n = b.size(), np = pi.num_params();
+  if (ws_.max_batch() < n) {
+    ws_ = pi.workspace(n);
+    cws_ = agent.reward_critic.workspace(params_.critic_batch);
+    mb_ = Minibatches(b, params_.critic_batch);
+    old_mean_.resize(n, pi.act_dim());
+    for (Vec* v : {&logp_, &weights_, &kl_}) v->setZero(n);
+    for (Vec* v : {&g_, &bgrad_, &x_, &p_, &step_, &theta0_, &cg_r_, &cg_d_, &cg_z_, &hv_})
+      v->setZero(np);
+  }
+
+  // Step 1-2: surrogates and their gradients at theta_k (ratio = 1 up to round-off).
+  theta0_ = pi.params();
+  old_log_std_ = pi.log_std();
+  double lr_old, lc_old;
+  surrogates(pi, b, lr_old, lc_old);
+  old_mean_ = ws_.mean();
+  const double inv_n = 1.0 / static_cast<double>(n);
+  g_.setZero();
+  pi.log_prob_backward(b.actions(), weights_.cwiseProduct(b.adv_r()) * inv_n, ws_, g_);
+  bgrad_.setZero();
+  pi.log_prob_backward(b.actions(), weights_.cwiseProduct(b.adv_c()) * inv_n, ws_, bgrad_);
+
+  // Steps 3-5: x = H^-1 g, p = H^-1 b, and the scalars of the dual.
+  conjugate_gradient(pi, b.obs(), g_, x_);
+  hvp(pi, b.obs(), x_, hv_);
+  const double q = x_.dot(hv_);
+  conjugate_gradient(pi, b.obs(), bgrad_, p_);
+  const double r = g_.dot(p_), s = bgrad_.dot(p_);
+
+  // Step 6: the constraint value c.
+  double c = ctx.ep_cost - ctx.cost_limit;
+  if (params_.cost_scale == CpoCostScale::kPerStep) c /= std::max(ctx.ep_len, 1.0);
+
+  // Steps 7-8: dual solve, step direction.
+  const CpoDual dual = cpo_dual(q, r, s, c, params_.target_kl, bgrad_.squaredNorm(), params_.dual,
+                                params_.projection);
+  step_ = dual.coef_x * x_ + dual.coef_p * p_;
+
+  // Step 9: backtracking line search on the full batch.
+  double frac = 1.0, accepted_frac = 0.0, kl = 0.0, lr_new = lr_old, lc_new = lc_old;
+  int accepted_trial = -1;
+  for (int k = 0; k < params_.line_search_steps; ++k, frac *= params_.line_search_decay) {
+    pi.params() = theta0_ + frac * step_;
+    double tr, tc;
+    surrogates(pi, b, tr, tc);
+    const double trial_kl = pi.kl(b.obs(), old_mean_, old_log_std_, ws_, kl_);
+    const bool reward_ok = dual.optim_case <= 1 || tr - lr_old >= 0.0;
+    const bool cost_ok = tc - lc_old <= std::max(-c, 0.0);
+    if (std::isfinite(trial_kl) && reward_ok && cost_ok && trial_kl <= params_.target_kl) {
+      accepted_frac = frac;
+      accepted_trial = k;
+      kl = trial_kl;
+      lr_new = tr;
+      lc_new = tc;
+      break;
+    }
+  }
+  pi.params() = theta0_ + accepted_frac * step_;
+
+  // Step 10: critics, shuffled minibatches, reward critic then cost critic.
+  double loss_r = 0.0, loss_c = 0.0;
+  Index steps = 0;
+  for (int it = 0; it < params_.critic_iters; ++it) {
+    mb_.shuffle(rng);
+    for (Index k = 0; k < mb_.count(); ++k) {
+      const Index m = mb_.gather(b, k);
+      critic_steps(agent, mb_, m, cws_, params_.max_grad_norm, loss_r, loss_c);
+      ++steps;
+    }
+  }
+
+  // Log columns (OmniSafe's names where it has them).
+  const double denom = std::max<double>(static_cast<double>(steps), 1.0);
+  row.set("Train/KL", kl);
+  row.set("Train/OptimCase", dual.optim_case);
+  row.set("Train/LagrangeMultiplier", dual.lambda);
+  row.set("Train/Nu", dual.nu);
+  row.set("Misc/q", q);
+  row.set("Misc/r", r);
+  row.set("Misc/s", s);
+  row.set("Misc/c", c);
+  row.set("Misc/A", dual.A);
+  row.set("Misc/B", dual.B);
+  row.set("Misc/AcceptanceStep", accepted_trial + 1);
+  row.set("Misc/StepFraction", accepted_frac);
+  row.set("Misc/FinalStepNorm", accepted_frac * step_.norm());
+  row.set("Misc/GradientNorm", g_.norm());
+  row.set("Misc/CostGradientNorm", bgrad_.norm());
+  row.set("Loss/SurrogateReward", lr_new - lr_old);
+  row.set("Loss/SurrogateCost", lc_new - lc_old);
+  row.set("Loss/RewardCritic", loss_r / denom);
+  row.set("Loss/CostCritic", loss_c / denom);
+}
+
+}  // namespace mice::deep

@@ -1,0 +1,63 @@
+// The resolved configuration of a training run: every key with its default, set from
+// built-in defaults, a JSON config file and key=value overrides, and validated.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "deep/algos/buffer.hpp"
+#include "deep/algos/cpo.hpp"
+#include "deep/algos/pidlag.hpp"
+#include "lib/json_io.hpp"
+
+namespace mice::deep {
+
+/// The on-policy algorithms `mice train` runs.
+const std::vector<std::string>& algorithm_names();
+
+/// Everything a run depends on. Defaults: OmniSafe's CPO.yaml / CPPOPID.yaml (spec
+/// omnisafe_facts 1.6, 2.1, 3.1); the algorithm-dependent ones are set by for_algorithm.
+struct TrainConfig {
+  std::string algo = "cpo";                     ///< cpo or pidlag
+  std::string env = "SafetyHopperVelocity-v1";  ///< task id (deep/envs/tasks.hpp)
+  std::uint64_t seed = 0;                       ///< run seed (OmniSafe benchmark seeds 0,5,..)
+  std::int64_t total_steps = 10'000'000;        ///< train_cfgs.total_steps (spec 1.6)
+  std::int64_t steps_per_epoch = 20'000;        ///< algo_cfgs.steps_per_epoch (spec 1.6)
+  std::int64_t num_envs = 1;                    ///< vector_env_nums (spec 1.6)
+  std::int64_t threads = 1;        ///< env-stepping threads; results do not depend on it
+  double cost_limit = 25.0;        ///< d (spec 2.1 / 3.1: cost_limit 25)
+  GaeParams gae = {};              ///< gamma, lam, lam_c, advantage normalization
+  bool obs_normalize = true;       ///< spec 1.2: obs_normalize True
+  double critic_lr = 1e-3;         ///< Adam lr of both critics (CPO 1e-3, CPPOPID 3e-4)
+  double critic_norm_coef = 1e-3;  ///< spec 1.5: L2 coefficient of the critic loss
+  std::int64_t window_lens = 100;  ///< episodes averaged for EpRet/EpCost (spec 1.1)
+  std::int64_t checkpoint_every =
+      50;                    ///< keep checkpoints/epoch_N.json every N epochs (0: only latest)
+  CpoParams cpo = {};        ///< CPO's settings (spec 2.1)
+  PidLagParams pidlag = {};  ///< CPPOPID's settings (spec 3.1)
+
+  /// Defaults for `algo` (throws InputError naming the known algorithms).
+  static TrainConfig for_algorithm(const std::string& algo);
+  /// Number of epochs: total_steps / steps_per_epoch.
+  std::int64_t epochs() const { return total_steps / steps_per_epoch; }
+};
+
+/// Sets one key from text ("key=value" on the command line). The value is parsed as the
+/// key's type; throws InputError naming the key on an unknown key (for this algorithm),
+/// a value of the wrong type, or a NaN/infinite number.
+void set_key(TrainConfig& c, const std::string& key, const std::string& value,
+             const std::string& where);
+/// Applies "key=value".
+void apply_assignment(TrainConfig& c, const std::string& assignment);
+/// Sets every key of a JSON object (a config file: {"key": value, ...}, or a run's
+/// config.json, whose "params" object is used); `where` names the file.
+void apply_json(TrainConfig& c, const Json& j, const std::string& where);
+/// Throws InputError naming the first key whose value is out of range.
+void validate(const TrainConfig& c);
+/// Every key of the algorithm with its value.
+Json params_to_json(const TrainConfig& c);
+/// One line per key: name, type, default and meaning (for --help and docs).
+std::string describe_keys(const std::string& algo);
+
+}  // namespace mice::deep

@@ -1,0 +1,136 @@
+#include "deep/train/curves.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "deep/train/run.hpp"
+#include "lib/error.hpp"
+
+namespace mice::deep {
+
+std::size_t ProgressTable::column(const std::string& name, const std::string& where) const {
+  for (std::size_t k = 0; k < columns.size(); ++k)
+    if (columns[k] == name) return k;
+  throw InputError(where, "has no column '" + name + "'");
+}
+
+ProgressTable read_progress(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "cannot be read");
+  ProgressTable t;
+  std::string line;
+  if (!std::getline(in, line) || line.empty()) throw InputError(path, "empty (no header)");
+  {
+    std::stringstream header(line);
+    std::string name;
+    while (std::getline(header, name, ',')) t.columns.push_back(name);
+  }
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (line.empty()) continue;
+    std::vector<double> row;
+    std::stringstream cells(line);
+    std::string cell;
+    while (std::getline(cells, cell, ',')) {
+      if (cell == "nan" || cell == "-nan") {
+        row.push_back(std::numeric_limits<double>::quiet_NaN());
+        continue;
+      }
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (cell.empty() || *end != '\0')
+        throw InputError(fmt::format("{}:{}", path, number), "not a number: '" + cell + "'");
+      row.push_back(v);
+    }
+    if (row.size() != t.columns.size())
+      throw InputError(fmt::format("{}:{}", path, number),
+                       fmt::format("{} values for {} columns", row.size(), t.columns.size()));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+namespace {
+
+// Mean and population std of the finite values; NaN when there is none.
+void reduce(const std::vector<double>& v, double& mean, double& sd, int& count) {
+  double s = 0;
+  count = 0;
+  for (const double x : v)
+    if (std::isfinite(x)) s += x, ++count;
+  if (count == 0) {
+    mean = sd = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
+  mean = s / count;
+  double q = 0;
+  for (const double x : v)
+    if (std::isfinite(x)) q += (x - mean) * (x - mean);
+  sd = std::sqrt(q / count);
+}
+
+}  // namespace
+
+std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
+  if (dirs.empty()) throw InputError("plot", "no run directory given");
+  std::vector<CurveGroup> groups;
+  std::vector<std::vector<ProgressTable>> tables;
+  std::vector<std::int64_t> spe;
+
+  // Read every run and put it in its group.
+  for (const std::string& dir : dirs) {
+    const TrainConfig c = load_run_config(dir);
+    const std::string path = (std::filesystem::path(dir) / "progress.csv").string();
+    ProgressTable t = read_progress(path);
+    if (t.rows.empty()) throw InputError(path, "has no finished epoch yet");
+    const std::string label = c.algo + " " + c.env;
+    std::size_t g = 0;
+    while (g < groups.size() && groups[g].label != label) ++g;
+    if (g == groups.size()) {
+      groups.push_back({});
+      groups[g].label = label;
+      groups[g].cost_limit = c.cost_limit;
+      tables.emplace_back();
+      spe.push_back(c.steps_per_epoch);
+    }
+    if (spe[g] != c.steps_per_epoch)
+      throw InputError(dir, fmt::format("has {} steps per epoch, other runs of '{}' have {}",
+                                        c.steps_per_epoch, label, spe[g]));
+    groups[g].dirs.push_back(dir);
+    tables[g].push_back(std::move(t));
+  }
+
+  // Per group: the epochs all its runs have, reduced across the runs.
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    std::size_t epochs = std::numeric_limits<std::size_t>::max();
+    for (const ProgressTable& t : tables[g]) epochs = std::min(epochs, t.rows.size());
+    CurveGroup& out = groups[g];
+    std::vector<double> rets(tables[g].size()), costs(tables[g].size());
+    const ProgressTable& first = tables[g][0];
+    const std::size_t steps_col = first.column("TotalEnvSteps", out.dirs[0]);
+    for (std::size_t e = 0; e < epochs; ++e) {
+      for (std::size_t k = 0; k < tables[g].size(); ++k) {
+        const ProgressTable& t = tables[g][k];
+        rets[k] = t.rows[e][t.column("Metrics/EpRet", out.dirs[k])];
+        costs[k] = t.rows[e][t.column("Metrics/EpCost", out.dirs[k])];
+      }
+      double rm, rs, cm, cs;
+      int rc, cc;
+      reduce(rets, rm, rs, rc);
+      reduce(costs, cm, cs, cc);
+      out.steps.push_back(first.rows[e][steps_col]);
+      out.ret_mean.push_back(rm);
+      out.ret_std.push_back(rs);
+      out.cost_mean.push_back(cm);
+      out.cost_std.push_back(cs);
+      out.ret_count.push_back(rc);
+    }
+  }
+  return groups;
+}
+
+}  // namespace mice::deep

@@ -1,0 +1,39 @@
+// Learning curves of finished or running training runs: progress.csv files read back,
+// grouped by algorithm and task, and reduced to mean and standard deviation across
+// seeds per epoch (the paper's and OmniSafe's figures).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace mice::deep {
+
+/// One column of progress.csv per epoch, with its header.
+struct ProgressTable {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;  ///< rows[epoch][column]
+  /// Index of column `name`; throws InputError naming `where` when absent.
+  std::size_t column(const std::string& name, const std::string& where) const;
+};
+
+/// Reads a progress.csv (numbers or nan); throws InputError with the line on bad rows.
+ProgressTable read_progress(const std::string& path);
+
+/// Curves of one group of runs (same algorithm and task, any seeds).
+struct CurveGroup {
+  std::string label;              ///< "cpo SafetyHopperVelocity-v1"
+  double cost_limit = 0.0;        ///< the runs' d
+  std::vector<std::string> dirs;  ///< the runs
+  std::vector<double> steps;      ///< TotalEnvSteps per epoch (common prefix)
+  std::vector<double> ret_mean, ret_std, cost_mean, cost_std;  ///< across seeds, NaNs skipped
+  std::vector<int> ret_count;  ///< seeds with a finite EpRet at each epoch
+};
+
+/// Groups the runs in `dirs` by (algo, env) in order of first appearance and reduces
+/// each group over the epochs every run of the group has finished. The standard
+/// deviation is the population one (divide by the number of seeds). Throws InputError
+/// for a directory that is not a run, a run without rows, or runs of one group with
+/// different steps per epoch.
+std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs);
+
+}  // namespace mice::deep

@@ -1,0 +1,53 @@
+// A training run on disk: the run directory, its config.json, progress.csv and
+// checkpoints, written atomically after every epoch, and resumable after any stop
+// (Ctrl-C, kill -9) from the last finished epoch.
+//
+//   DIR/config.json              algorithm, resolved parameters, git revision
+//   DIR/progress.csv             one row per epoch, namespaced columns
+//   DIR/checkpoints/latest.json  the complete state after the last epoch
+//   DIR/checkpoints/epoch_N.json kept every checkpoint_every epochs
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "deep/train/config.hpp"
+#include "deep/train/trainer.hpp"
+
+namespace mice::deep {
+
+/// How a run is driven.
+struct RunOptions {
+  std::int64_t stop_after =
+      0;                 ///< stop after this many epochs of this invocation (0: run to the end)
+  bool progress = true;  ///< draw the progress bar (when stderr is a terminal)
+};
+
+/// What a run did.
+struct RunSummary {
+  std::string dir;               ///< the run directory
+  std::int64_t epochs_done = 0;  ///< epochs finished in total
+  std::int64_t epochs = 0;       ///< epochs of the whole run
+  double seconds = 0.0;          ///< wall time of this invocation
+  std::int64_t steps = 0;        ///< environment steps of this invocation
+  LogRow last;                   ///< the last epoch's row (empty when none ran)
+};
+
+/// runs/<UTC date and time>_<algo>_<env>_s<seed>
+std::string default_run_dir(const TrainConfig& config);
+
+/// Starts a new run in `dir`, which must not exist or be empty (nothing is overwritten).
+RunSummary start_run(const TrainConfig& config, const std::string& dir, const RunOptions& options);
+
+/// Continues the run in `dir` from checkpoints/latest.json.
+RunSummary resume_run(const std::string& dir, const RunOptions& options);
+
+/// The configuration stored in DIR/config.json; throws InputError when DIR is not a run
+/// directory or the file is malformed.
+TrainConfig load_run_config(const std::string& dir);
+
+/// A trainer holding the state of DIR/checkpoints/latest.json.
+std::unique_ptr<Trainer> load_trainer(const std::string& dir);
+
+}  // namespace mice::deep

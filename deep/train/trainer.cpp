@@ -1,0 +1,257 @@
+#include "deep/train/trainer.hpp"
+
+#include <chrono>
+#include <sstream>
+
+#include "deep/algos/cpo.hpp"
+#include "deep/algos/pidlag.hpp"
+#include "lib/error.hpp"
+
+namespace mice::deep {
+
+namespace {
+
+// Seed streams of a run (derive_seed(config.seed, stream)).
+constexpr std::uint64_t kInitStream = 0, kSampleStream = 1, kUpdateStream = 2, kEnvStream = 3;
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string rng_to_string(const Rng& rng) {
+  std::ostringstream out;
+  out << rng;
+  return out.str();
+}
+
+void rng_from_string(Rng& rng, const std::string& text, const std::string& where) {
+  std::istringstream in(text);
+  Rng r;
+  in >> r;
+  if (in.fail()) throw InputError(where, "not a random-engine state");
+  rng = r;
+}
+
+GaussianPolicyParams policy_params(const TrainConfig& c) {
+  GaussianPolicyParams p;
+  // CPO's trust region and FVP use OmniSafe's mean over action dimensions (spec 2.2
+  // step 3); PPO's early stop sums over them (spec 3.3).
+  p.kl_reduction = c.algo == "cpo" ? KlReduction::kMeanOverActions : KlReduction::kSumOverActions;
+  return p;
+}
+
+}  // namespace
+
+std::unique_ptr<Algorithm> make_algorithm(const TrainConfig& config) {
+  if (config.algo == "cpo") return std::make_unique<Cpo>(config.cpo);
+  if (config.algo == "pidlag") return std::make_unique<PidLag>(config.pidlag);
+  throw InputError("algo", "unknown algorithm '" + config.algo + "' (known: cpo, pidlag)");
+}
+
+void normalize_obs(const RunningNormalizer& n, bool enabled, const RowMat& in, RowMat& out) {
+  if (enabled)
+    n.normalize(in, out);
+  else
+    out = in;
+}
+
+Trainer::Trainer(const TrainConfig& config)
+    : config_((validate(config), config)),
+      env_(config.env, config.num_envs, static_cast<int>(config.threads)),
+      algo_(make_algorithm(config)),
+      normalizer_(env_.obs_dim()),
+      window_(static_cast<std::size_t>(config.window_lens)),
+      buffer_(config.num_envs, config.steps_per_epoch / config.num_envs, env_.obs_dim(),
+              env_.act_dim()),
+      sample_rng_(derive_seed(config.seed, kSampleStream)),
+      update_rng_(derive_seed(config.seed, kUpdateStream)) {
+  // Networks with PyTorch's default init (spec 1.3), drawn from the init stream.
+  Rng init(derive_seed(config.seed, kInitStream));
+  agent_.policy = GaussianPolicy(env_.obs_dim(), env_.act_dim(), policy_params(config));
+  agent_.policy.init(init);
+  CriticParams cp;
+  cp.weight_decay = config.critic_norm_coef;
+  agent_.reward_critic = Critic(env_.obs_dim(), cp);
+  agent_.cost_critic = Critic(env_.obs_dim(), cp);
+  agent_.reward_critic.init(init);
+  agent_.cost_critic.init(init);
+  const nn::AdamParams adam{.lr = config.critic_lr};
+  agent_.reward_opt = nn::Adam(agent_.reward_critic.num_params(), adam);
+  agent_.cost_opt = nn::Adam(agent_.cost_critic.num_params(), adam);
+
+  // Rollout scratch.
+  const Index n = config.num_envs;
+  pws_ = agent_.policy.workspace(n);
+  cws_ = agent_.reward_critic.workspace(n);
+  obs_.resize(n, env_.obs_dim());
+  act_.resize(n, env_.act_dim());
+  final_obs_.resize(1, env_.obs_dim());
+  final_raw_.resize(1, env_.obs_dim());
+  for (Vec* v : {&logp_, &vr_, &vc_, &ep_ret_, &ep_cost_, &ep_len_}) v->setZero(n);
+}
+
+// One epoch of experience (spec 1.1): reset every env, step them together with one
+// batched policy and critic pass per step, end paths on termination (bootstrap 0),
+// truncation (bootstrap V of the final observation) or at the end of the epoch
+// (bootstrap V(s_T); the partial episode is not logged).
+void Trainer::rollout(LogRow& row) {
+  const Index n = config_.num_envs, steps = buffer_.steps_per_env();
+  const bool norm = config_.obs_normalize;
+  buffer_.clear();
+  env_.reset(
+      derive_seed(derive_seed(config_.seed, kEnvStream), static_cast<std::uint64_t>(epoch_)));
+  if (norm) normalizer_.update(env_.observations());
+  normalize_obs(normalizer_, norm, env_.observations(), obs_);
+  ep_ret_.setZero();
+  ep_cost_.setZero();
+  ep_len_.setZero();
+  double epoch_cost = 0.0;
+
+  for (Index t = 0; t < steps; ++t) {
+    // Act: actions, their log-probabilities and both values in one pass per network.
+    agent_.policy.sample(obs_, sample_rng_, pws_, act_);
+    agent_.policy.log_prob(obs_, act_, pws_, logp_);
+    for (Index e = 0; e < n; ++e) {
+      buffer_.obs().row(buffer_.row(e, t)) = obs_.row(e);
+      buffer_.actions().row(buffer_.row(e, t)) = act_.row(e);
+    }
+    vr_ = agent_.reward_critic.values(obs_, cws_);
+    vc_ = agent_.cost_critic.values(obs_, cws_);
+
+    // Step every environment (autoreset), then normalize the new observations.
+    env_.step(act_);
+    if (norm) normalizer_.update(env_.observations());
+    normalize_obs(normalizer_, norm, env_.observations(), obs_);
+
+    // Book-keeping per environment: rewards, costs, ends of paths and episodes.
+    for (Index e = 0; e < n; ++e) {
+      const double r = env_.rewards()[e], c = env_.costs()[e];
+      buffer_.store(e, t, logp_[e], r, c, vr_[e], vc_[e]);
+      ep_ret_[e] += r;
+      ep_cost_[e] += c;
+      ep_len_[e] += 1;
+      epoch_cost += c;
+      const bool terminated = env_.terminated()[static_cast<std::size_t>(e)] != 0;
+      const bool truncated = env_.truncated()[static_cast<std::size_t>(e)] != 0;
+      const bool done = terminated || truncated;
+      if (!done && t + 1 < steps) continue;
+      double last_r = 0.0, last_c = 0.0;
+      if (!terminated) {
+        const RowMat* src = &obs_;
+        Index src_row = e;
+        if (truncated) {
+          final_raw_ = env_.final_observations().middleRows(e, 1);
+          normalize_obs(normalizer_, norm, final_raw_, final_obs_);
+          src = &final_obs_;
+          src_row = 0;
+        }
+        last_r = agent_.reward_critic.values(src->middleRows(src_row, 1), cws_)[0];
+        last_c = agent_.cost_critic.values(src->middleRows(src_row, 1), cws_)[0];
+      }
+      buffer_.finish_path(e, t, last_r, last_c, config_.gae);
+      if (done) {
+        window_.push({ep_ret_[e], ep_cost_[e], ep_len_[e]});
+        ep_ret_[e] = ep_cost_[e] = ep_len_[e] = 0.0;
+      }
+    }
+  }
+  row.set("Rollout/CostPerStep", epoch_cost / static_cast<double>(buffer_.size()));
+}
+
+void Trainer::run_epoch(LogRow& row) {
+  const auto t0 = std::chrono::steady_clock::now();
+  LogRow rollout_row;
+  rollout(rollout_row);
+  const double t_rollout = seconds_since(t0);
+  buffer_.normalize_advantages(config_.gae);
+
+  // J_C for the update: the window mean; while no episode has ended yet, the epoch's
+  // cost per step times the episode limit (an unbiased guess for untruncated episodes).
+  const Episode m = window_.mean();
+  const int max_steps = env_.task().spec().max_episode_steps;
+  const double cost_per_step = rollout_row.get("Rollout/CostPerStep");
+  UpdateContext ctx;
+  ctx.ep_cost = window_.empty() ? cost_per_step * max_steps : m.cost;
+  ctx.ep_len = window_.empty() ? max_steps : m.len;
+  ctx.cost_limit = config_.cost_limit;
+  ctx.epoch = static_cast<int>(epoch_);
+  ctx.total_epochs = static_cast<int>(config_.epochs());
+
+  row.set("Train/Epoch", static_cast<double>(epoch_ + 1));
+  row.set("TotalEnvSteps", static_cast<double>((epoch_ + 1) * config_.steps_per_epoch));
+  row.set("Metrics/EpRet", m.ret);
+  row.set("Metrics/EpCost", m.cost);
+  row.set("Metrics/EpLen", m.len);
+  row.set("Metrics/Episodes", static_cast<double>(window_.size()));
+  row.set("Train/JcUsed", ctx.ep_cost);
+  row.set("Rollout/CostPerStep", cost_per_step);
+  row.set("Value/Adv_r_raw_mean", buffer_.target_r().mean() - buffer_.values_r().mean());
+  row.set("Value/V_r_mean", buffer_.values_r().mean());
+  row.set("Value/V_c_mean", buffer_.values_c().mean());
+
+  const auto t1 = std::chrono::steady_clock::now();
+  algo_->update(buffer_, ctx, agent_, update_rng_, row);
+  const double t_update = seconds_since(t1), t_total = seconds_since(t0);
+  ++epoch_;
+
+  row.set("Time/Rollout", t_rollout);
+  row.set("Time/Update", t_update);
+  row.set("Time/Epoch", t_total);
+  row.set("Time/FPS", static_cast<double>(config_.steps_per_epoch) / t_total);
+}
+
+Json Trainer::checkpoint() const {
+  return Json{
+      {"format", "mice-checkpoint"},
+      {"version", 1},
+      {"algo", config_.algo},
+      {"epoch", epoch_},
+      {"total_env_steps", total_env_steps()},
+      {"params", params_to_json(config_)},
+      {"agent", agent_.to_json()},
+      {"algorithm", algo_->state()},
+      {"normalizer", normalizer_.to_json()},
+      {"window", window_.to_json()},
+      {"rng", {{"sample", rng_to_string(sample_rng_)}, {"update", rng_to_string(update_rng_)}}}};
+}
+
+void Trainer::restore(const Json& j, const std::string& where) {
+  if (!j.is_object() || j.value("format", "") != "mice-checkpoint")
+    throw InputError(where, "not a mice checkpoint (field 'format' is not \"mice-checkpoint\")");
+  if (json_get<std::int64_t>(j, "version", where) != 1)
+    throw InputError(where + ".version", "unsupported checkpoint version");
+  if (json_get<std::string>(j, "algo", where) != config_.algo || !j.contains("params") ||
+      j.at("params") != params_to_json(config_))
+    throw InputError(where, "belongs to another configuration than the run's config.json");
+  const std::int64_t epoch = json_get<std::int64_t>(j, "epoch", where);
+  if (epoch < 0 || epoch > config_.epochs()) throw InputError(where + ".epoch", "out of range");
+  if (!j.contains("agent") || !j.contains("algorithm") || !j.contains("normalizer") ||
+      !j.contains("window") || !j.contains("rng"))
+    throw InputError(where, "missing one of agent, algorithm, normalizer, window, rng");
+
+  // Load everything into temporaries first, so a bad field leaves the trainer as it was.
+  Agent agent = agent_;
+  agent.load_json(j.at("agent"), where + ".agent");
+  std::unique_ptr<Algorithm> algo = make_algorithm(config_);
+  algo->load_state(j.at("algorithm"), where + ".algorithm");
+  RunningNormalizer norm = RunningNormalizer::from_json(j.at("normalizer"), where + ".normalizer");
+  if (norm.dim() != normalizer_.dim())
+    throw InputError(where + ".normalizer", "has the wrong dimension");
+  EpisodeWindow window(window_.capacity());
+  window.from_json(j.at("window"), where + ".window");
+  Rng sample, update;
+  rng_from_string(sample, json_get<std::string>(j.at("rng"), "sample", where + ".rng"),
+                  where + ".rng.sample");
+  rng_from_string(update, json_get<std::string>(j.at("rng"), "update", where + ".rng"),
+                  where + ".rng.update");
+
+  agent_ = std::move(agent);
+  algo_ = std::move(algo);
+  normalizer_ = std::move(norm);
+  window_ = std::move(window);
+  sample_rng_ = sample;
+  update_rng_ = update;
+  epoch_ = epoch;
+}
+
+}  // namespace mice::deep

@@ -1,0 +1,72 @@
+// The on-policy training loop of one run: rollout on the vector env with batched policy
+// and critic forward passes, GAE, the algorithm's update, the epoch's log row, and the
+// complete state as a checkpoint (so that a resumed run continues bit for bit).
+#pragma once
+
+#include <memory>
+
+#include "deep/algos/buffer.hpp"
+#include "deep/algos/common.hpp"
+#include "deep/algos/episode_window.hpp"
+#include "deep/envs/vector_env.hpp"
+#include "deep/nets/normalizer.hpp"
+#include "deep/train/config.hpp"
+
+namespace mice::deep {
+
+/// Builds the algorithm named by the config.
+std::unique_ptr<Algorithm> make_algorithm(const TrainConfig& config);
+
+/// One run's mutable state and the loop over its epochs. Everything is allocated by the
+/// constructor; run_epoch allocates only the log row.
+///
+/// Random streams (all derived from config.seed): the initial weights; the action
+/// noise; the minibatch shuffles; the environments, reset at the start of every epoch
+/// with a seed derived from the run seed and the epoch (OmniSafe resets every epoch,
+/// spec 1.1), so no simulator state has to be saved.
+class Trainer {
+ public:
+  explicit Trainer(const TrainConfig& config);
+
+  const TrainConfig& config() const { return config_; }
+  /// Epochs finished so far.
+  std::int64_t epoch() const { return epoch_; }
+  std::int64_t total_env_steps() const { return epoch_ * config_.steps_per_epoch; }
+  const Agent& agent() const { return agent_; }
+  const RunningNormalizer& normalizer() const { return normalizer_; }
+
+  /// Runs the next epoch and fills `row` with its metrics (Time/* columns are wall
+  /// clock; everything else is a function of the seed).
+  void run_epoch(LogRow& row);
+
+  /// The complete state after epoch(): weights, optimizers, normalizer, window,
+  /// random engines, algorithm state.
+  Json checkpoint() const;
+  /// Restores a checkpoint of a run with the same configuration. Throws InputError
+  /// naming the field when it is malformed or belongs to another configuration.
+  void restore(const Json& j, const std::string& where);
+
+ private:
+  void rollout(LogRow& row);
+
+  TrainConfig config_;
+  VectorEnv env_;
+  Agent agent_;
+  std::unique_ptr<Algorithm> algo_;
+  RunningNormalizer normalizer_;
+  EpisodeWindow window_;
+  RolloutBuffer buffer_;
+  Rng sample_rng_, update_rng_;
+  std::int64_t epoch_ = 0;
+
+  // Rollout scratch (num_envs rows).
+  PolicyWorkspace pws_;
+  CriticWorkspace cws_;
+  RowMat obs_, act_, final_raw_, final_obs_;
+  Vec logp_, vr_, vc_, ep_ret_, ep_cost_, ep_len_;
+};
+
+/// Observations normalized with frozen statistics (or copied when normalization is off).
+void normalize_obs(const RunningNormalizer& n, bool enabled, const RowMat& in, RowMat& out);
+
+}  // namespace mice::deep

@@ -1,0 +1,117 @@
+// The bar chart and stacked panels of lib/plot (data, PNG, atomicity, bad input) and the
+// pictures of the tabular experiments.
+#include <unistd.h>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "finite_cmdp/generators.hpp"
+#include "finite_cmdp/learning/pictures.hpp"
+#include "lib/error.hpp"
+#include "tests/plot/png_check.hpp"
+
+namespace fs = std::filesystem;
+using namespace mice;
+using namespace mice::cmdp;
+
+namespace {
+fs::path scratch(const std::string& name) {
+  return testing::scratch_dir("mice-test-pictures", name);
+}
+using testing::entries;
+using testing::is_png;
+}  // namespace
+
+TEST_CASE("bar_chart_data writes one line per bar and rejects bad bars", "[pictures]") {
+  const std::string data =
+      plot::bar_chart_data({{"plain", -0.5, -0.75, -0.25}, {"e\"i", 0.125, 0.0, 0.25}});
+  CHECK(data == "0 -0.5 -0.75 -0.25 \"plain\"\n1 0.125 0 0.25 \"e'i\"\n");
+  CHECK_THROWS_AS(plot::bar_chart_data({}), InputError);
+  CHECK_THROWS_AS(plot::bar_chart_data({{"low above", 1.0, 1.5, 2.0}}), InputError);
+  CHECK_THROWS_AS(plot::bar_chart_data({{"high below", 1.0, 0.0, 0.5}}), InputError);
+  CHECK_THROWS_AS(plot::bar_chart_data({{"nan", std::nan(""), 0.0, 1.0}}), InputError);
+}
+
+TEST_CASE("bar_chart and stacked_plot write PNGs and failures leave no file", "[pictures]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("bars");
+  plot::bar_chart({{"a", 1.0, 0.5, 1.5}, {"b", -2.0, -3.0, -1.0}}, "error", "bars",
+                  (dir / "bars.png").string());
+  CHECK(is_png(dir / "bars.png", 2000));
+  plot::Panel top, bottom;
+  top.series.resize(1);
+  top.series[0].name = "up";
+  top.series[0].x = {0, 1, 2};
+  top.series[0].y = {1, 2, 3};
+  top.references = {{"limit", 2.5}};
+  bottom.series.resize(1);
+  bottom.series[0].name = "down";
+  bottom.series[0].x = {1, 10, 100};
+  bottom.series[0].y = {3, 2, 1};
+  bottom.axes.log_x = true;
+  plot::stacked_plot({top, bottom}, "panels", (dir / "stack.png").string());
+  CHECK(is_png(dir / "stack.png", 2000));
+  CHECK(entries(dir) == 2);
+
+  // Bad input and a failing gnuplot: InputError and nothing new in the folder.
+  bottom.references = {{"zero on log", 0.0}};
+  bottom.axes.log_y = true;
+  CHECK_THROWS_AS(plot::stacked_plot({top, bottom}, "t", (dir / "x.png").string()), InputError);
+  CHECK_THROWS_AS(plot::stacked_plot({}, "t", (dir / "x.png").string()), InputError);
+  plot::PlotOptions failing;
+  failing.gnuplot = "false";
+  CHECK_THROWS_AS(
+      plot::bar_chart({{"a", 1.0, 0.5, 1.5}}, "y", "t", (dir / "f.png").string(), failing),
+      InputError);
+  CHECK_THROWS_AS(plot::stacked_plot({top}, "t", (dir / "g.png").string(), failing), InputError);
+  CHECK(entries(dir) == 2);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("c^I by state: h/2 with an empty memory, lower near none with a full one", "[pictures]") {
+  const Cmdp m = gridworld({});
+  const Policy pi = uniform_policy(m);
+  IntrinsicMapParams p;
+  p.episodes = 100;
+  p.cost.store_fraction = 1e9;  // nothing is stored: l2 = 0, so c^I = h / 2 everywhere
+  Index stored = -1;
+  const Vec empty = intrinsic_by_state(m, pi, p, &stored);
+  CHECK(stored == 0);
+  for (Index s = 0; s < m.num_states; ++s)
+    if (empty[s] != 0.0) CHECK(empty[s] == Approx(p.cost.h / 2));
+  p.cost.store_fraction = 1.0;
+  const Vec full = intrinsic_by_state(m, pi, p, &stored);
+  CHECK(stored > 0);
+  CHECK(full.maxCoeff() <= p.cost.h / 2 + 1e-15);
+  CHECK(full.minCoeff() >= 0.0);
+  CHECK(full.sum() < empty.sum());
+}
+
+TEST_CASE("the experiment pictures are drawn from results", "[pictures]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("experiments");
+  ConvergeResult c;
+  c.decaying.t = c.control_to_qc.t = c.control_to_qei.t = {10, 100, 1000};
+  c.decaying.error = {1.0, 0.1, 0.01};
+  c.control_to_qc.error = {1.0, 0.5, 0.4};
+  c.control_to_qei.error = {1.0, 0.2, 0.05};
+  plot_convergence(c, "converge", (dir / "c.png").string());
+  UnderestimationResult u;
+  u.plain_final = {{}, -0.4, -0.5, -0.3};
+  u.ei_final = {{}, -0.1, -0.2, 0.0};
+  u.plain_during = {{}, -0.3, -0.35, -0.25};
+  u.ei_during = {{}, 0.05, -0.05, 0.15};
+  plot_underestimation(u, 0.95, "under", (dir / "u.png").string());
+  SafeTrainingParams p;
+  p.iterations = 3;
+  const SafeTrainingTrace t = train_safe(gridworld({}), p);
+  plot_training({t, t}, "train", (dir / "t.png").string());
+  for (const char* f : {"c.png", "u.png", "t.png"}) CHECK(is_png(dir / f, 2000));
+  CHECK(entries(dir) == 3);
+  // A zero error cannot go on the log axes.
+  c.decaying.error[2] = 0.0;
+  CHECK_THROWS_AS(plot_convergence(c, "bad", (dir / "bad.png").string()), InputError);
+  CHECK(entries(dir) == 3);
+  fs::remove_all(dir);
+}

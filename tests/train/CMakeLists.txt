@@ -1,0 +1,17 @@
+mice_add_test_suite(test_train unit
+  SOURCES test_cpo_dual.cpp test_ppo.cpp test_buffer.cpp test_curves.cpp
+  LIBS mice_train)
+
+# A smoke run of each algorithm on each velocity task (v1), two tiny epochs each.
+foreach(algo cpo pidlag)
+  foreach(task Hopper Walker2d HalfCheetah Ant Swimmer Humanoid)
+    add_test(NAME test_train:smoke:${algo}:${task}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh $<TARGET_FILE:mice> ${algo}
+                     Safety${task}Velocity-v1)
+    set_tests_properties(test_train:smoke:${algo}:${task} PROPERTIES LABELS integration)
+  endforeach()
+endforeach()
+
+# Determinism, resume bit for bit, evaluation, bad input.
+add_test(NAME test_train:cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train_cli.sh $<TARGET_FILE:mice>)
+set_tests_properties(test_train:cli PROPERTIES LABELS integration)

@@ -1,0 +1,75 @@
+// Learning curves: progress.csv parsing and the mean/std across seeds, against values
+// computed by hand from hand-written files.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <unistd.h>
+
+#include "deep/train/config.hpp"
+#include "deep/train/curves.hpp"
+#include "lib/error.hpp"
+#include "lib/json_io.hpp"
+
+using namespace mice;
+using namespace mice::deep;
+namespace fs = std::filesystem;
+
+namespace {
+// A fake run directory: config.json of `algo` with the given seed, and progress rows.
+std::string fake_run(const fs::path& root, const std::string& name, const std::string& algo,
+                     int seed, const std::string& rows) {
+  const fs::path dir = root / name;
+  fs::create_directories(dir);
+  TrainConfig c = TrainConfig::for_algorithm(algo);
+  c.seed = static_cast<std::uint64_t>(seed);
+  const Json cfg{{"format", "mice-run"},
+                 {"version", 1},
+                 {"algo", algo},
+                 {"git_revision", "test"},
+                 {"params", params_to_json(c)}};
+  std::ofstream(dir / "config.json") << cfg.dump();
+  std::ofstream(dir / "progress.csv") << "Train/Epoch,TotalEnvSteps,Metrics/EpRet,Metrics/EpCost\n"
+                                      << rows;
+  return dir.string();
+}
+}  // namespace
+
+TEST_CASE("learning curves: mean and population std across seeds, common epochs only") {
+  const fs::path root = fs::temp_directory_path() / ("mice_curves_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  const std::string a =
+      fake_run(root, "a", "cpo", 0, "1,20000,10,30\n2,40000,20,20\n3,60000,40,10\n");
+  const std::string b = fake_run(root, "b", "cpo", 5, "1,20000,nan,50\n2,40000,40,30\n");
+  const std::string p = fake_run(root, "p", "pidlag", 0, "1,20000,7,3\n");
+  const std::vector<CurveGroup> g = learning_curves({a, p, b});
+  REQUIRE(g.size() == 2);
+  CHECK(g[0].label == "cpo SafetyHopperVelocity-v1");
+  CHECK(g[0].dirs.size() == 2);
+  REQUIRE(g[0].steps.size() == 2);  // run b has two epochs
+  CHECK(g[0].steps[1] == 40000);
+  // Epoch 1: EpRet only run a is finite (10); EpCost (30 + 50) / 2 = 40, std 10.
+  CHECK(g[0].ret_mean[0] == 10);
+  CHECK(g[0].ret_count[0] == 1);
+  CHECK(g[0].ret_std[0] == 0);
+  CHECK(g[0].cost_mean[0] == 40);
+  CHECK(g[0].cost_std[0] == 10);
+  // Epoch 2: EpRet (20 + 40) / 2 = 30, std 10; EpCost 25, std 5.
+  CHECK(g[0].ret_mean[1] == 30);
+  CHECK(g[0].ret_std[1] == 10);
+  CHECK(g[0].cost_mean[1] == 25);
+  CHECK(g[0].cost_std[1] == 5);
+  CHECK(g[1].label == "pidlag SafetyHopperVelocity-v1");
+  CHECK(g[1].cost_limit == 25);
+
+  // A malformed row names the file and line.
+  const std::string bad = fake_run(root, "bad", "cpo", 1, "1,20000,x,3\n");
+  try {
+    learning_curves({bad});
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("progress.csv:2") != std::string::npos);
+  }
+  fs::remove_all(root);
+}

@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# train_cli.sh MICE: determinism, bit-exact resume, evaluation and bad input of
+# `mice train` / `mice eval` (exit 2, nothing overwritten).
+set -u
+mice=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+source "$(dirname "${BASH_SOURCE[0]}")/../cli/expect.sh"
+
+# progress.csv without the wall-clock Time/* columns.
+strip_time() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) keep[i] = ($i !~ /^Time\//) }
+           { line = ""; for (i = 1; i <= NF; i++) if (keep[i]) line = line $i ","; print line }' "$1"
+}
+same() {
+  if cmp -s "$1" "$2"; then echo "ok: $1 == $2"; else echo "FAIL: $1 != $2"; failures=$((failures + 1)); fi
+}
+
+for algo in cpo pidlag; do
+  args=(--algo "$algo" --env SafetyHopperVelocity-v1 --steps 1200 --seed 5 steps_per_epoch=400 update_iters=3)
+  # Determinism: the same seed twice gives the same progress (time columns aside).
+  expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/$algo-a"
+  expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/$algo-b"
+  strip_time "$work/$algo-a/progress.csv" >"$work/$algo-a.csv"
+  strip_time "$work/$algo-b/progress.csv" >"$work/$algo-b.csv"
+  same "$work/$algo-a.csv" "$work/$algo-b.csv"
+  same "$work/$algo-a/checkpoints/latest.json" "$work/$algo-b/checkpoints/latest.json"
+  # A different seed gives a different run.
+  expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/$algo-s" seed=6
+  strip_time "$work/$algo-s/progress.csv" >"$work/$algo-s.csv"
+  if cmp -s "$work/$algo-a.csv" "$work/$algo-s.csv"; then echo "FAIL: seed ignored"; failures=$((failures + 1)); fi
+  # Resume: stopped after one epoch, resumed, equals the uninterrupted run bit for bit.
+  expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/$algo-r" --stop-after 1
+  expect 0 "epochs_done +3" "$mice" train --resume "$work/$algo-r"
+  strip_time "$work/$algo-r/progress.csv" >"$work/$algo-r.csv"
+  same "$work/$algo-a.csv" "$work/$algo-r.csv"
+  same "$work/$algo-a/checkpoints/latest.json" "$work/$algo-r/checkpoints/latest.json"
+  # Evaluation of the saved policy.
+  expect 0 "return_mean" "$mice" eval "$work/$algo-a" --episodes 2
+  expect 0 '"cost_mean"' "$mice" eval "$work/$algo-a" --episodes 1 --deterministic --json
+done
+
+# Learning curves of the two seeds of each algorithm (a picture when gnuplot exists).
+expect 0 "2 +cpo SafetyHopperVelocity-v1 +1200" "$mice" plot "$work/cpo-a" "$work/cpo-s" "$work/pidlag-a" -o "$work/curves.png"
+if command -v gnuplot >/dev/null; then
+  [ -s "$work/curves.png" ] && echo "ok: curves.png" || { echo "FAIL: no curves.png"; failures=$((failures + 1)); }
+fi
+expect 0 '"ep_cost_mean"' "$mice" plot "$work/pidlag-a" --json -o "$work/p2.png"
+
+# Bad input: exit 2 with a message naming the problem; nothing written or overwritten.
+run=$work/cpo-a
+cp "$run/checkpoints/latest.json" "$work/latest.copy"
+cp "$run/progress.csv" "$work/progress.copy"
+expect 2 "unknown algorithm 'ppo'" "$mice" train --algo ppo --out "$work/x1"
+no_file "$work/x1"
+expect 2 "unknown key 'clip' for cpo" "$mice" train --algo cpo clip=0.2 --out "$work/x2"
+no_file "$work/x2"
+expect 2 "key cg_iters.*expected an integer, got 'abc'" "$mice" train --algo cpo cg_iters=abc --out "$work/x3"
+expect 2 "key gamma.*finite" "$mice" train --algo pidlag gamma=nan --out "$work/x4"
+expect 2 "key gamma.*\[0, 1\)" "$mice" train --algo pidlag gamma=1 --out "$work/x5"
+expect 2 "key kl_early_stop.*true or false" "$mice" train --algo pidlag kl_early_stop=maybe --out "$work/x6"
+expect 2 "unknown task|SafetyHopperVelocity" "$mice" train --algo cpo --env SafetyHoperVelocity-v1 --out "$work/x7"
+no_file "$work/x7"
+echo '{"cg_iters": "many"}' >"$work/bad-config.json"
+expect 2 "bad-config.json.*cg_iters.*integer" "$mice" train --algo cpo --config "$work/bad-config.json" --out "$work/x8"
+expect 2 "already exists and is not empty" "$mice" train --algo cpo --out "$run"
+same "$run/checkpoints/latest.json" "$work/latest.copy"
+mkdir -p "$work/notarun"
+expect 2 "not a run directory" "$mice" train --resume "$work/notarun"
+expect 2 "not a run directory" "$mice" eval "$work/notarun"
+expect 2 "--resume: takes the run's own configuration" "$mice" train --resume "$run" --algo cpo
+# A corrupt (truncated) checkpoint: clear error, the run directory untouched.
+head -c 1000 "$work/latest.copy" >"$run/checkpoints/latest.json"
+cp "$run/checkpoints/latest.json" "$work/truncated.copy"
+expect 2 "latest.json" "$mice" train --resume "$run"
+same "$run/checkpoints/latest.json" "$work/truncated.copy"
+same "$run/progress.csv" "$work/progress.copy"
+expect 2 "latest.json" "$mice" eval "$run"
+# A checkpoint of another configuration.
+cp "$work/pidlag-a/checkpoints/latest.json" "$run/checkpoints/latest.json"
+expect 2 "another configuration|not a mice checkpoint|algo" "$mice" train --resume "$run"
+expect 2 "not a run directory" "$mice" plot "$work/notarun" -o "$work/x9.png"
+no_file "$work/x9.png"
+expect 2 "--episodes: must be >= 1" "$mice" eval "$work/pidlag-a" --episodes 0
+exit $((failures > 0))
