@@ -34,13 +34,6 @@ add_library(mice_umfpack INTERFACE)
 target_include_directories(mice_umfpack SYSTEM INTERFACE ${UMFPACK_INCLUDE_DIR})
 target_link_libraries(mice_umfpack INTERFACE ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 
-# The git revision, recorded in run outputs.
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE MICE_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT MICE_GIT_REVISION)
-  set(MICE_GIT_REVISION "unknown")
-endif()
-
 # Modules: lib <- finite_cmdp <- proofs_check; lib <- deep; apps -> all.
 add_subdirectory(lib)
 add_subdirectory(finite_cmdp)

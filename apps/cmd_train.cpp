@@ -214,8 +214,9 @@ int run_plot(const PlotArgs& a) {
     const auto parent = std::filesystem::path(out).parent_path();
     if (!parent.empty()) std::filesystem::create_directories(parent);
     plot::PlotOptions options;
-    options.width_px = 1200;
-    options.height_px = 900;
+    options.width_px = 1100;
+    options.height_px = 1000;
+    options.key = "below";
     plot::stacked_plot({ret, cost}, "learning curves", out, options);
   }
   if (a.json) {

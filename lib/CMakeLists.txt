@@ -1,11 +1,21 @@
 # libmice: what every module shares. Nothing MuJoCo- or MPI-specific.
-configure_file(version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+# The git revision (with -dirty for uncommitted changes), refreshed at every build so
+# that run outputs name the code that made them.
+add_custom_target(mice_revision
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/version.cpp.in
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/revision.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  COMMENT "git revision"
+  VERBATIM)
 add_library(mice_lib
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   json_io.cpp
   progress.cpp
   table.cpp
 )
+add_dependencies(mice_lib mice_revision)
 target_include_directories(mice_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mice_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt OpenMP::OpenMP_CXX)
 

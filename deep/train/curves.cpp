@@ -10,6 +10,7 @@
 
 #include "deep/train/run.hpp"
 #include "lib/error.hpp"
+#include "lib/json_io.hpp"
 
 namespace mice::deep {
 
@@ -79,29 +80,44 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
   if (dirs.empty()) throw InputError("plot", "no run directory given");
   std::vector<CurveGroup> groups;
   std::vector<std::vector<ProgressTable>> tables;
-  std::vector<std::int64_t> spe;
 
-  // Read every run and put it in its group.
+  // Read every run and put it in its group: same algorithm, task and settings (the
+  // seed and the keys that do not change results aside).
+  std::vector<Json> settings;
+  std::vector<std::string> base;
   for (const std::string& dir : dirs) {
     const TrainConfig c = load_run_config(dir);
     const std::string path = (std::filesystem::path(dir) / "progress.csv").string();
     ProgressTable t = read_progress(path);
     if (t.rows.empty()) throw InputError(path, "has no finished epoch yet");
-    const std::string label = c.algo + " " + c.env;
+    Json key = params_to_json(c);
+    for (const char* ignored : {"seed", "threads", "checkpoint_every"}) key.erase(ignored);
+    key["algo"] = c.algo;
     std::size_t g = 0;
-    while (g < groups.size() && groups[g].label != label) ++g;
+    while (g < groups.size() && settings[g] != key) ++g;
     if (g == groups.size()) {
       groups.push_back({});
-      groups[g].label = label;
       groups[g].cost_limit = c.cost_limit;
+      settings.push_back(key);
+      base.push_back(c.algo + " " + c.env);
       tables.emplace_back();
-      spe.push_back(c.steps_per_epoch);
     }
-    if (spe[g] != c.steps_per_epoch)
-      throw InputError(dir, fmt::format("has {} steps per epoch, other runs of '{}' have {}",
-                                        c.steps_per_epoch, label, spe[g]));
     groups[g].dirs.push_back(dir);
     tables[g].push_back(std::move(t));
+  }
+
+  // Labels: "algo env", plus key=value for the keys in which groups of the same
+  // algorithm and task differ.
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    groups[g].label = base[g];
+    for (const auto& [key, value] : settings[g].items()) {
+      bool differs = false;
+      for (std::size_t h = 0; h < groups.size(); ++h)
+        if (h != g && base[h] == base[g] && settings[h].value(key, Json()) != value) differs = true;
+      if (differs)
+        groups[g].label +=
+            " " + key + "=" + (value.is_string() ? value.get<std::string>() : value.dump());
+    }
   }
 
   // Per group: the epochs all its runs have, reduced across the runs.

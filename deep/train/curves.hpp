@@ -29,11 +29,12 @@ struct CurveGroup {
   std::vector<int> ret_count;  ///< seeds with a finite EpRet at each epoch
 };
 
-/// Groups the runs in `dirs` by (algo, env) in order of first appearance and reduces
-/// each group over the epochs every run of the group has finished. The standard
-/// deviation is the population one (divide by the number of seeds). Throws InputError
-/// for a directory that is not a run, a run without rows, or runs of one group with
-/// different steps per epoch.
+/// Groups the runs in `dirs` by algorithm, task and settings (all keys but seed,
+/// threads and checkpoint_every), in order of first appearance, and reduces each group
+/// over the epochs every run of the group has finished. Groups of the same algorithm
+/// and task are labelled with the keys in which they differ. The standard deviation is
+/// the population one (divide by the number of seeds). Throws InputError for a
+/// directory that is not a run or a run without rows.
 std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs);
 
 }  // namespace mice::deep

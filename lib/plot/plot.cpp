@@ -193,10 +193,10 @@ void check_series(const std::vector<Series>& series, const LinePlotAxes& axes) {
 
 // Appends the axes set-up and one datablock per series (named <block>0, <block>1, ...)
 // to `body`, and the matching "plot ..." command to `plot`. Points only on short curves.
-void add_curves(const std::vector<Series>& series, const LinePlotAxes& axes,
+void add_curves(const std::vector<Series>& series, const LinePlotAxes& axes, const std::string& key,
                 const std::string& block, std::string& body, std::string& plot) {
-  body += fmt::format("set xlabel {}\nset ylabel {}\nset grid\nset key outside right top\n",
-                      quote(axes.x_label), quote(axes.y_label));
+  body += fmt::format("set xlabel {}\nset ylabel {}\nset grid\nset key {}\n", quote(axes.x_label),
+                      quote(axes.y_label), key);
   if (axes.log_x) body += "set logscale x\n";
   if (axes.log_y) body += "set logscale y\n";
   plot = "plot ";
@@ -279,7 +279,7 @@ void line_plot(const std::vector<Series>& series, const LinePlotAxes& axes,
   check_series(series, axes);
   std::string body = fmt::format("set title {}\n", quote(title));
   std::string plot;
-  add_curves(series, axes, "s", body, plot);
+  add_curves(series, axes, options.key, "s", body, plot);
   render(body + plot + "\n", path, options);
 }
 
@@ -302,7 +302,7 @@ void stacked_plot(const std::vector<Panel>& panels, const std::string& title,
     const Panel& panel = panels[k];
     body += fmt::format("set title {}\nunset logscale\n", quote(panel.title));
     std::string plot;
-    add_curves(panel.series, panel.axes, fmt::format("p{}s", k), body, plot);
+    add_curves(panel.series, panel.axes, options.key, fmt::format("p{}s", k), body, plot);
     for (const ReferenceLine& r : panel.references)
       plot +=
           fmt::format(", {} with lines dt 2 lw 2 lc rgb 'black' title {}", num(r.y), quote(r.name));

@@ -16,6 +16,9 @@ struct PlotOptions {
   std::string gnuplot = "gnuplot";  ///< program name (searched on PATH) or path; Debian's default
   int width_px = 800;               ///< picture width in pixels (a readable single-figure size)
   int height_px = 600;              ///< picture height in pixels (4:3, gnuplot's own aspect)
+  /// Where line plots put the legend (gnuplot `set key` arguments): beside the plot by
+  /// default; "below" suits long curve names.
+  std::string key = "outside right top";
 };
 
 /// True when `options.gnuplot` names an executable file (directly or on PATH).

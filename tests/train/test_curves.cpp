@@ -19,11 +19,12 @@ namespace fs = std::filesystem;
 namespace {
 // A fake run directory: config.json of `algo` with the given seed, and progress rows.
 std::string fake_run(const fs::path& root, const std::string& name, const std::string& algo,
-                     int seed, const std::string& rows) {
+                     int seed, const std::string& rows, const std::string& assignment = "") {
   const fs::path dir = root / name;
   fs::create_directories(dir);
   TrainConfig c = TrainConfig::for_algorithm(algo);
   c.seed = static_cast<std::uint64_t>(seed);
+  if (!assignment.empty()) apply_assignment(c, assignment);
   const Json cfg{{"format", "mice-run"},
                  {"version", 1},
                  {"algo", algo},
@@ -62,6 +63,14 @@ TEST_CASE("learning curves: mean and population std across seeds, common epochs 
   CHECK(g[0].cost_std[1] == 5);
   CHECK(g[1].label == "pidlag SafetyHopperVelocity-v1");
   CHECK(g[1].cost_limit == 25);
+
+  // Runs that differ in a setting are separate groups, labelled with that key.
+  const std::string q = fake_run(root, "q", "cpo", 0, "1,20000,5,5\n", "cpo_cost_scale=per_step");
+  const std::vector<CurveGroup> h = learning_curves({a, q});
+  REQUIRE(h.size() == 2);
+  CHECK(h[0].label == "cpo SafetyHopperVelocity-v1 cpo_cost_scale=episode");
+  CHECK(h[1].label == "cpo SafetyHopperVelocity-v1 cpo_cost_scale=per_step");
+  CHECK(h[1].ret_mean[0] == 5);
 
   // A malformed row names the file and line.
   const std::string bad = fake_run(root, "bad", "cpo", 1, "1,20000,x,3\n");
