@@ -1,4 +1,5 @@
-// mice_plot: every function writes a real PNG; gnuplot failures leave no file.
+// mice_plot: every function writes a real PNG; gnuplot failures leave no file; the data
+// lines handed to gnuplot are exact.
 #include <unistd.h>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -128,4 +129,49 @@ TEST_CASE("line_plot draws a shaded band and rejects a malformed one", "[plot]")
   CHECK_THROWS_WITH(line_plot({inverted}, {}, "t", (dir / "x.png").string()),
                     Catch::Contains("y_low > y_high"));
   CHECK_FALSE(fs::exists(dir / "x.png"));
+}
+
+TEST_CASE("bar_chart_data writes one line per bar and rejects bad bars", "[plot]") {
+  const std::string data =
+      bar_chart_data({{"plain", -0.5, -0.75, -0.25}, {"e\"i", 0.125, 0.0, 0.25}});
+  CHECK(data == "0 -0.5 -0.75 -0.25 \"plain\"\n1 0.125 0 0.25 \"e'i\"\n");
+  CHECK_THROWS_AS(bar_chart_data({}), InputError);
+  CHECK_THROWS_AS(bar_chart_data({{"low above", 1.0, 1.5, 2.0}}), InputError);
+  CHECK_THROWS_AS(bar_chart_data({{"high below", 1.0, 0.0, 0.5}}), InputError);
+  CHECK_THROWS_AS(bar_chart_data({{"nan", std::nan(""), 0.0, 1.0}}), InputError);
+}
+
+TEST_CASE("bar_chart and stacked_plot write PNGs and failures leave no file", "[plot]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("bars");
+  bar_chart({{"a", 1.0, 0.5, 1.5}, {"b", -2.0, -3.0, -1.0}}, "error", "bars",
+            (dir / "bars.png").string());
+  CHECK(is_png(dir / "bars.png", 2000));
+  Panel top, bottom;
+  top.series.resize(1);
+  top.series[0].name = "up";
+  top.series[0].x = {0, 1, 2};
+  top.series[0].y = {1, 2, 3};
+  top.references = {{"limit", 2.5}};
+  bottom.series.resize(1);
+  bottom.series[0].name = "down";
+  bottom.series[0].x = {1, 10, 100};
+  bottom.series[0].y = {3, 2, 1};
+  bottom.axes.log_x = true;
+  stacked_plot({top, bottom}, "panels", (dir / "stack.png").string());
+  CHECK(is_png(dir / "stack.png", 2000));
+  CHECK(entries(dir) == 2);
+
+  // Bad input and a failing gnuplot: InputError and nothing new in the folder.
+  bottom.references = {{"zero on log", 0.0}};
+  bottom.axes.log_y = true;
+  CHECK_THROWS_AS(stacked_plot({top, bottom}, "t", (dir / "x.png").string()), InputError);
+  CHECK_THROWS_AS(stacked_plot({}, "t", (dir / "x.png").string()), InputError);
+  PlotOptions failing;
+  failing.gnuplot = "false";
+  CHECK_THROWS_AS(bar_chart({{"a", 1.0, 0.5, 1.5}}, "y", "t", (dir / "f.png").string(), failing),
+                  InputError);
+  CHECK_THROWS_AS(stacked_plot({top}, "t", (dir / "g.png").string(), failing), InputError);
+  CHECK(entries(dir) == 2);
+  fs::remove_all(dir);
 }
