@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,8 @@ using namespace mice::deep;
 
 struct TrainArgs {
   std::string algo, env, out, config_file, resume;
-  std::int64_t steps = 0, seed = -1, stop_after = 0;
+  std::optional<std::int64_t> steps, seed;
+  std::int64_t stop_after = 0;
   std::vector<std::string> assignments;
   bool list_keys = false, json = false;
 };
@@ -40,11 +42,14 @@ TrainConfig resolve(const TrainArgs& a) {
   TrainConfig c = TrainConfig::for_algorithm(a.algo);
   if (!a.config_file.empty()) apply_json(c, read_json_file(a.config_file), a.config_file);
   if (!a.env.empty()) set_key(c, "env", a.env, "--env");
-  if (a.steps != 0) {
-    if (a.steps < 0) throw InputError("--steps", "must be >= 1");
-    c.total_steps = a.steps;
+  if (a.steps) {
+    if (*a.steps < 1) throw InputError("--steps", "must be >= 1");
+    c.total_steps = *a.steps;
   }
-  if (a.seed >= 0) c.seed = static_cast<std::uint64_t>(a.seed);
+  if (a.seed) {
+    if (*a.seed < 0) throw InputError("--seed", "must be >= 0");
+    c.seed = static_cast<std::uint64_t>(*a.seed);
+  }
   for (const std::string& s : a.assignments) apply_assignment(c, s);
   validate(c);
   return c;
@@ -62,7 +67,7 @@ int run_train(const TrainArgs& a) {
   RunSummary s;
   if (!a.resume.empty()) {
     if (!a.algo.empty() || !a.env.empty() || !a.config_file.empty() || !a.assignments.empty() ||
-        a.steps != 0 || a.seed >= 0 || !a.out.empty())
+        a.steps || a.seed || !a.out.empty())
       throw InputError("--resume", "takes the run's own configuration; drop the other options");
     std::cerr << "mice train: resuming " << a.resume << "\n";
     s = resume_run(a.resume, options);

@@ -16,13 +16,9 @@ RolloutBuffer::RolloutBuffer(Index num_envs, Index steps_per_env, Index obs_dim,
   for (Vec* v : {&logp_, &rew_, &cost_, &val_r_, &val_c_, &adv_r_, &adv_c_, &ret_r_, &ret_c_})
     v->setZero(n);
   path_start_.assign(static_cast<std::size_t>(num_envs), 0);
-  finished_.assign(static_cast<std::size_t>(num_envs), 0);
 }
 
-void RolloutBuffer::clear() {
-  std::fill(path_start_.begin(), path_start_.end(), 0);
-  std::fill(finished_.begin(), finished_.end(), 0);
-}
+void RolloutBuffer::clear() { std::fill(path_start_.begin(), path_start_.end(), 0); }
 
 void RolloutBuffer::store(Index e, Index t, double log_prob, double reward, double cost,
                           double value_r, double value_c) {
@@ -55,12 +51,11 @@ void RolloutBuffer::finish_path(Index e, Index t_end, double last_value_r, doubl
   gae(rew_, val_r_, begin, end, last_value_r, params.gamma, params.lam, adv_r_, ret_r_);
   gae(cost_, val_c_, begin, end, last_value_c, params.gamma, params.lam_c, adv_c_, ret_c_);
   path_start_[ue] = t_end + 1;
-  finished_[ue] = t_end + 1;
 }
 
 Index RolloutBuffer::finished_rows() const {
   Index n = 0;
-  for (const Index f : finished_) n += f;
+  for (const Index f : path_start_) n += f;  // steps before each open path are finished
   return n;
 }
 

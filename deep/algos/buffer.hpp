@@ -82,7 +82,6 @@ class RolloutBuffer {
   RowMat obs_, act_;
   Vec logp_, rew_, cost_, val_r_, val_c_, adv_r_, adv_c_, ret_r_, ret_c_;
   std::vector<Index> path_start_;  // first step of the open path of each environment
-  std::vector<Index> finished_;    // steps finished per environment
 };
 
 }  // namespace mice::deep

@@ -94,7 +94,7 @@ Trainer::Trainer(const TrainConfig& config)
 // batched policy and critic pass per step, end paths on termination (bootstrap 0),
 // truncation (bootstrap V of the final observation) or at the end of the epoch
 // (bootstrap V(s_T); the partial episode is not logged).
-void Trainer::rollout(LogRow& row) {
+double Trainer::rollout() {
   const Index n = config_.num_envs, steps = buffer_.steps_per_env();
   const bool norm = config_.obs_normalize;
   buffer_.clear();
@@ -155,13 +155,12 @@ void Trainer::rollout(LogRow& row) {
       }
     }
   }
-  row.set("Rollout/CostPerStep", epoch_cost / static_cast<double>(buffer_.size()));
+  return epoch_cost / static_cast<double>(buffer_.size());
 }
 
 void Trainer::run_epoch(LogRow& row) {
   const auto t0 = std::chrono::steady_clock::now();
-  LogRow rollout_row;
-  rollout(rollout_row);
+  const double cost_per_step = rollout();
   const double t_rollout = seconds_since(t0);
   buffer_.normalize_advantages(config_.gae);
 
@@ -169,7 +168,6 @@ void Trainer::run_epoch(LogRow& row) {
   // cost per step times the episode limit (an unbiased guess for untruncated episodes).
   const Episode m = window_.mean();
   const int max_steps = env_.task().spec().max_episode_steps;
-  const double cost_per_step = rollout_row.get("Rollout/CostPerStep");
   UpdateContext ctx;
   ctx.ep_cost = window_.empty() ? cost_per_step * max_steps : m.cost;
   ctx.ep_len = window_.empty() ? max_steps : m.len;

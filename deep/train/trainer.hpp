@@ -47,7 +47,8 @@ class Trainer {
   void restore(const Json& j, const std::string& where);
 
  private:
-  void rollout(LogRow& row);
+  // One epoch of experience into buffer_; returns the mean cost per step.
+  double rollout();
 
   TrainConfig config_;
   VectorEnv env_;
