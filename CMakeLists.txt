@@ -12,8 +12,13 @@ endif()
 option(MICE_NATIVE "Optimise for the building machine (-march=native)" ON)
 add_compile_options(-Wall -Wextra)
 if(MICE_NATIVE)
-  # AVX-512 off: GCC 12 reports false -Wmaybe-uninitialized inside its intrinsics.
-  add_compile_options(-march=native -mno-avx512f)
+  # AVX-512 stays on where the machine has it: on the project's Zen 5 machine it doubles
+  # Eigen's double-precision GEMM (docs/benchmarks.md). GCC 12 reports false
+  # -Wmaybe-uninitialized inside Eigen's AVX-512 intrinsics, so that warning is off.
+  add_compile_options(-march=native)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 

@@ -9,15 +9,17 @@ add_custom_target(mice_revision
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   COMMENT "git revision"
   VERBATIM)
+find_package(Threads REQUIRED)
 add_library(mice_lib
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   json_io.cpp
   progress.cpp
   table.cpp
+  thread_pool.cpp
 )
 add_dependencies(mice_lib mice_revision)
 target_include_directories(mice_lib PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mice_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt OpenMP::OpenMP_CXX)
+target_link_libraries(mice_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt OpenMP::OpenMP_CXX Threads::Threads)
 
 # Sub-libraries of lib, each with its own CMakeLists.txt when present.
 foreach(dir nn cost_model plot lagrange)

@@ -22,12 +22,16 @@ void RolloutBuffer::clear() { std::fill(path_start_.begin(), path_start_.end(), 
 
 void RolloutBuffer::store(Index e, Index t, double log_prob, double reward, double cost,
                           double value_r, double value_c) {
+  store(e, t, log_prob, reward, cost);
+  val_r_[row(e, t)] = value_r;
+  val_c_[row(e, t)] = value_c;
+}
+
+void RolloutBuffer::store(Index e, Index t, double log_prob, double reward, double cost) {
   const Index i = row(e, t);
   logp_[i] = log_prob;
   rew_[i] = reward;
   cost_[i] = cost;
-  val_r_[i] = value_r;
-  val_c_[i] = value_c;
 }
 
 // delta_t = x_t + gamma V(s_{t+1}) - V(s_t); A_t = sum_k (gamma lam)^k delta_{t+k};

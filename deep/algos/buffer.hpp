@@ -48,6 +48,12 @@ class RolloutBuffer {
   /// the caller into obs()/actions() at row(e, t)).
   void store(Index e, Index t, double log_prob, double reward, double cost, double value_r,
              double value_c);
+  /// The same without the values, which the caller writes into values_r()/values_c()
+  /// before finishing the paths (the trainer evaluates the critics once per epoch).
+  void store(Index e, Index t, double log_prob, double reward, double cost);
+  /// Critic values (size() rows) for writing after the rollout.
+  Vec& values_r() { return val_r_; }
+  Vec& values_c() { return val_c_; }
 
   /// Ends the open path of environment e after step `t_end` (inclusive): computes the
   /// GAE advantages and the TD(lambda) targets A + V over the path, bootstrapping with

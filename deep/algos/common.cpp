@@ -105,24 +105,30 @@ Index Minibatches::gather(const RolloutBuffer& b, Index k) {
   return size;
 }
 
-// ---- The critics' regression steps (spec 1.5).
-namespace {
-double critic_step(Critic& critic, nn::Adam& opt, const RowMat& obs, const Vec& targets, Index n,
-                   CriticWorkspace& ws, double max_grad_norm) {
-  critic.zero_grad();
-  const double loss = critic.loss_backward(obs.topRows(n), targets.head(n), ws);
-  nn::clip_grad_norm(critic.grad(), max_grad_norm);
-  opt.step(critic.params(), critic.grad());
-  return loss;
+void Minibatches::follow(const Minibatches& other) {
+  if (other.perm_.size() != perm_.size())
+    throw InputError("minibatches", "follow needs a permutation of the same length");
+  std::copy(other.perm_.begin(), other.perm_.end(), perm_.begin());
 }
-}  // namespace
 
-void critic_steps(Agent& agent, const Minibatches& mb, Index n, CriticWorkspace& ws,
-                  double max_grad_norm, double& loss_r, double& loss_c) {
-  loss_r +=
-      critic_step(agent.reward_critic, agent.reward_opt, mb.obs, mb.target_r, n, ws, max_grad_norm);
-  loss_c +=
-      critic_step(agent.cost_critic, agent.cost_opt, mb.obs, mb.target_c, n, ws, max_grad_norm);
+// ---- The critics' regression passes (spec 1.5).
+CriticTask::CriticTask(const RolloutBuffer& buffer, const Critic& critic, Index batch_size)
+    : mb(buffer, batch_size), ws(critic.workspace(std::min(batch_size, buffer.size()))) {}
+
+void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& b, CriticTask& task,
+                 double max_grad_norm) {
+  const bool reward = kind == CriticKind::kReward;
+  Critic& critic = reward ? agent.reward_critic : agent.cost_critic;
+  nn::Adam& opt = reward ? agent.reward_opt : agent.cost_opt;
+  const Vec& targets = reward ? task.mb.target_r : task.mb.target_c;
+  for (Index k = 0; k < task.mb.count(); ++k) {
+    const Index n = task.mb.gather(b, k);
+    critic.zero_grad();
+    task.loss += critic.loss_backward(task.mb.obs.topRows(n), targets.head(n), task.ws);
+    nn::clip_grad_norm(critic.grad(), max_grad_norm);
+    opt.step(critic.params(), critic.grad());
+    ++task.steps;
+  }
 }
 
 }  // namespace mice::deep

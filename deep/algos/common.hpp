@@ -7,11 +7,13 @@
 #include <vector>
 
 #include "deep/algos/buffer.hpp"
+#include "deep/nets/chunked_batch.hpp"
 #include "deep/nets/critic.hpp"
 #include "deep/nets/gaussian_policy.hpp"
 #include "lib/json_io.hpp"
 #include "lib/nn/adam.hpp"
 #include "lib/rng.hpp"
+#include "lib/thread_pool.hpp"
 
 namespace mice::deep {
 
@@ -33,6 +35,10 @@ struct UpdateContext {
   double cost_limit = 25.0;  ///< d, the constraint threshold (spec 2.1 / 3.1: cost_limit)
   int epoch = 0;             ///< 0-based index of this epoch
   int total_epochs = 1;      ///< epochs of the whole run (the actor's linear lr decay)
+  /// Threads of the update (the trainer's pool, shared with the environments). Results do
+  /// not depend on its size: whole-batch passes run in fixed blocks (ChunkedBatch) and
+  /// independent networks train as separate tasks.
+  ThreadPool* pool = nullptr;
 };
 
 /// One progress.csv row in the making: named values in the order they were set.
@@ -71,6 +77,9 @@ class Minibatches {
   Minibatches(const RolloutBuffer& buffer, Index batch_size);
   /// Reshuffles the permutation with `rng` (std::shuffle on the identity each time).
   void shuffle(Rng& rng);
+  /// Takes the current permutation of `other` (same buffer size), so that several tasks
+  /// can walk the same minibatches with their own gathered copies.
+  void follow(const Minibatches& other);
   /// Number of minibatches per pass (the last one may be smaller).
   Index count() const;
   /// Gathers minibatch k of the current permutation; returns its size.
@@ -84,10 +93,24 @@ class Minibatches {
   std::vector<Index> perm_;
 };
 
-/// One Adam step of the reward critic, then of the cost critic, on the first n rows of a
-/// gathered minibatch: MSE + weight decay, gradient norm clipped to max_grad_norm per
-/// critic (spec 1.5). Adds the two losses to loss_r and loss_c.
-void critic_steps(Agent& agent, const Minibatches& mb, Index n, CriticWorkspace& ws,
-                  double max_grad_norm, double& loss_r, double& loss_c);
+/// Which critic a pass trains.
+enum class CriticKind { kReward, kCost };
+
+/// One critic's share of an update: its own gathered minibatches and workspace, so the
+/// reward and the cost critic can train at the same time on two threads.
+struct CriticTask {
+  CriticTask() = default;
+  CriticTask(const RolloutBuffer& buffer, const Critic& critic, Index batch_size);
+  Minibatches mb;
+  CriticWorkspace ws;
+  double loss = 0.0;  ///< summed minibatch losses since the last reset
+  Index steps = 0;    ///< Adam steps since the last reset
+};
+
+/// One pass of one critic over every minibatch of task.mb in its current order: an Adam
+/// step per minibatch on MSE + weight decay against the TD(lambda) targets, the gradient
+/// norm clipped to max_grad_norm (spec 1.5). Adds to task.loss and task.steps.
+void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& buffer, CriticTask& task,
+                 double max_grad_norm);
 
 }  // namespace mice::deep

@@ -147,20 +147,23 @@ Cpo::Cpo(const CpoParams& params) : params_(params) {
                      "max_grad_norm > 0");
 }
 
-void Cpo::hvp(const GaussianPolicy& pi, const RowMat& obs, const Vec& v, Vec& out) {
-  pi.fisher_vector_product(obs, v, ws_, out);
+void Cpo::hvp(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs, const Vec& v,
+              Vec& out) {
+  // The blocks hold the forward pass at theta_k since surrogates(): only tangents here.
+  batch_.fisher_vector_product(pool, pi, obs, v, out, /*reuse_forward=*/true);
   out += params_.cg_damping * v;
 }
 
 // OmniSafe's conjugate gradients (spec 2.2 step 4): from x = 0, at most cg_iters
 // iterations, stop when ||r|| < 1e-10, 1e-6 added to the denominators.
-void Cpo::conjugate_gradient(const GaussianPolicy& pi, const RowMat& obs, const Vec& rhs, Vec& x) {
+void Cpo::conjugate_gradient(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs,
+                             const Vec& rhs, Vec& x) {
   x.setZero();
   cg_r_ = rhs;
   cg_d_ = rhs;
   double rr = cg_r_.squaredNorm();
   for (int i = 0; i < params_.cg_iters; ++i) {
-    hvp(pi, obs, cg_d_, cg_z_);
+    hvp(pool, pi, obs, cg_d_, cg_z_);
     const double alpha = rr / (cg_d_.dot(cg_z_) + 1e-6);
     x += alpha * cg_d_;
     cg_r_ -= alpha * cg_z_;
@@ -171,8 +174,9 @@ void Cpo::conjugate_gradient(const GaussianPolicy& pi, const RowMat& obs, const 
   }
 }
 
-void Cpo::surrogates(const GaussianPolicy& pi, const RolloutBuffer& b, double& lr, double& lc) {
-  pi.log_prob(b.obs(), b.actions(), ws_, logp_);
+void Cpo::surrogates(ThreadPool& pool, const GaussianPolicy& pi, const RolloutBuffer& b, double& lr,
+                     double& lc) {
+  batch_.log_prob(pool, pi, b.obs(), b.actions(), logp_);
   weights_ = (logp_ - b.log_probs()).array().exp();  // importance ratios
   const double n = static_cast<double>(b.size());
   lr = weights_.dot(b.adv_r()) / n;
@@ -181,14 +185,16 @@ void Cpo::surrogates(const GaussianPolicy& pi, const RolloutBuffer& b, double& l
 
 void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent, Rng& rng,
                  LogRow& row) {
+  if (ctx.pool == nullptr) throw InputError("cpo update", "needs a thread pool");
+  ThreadPool& pool = *ctx.pool;
   GaussianPolicy& pi = agent.policy;
   const Index n = b.size(), np = pi.num_params();
-  if (ws_.max_batch() < n) {
-    ws_ = pi.workspace(n);
-    cws_ = agent.reward_critic.workspace(params_.critic_batch);
-    mb_ = Minibatches(b, params_.critic_batch);
+  if (batch_.max_rows() < n) {
+    batch_ = ChunkedBatch(&pi, nullptr, n);
+    reward_task_ = CriticTask(b, agent.reward_critic, params_.critic_batch);
+    cost_task_ = CriticTask(b, agent.cost_critic, params_.critic_batch);
     old_mean_.resize(n, pi.act_dim());
-    for (Vec* v : {&logp_, &weights_, &kl_}) v->setZero(n);
+    for (Vec* v : {&logp_, &weights_, &kl_, &scaled_}) v->setZero(n);
     for (Vec* v : {&g_, &bgrad_, &x_, &p_, &step_, &theta0_, &cg_r_, &cg_d_, &cg_z_, &hv_})
       v->setZero(np);
   }
@@ -197,19 +203,21 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   theta0_ = pi.params();
   old_log_std_ = pi.log_std();
   double lr_old, lc_old;
-  surrogates(pi, b, lr_old, lc_old);
-  old_mean_ = ws_.mean();
+  surrogates(pool, pi, b, lr_old, lc_old);
+  batch_.mean(pool, pi, b.obs(), old_mean_);
   const double inv_n = 1.0 / static_cast<double>(n);
   g_.setZero();
-  pi.log_prob_backward(b.actions(), weights_.cwiseProduct(b.adv_r()) * inv_n, ws_, g_);
+  scaled_ = weights_.cwiseProduct(b.adv_r()) * inv_n;
+  batch_.log_prob_backward(pool, pi, b.actions(), scaled_, g_);
   bgrad_.setZero();
-  pi.log_prob_backward(b.actions(), weights_.cwiseProduct(b.adv_c()) * inv_n, ws_, bgrad_);
+  scaled_ = weights_.cwiseProduct(b.adv_c()) * inv_n;
+  batch_.log_prob_backward(pool, pi, b.actions(), scaled_, bgrad_);
 
   // Steps 3-5: x = H^-1 g, p = H^-1 b, and the scalars of the dual.
-  conjugate_gradient(pi, b.obs(), g_, x_);
-  hvp(pi, b.obs(), x_, hv_);
+  conjugate_gradient(pool, pi, b.obs(), g_, x_);
+  hvp(pool, pi, b.obs(), x_, hv_);
   const double q = x_.dot(hv_);
-  conjugate_gradient(pi, b.obs(), bgrad_, p_);
+  conjugate_gradient(pool, pi, b.obs(), bgrad_, p_);
   const double r = g_.dot(p_), s = bgrad_.dot(p_);
 
   // Step 6: the constraint value c.
@@ -227,8 +235,8 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   for (int k = 0; k < params_.line_search_steps; ++k, frac *= params_.line_search_decay) {
     pi.params() = theta0_ + frac * step_;
     double tr, tc;
-    surrogates(pi, b, tr, tc);
-    const double trial_kl = pi.kl(b.obs(), old_mean_, old_log_std_, ws_, kl_);
+    surrogates(pool, pi, b, tr, tc);
+    const double trial_kl = batch_.kl(pool, pi, b.obs(), old_mean_, old_log_std_, kl_);
     const bool reward_ok = dual.optim_case <= 1 || tr - lr_old >= 0.0;
     const bool cost_ok = tc - lc_old <= std::max(-c, 0.0);
     if (std::isfinite(trial_kl) && reward_ok && cost_ok && trial_kl <= params_.target_kl) {
@@ -242,17 +250,25 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   }
   pi.params() = theta0_ + accepted_frac * step_;
 
-  // Step 10: critics, shuffled minibatches, reward critic then cost critic.
-  double loss_r = 0.0, loss_c = 0.0;
-  Index steps = 0;
+  // Step 10: critics, shuffled minibatches; the reward and the cost critic are
+  // independent, so they train as two tasks (two threads) on the same order.
   for (int it = 0; it < params_.critic_iters; ++it) {
-    mb_.shuffle(rng);
-    for (Index k = 0; k < mb_.count(); ++k) {
-      const Index m = mb_.gather(b, k);
-      critic_steps(agent, mb_, m, cws_, params_.max_grad_norm, loss_r, loss_c);
-      ++steps;
-    }
+    reward_task_.mb.shuffle(rng);
+    cost_task_.mb.follow(reward_task_.mb);
+    auto body = [&](Index first, Index last) {
+      for (Index task = first; task < last; ++task) {
+        if (task == 0)
+          critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm);
+        else
+          critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm);
+      }
+    };
+    pool.parallel_for(2, body);
   }
+  const double loss_r = reward_task_.loss, loss_c = cost_task_.loss;
+  const Index steps = reward_task_.steps;
+  reward_task_.loss = cost_task_.loss = 0.0;
+  reward_task_.steps = cost_task_.steps = 0;
 
   // Log columns (OmniSafe's names where it has them).
   const double denom = std::max<double>(static_cast<double>(steps), 1.0);

@@ -94,18 +94,19 @@ class Cpo final : public Algorithm {
 
  private:
   // Solves (H + damping I) x = rhs by conjugate gradients (OmniSafe's variant).
-  void conjugate_gradient(const GaussianPolicy& pi, const RowMat& obs, const Vec& rhs, Vec& x);
+  void conjugate_gradient(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs,
+                          const Vec& rhs, Vec& x);
   // (H + damping I) v into out.
-  void hvp(const GaussianPolicy& pi, const RowMat& obs, const Vec& v, Vec& out);
+  void hvp(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs, const Vec& v, Vec& out);
   // Reward and cost surrogates mean(ratio A) at the policy's current parameters.
-  void surrogates(const GaussianPolicy& pi, const RolloutBuffer& b, double& lr, double& lc);
+  void surrogates(ThreadPool& pool, const GaussianPolicy& pi, const RolloutBuffer& b, double& lr,
+                  double& lc);
 
   CpoParams params_;
-  PolicyWorkspace ws_;
-  CriticWorkspace cws_;
-  Minibatches mb_;
+  ChunkedBatch batch_;
+  CriticTask reward_task_, cost_task_;
   RowMat old_mean_;
-  Vec logp_, weights_, g_, bgrad_, x_, p_, step_, theta0_, old_log_std_, kl_;
+  Vec logp_, weights_, scaled_, g_, bgrad_, x_, p_, step_, theta0_, old_log_std_, kl_;
   Vec cg_r_, cg_d_, cg_z_, hv_;
 };
 

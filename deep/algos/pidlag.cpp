@@ -37,14 +37,44 @@ void PidLag::load_state(const Json& j, const std::string& where) {
     actor_opt_ = nn::Adam::from_json(j.at("actor_opt"), where + ".actor_opt");
 }
 
+// PPO-clip loss -mean(min(rho A, clip(rho) A)) - entropy_coef H on the mixed advantage,
+// one Adam step per minibatch of the current order.
+void PidLag::actor_pass(GaussianPolicy& pi, const RolloutBuffer& b, double lambda) {
+  for (Index k = 0; k < mb_.count(); ++k) {
+    const Index m = mb_.gather(b, k);
+    auto logp = logp_.head(m);
+    auto adv = adv_.head(m);
+    auto w = weights_.head(m);
+    adv = (mb_.adv_r.head(m) - lambda * mb_.adv_c.head(m)) / (1.0 + lambda);
+    pi.log_prob(mb_.obs.topRows(m), mb_.act.topRows(m), ws_, logp);
+    double objective = 0.0;
+    for (Index i = 0; i < m; ++i) {
+      const double ratio = std::exp(logp[i] - mb_.logp[i]);
+      const double clipped = std::clamp(ratio, 1.0 - params_.clip, 1.0 + params_.clip);
+      objective += std::min(ratio * adv[i], clipped * adv[i]);
+      w[i] = -ppo_clip_weight(ratio, adv[i], params_.clip) / static_cast<double>(m);
+    }
+    loss_pi_ += -objective / static_cast<double>(m) - params_.entropy_coef * pi.entropy();
+    grad_.setZero();
+    pi.log_prob_backward(mb_.act.topRows(m), w, ws_, grad_);
+    if (params_.entropy_coef > 0) pi.entropy_backward(-params_.entropy_coef, grad_);
+    nn::clip_grad_norm(grad_, params_.max_grad_norm);
+    actor_opt_.step(pi.params(), grad_);
+    ++actor_steps_;
+  }
+}
+
 void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent, Rng& rng,
                     LogRow& row) {
+  if (ctx.pool == nullptr) throw InputError("pidlag update", "needs a thread pool");
+  ThreadPool& pool = *ctx.pool;
   GaussianPolicy& pi = agent.policy;
   const Index n = b.size();
-  if (full_ws_.max_batch() < n) {
+  if (batch_.max_rows() < n) {
     ws_ = pi.workspace(params_.batch_size);
-    full_ws_ = pi.workspace(n);
-    cws_ = agent.reward_critic.workspace(params_.batch_size);
+    batch_ = ChunkedBatch(&pi, nullptr, n);
+    reward_task_ = CriticTask(b, agent.reward_critic, params_.batch_size);
+    cost_task_ = CriticTask(b, agent.cost_critic, params_.batch_size);
     mb_ = Minibatches(b, params_.batch_size);
     old_mean_.resize(n, pi.act_dim());
     kl_.setZero(n);
@@ -66,46 +96,41 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
   actor_opt_.set_lr(lr);
 
   // pi_old for the KL early stop.
-  old_mean_ = pi.mean(b.obs(), full_ws_);
+  batch_.mean(pool, pi, b.obs(), old_mean_);
   old_log_std_ = pi.log_std();
 
-  // Spec 3.3: per minibatch reward critic, cost critic, actor; KL after each pass.
-  double loss_r = 0.0, loss_c = 0.0, loss_pi = 0.0, kl = 0.0;
-  Index steps = 0;
+  // Spec 3.3: per minibatch reward critic, cost critic, actor; KL after each pass. The
+  // three networks do not read each other, so each pass runs them as three tasks on the
+  // same order (on two threads: the actor, and the two critics); the steps are those of
+  // the interleaved loop.
+  loss_pi_ = 0.0;
+  actor_steps_ = 0;
+  double kl = 0.0;
   int passes = 0;
   for (int it = 0; it < params_.update_iters; ++it) {
     mb_.shuffle(rng);
-    for (Index k = 0; k < mb_.count(); ++k) {
-      const Index m = mb_.gather(b, k);
-      critic_steps(agent, mb_, m, cws_, params_.max_grad_norm, loss_r, loss_c);
-
-      // PPO-clip loss -mean(min(rho A, clip(rho) A)) - entropy_coef H on the mixed advantage.
-      auto logp = logp_.head(m);
-      auto adv = adv_.head(m);
-      auto w = weights_.head(m);
-      adv = (mb_.adv_r.head(m) - lambda * mb_.adv_c.head(m)) / (1.0 + lambda);
-      pi.log_prob(mb_.obs.topRows(m), mb_.act.topRows(m), ws_, logp);
-      double objective = 0.0;
-      for (Index i = 0; i < m; ++i) {
-        const double ratio = std::exp(logp[i] - mb_.logp[i]);
-        const double clipped = std::clamp(ratio, 1.0 - params_.clip, 1.0 + params_.clip);
-        objective += std::min(ratio * adv[i], clipped * adv[i]);
-        w[i] = -ppo_clip_weight(ratio, adv[i], params_.clip) / static_cast<double>(m);
+    reward_task_.mb.follow(mb_);
+    cost_task_.mb.follow(mb_);
+    auto body = [&](Index first, Index last) {
+      for (Index task = first; task < last; ++task) {
+        if (task == 0)
+          actor_pass(pi, b, lambda);
+        else if (task == 1)
+          critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm);
+        else
+          critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm);
       }
-      loss_pi += -objective / static_cast<double>(m) - params_.entropy_coef * pi.entropy();
-      grad_.setZero();
-      pi.log_prob_backward(mb_.act.topRows(m), w, ws_, grad_);
-      if (params_.entropy_coef > 0) pi.entropy_backward(-params_.entropy_coef, grad_);
-      nn::clip_grad_norm(grad_, params_.max_grad_norm);
-      actor_opt_.step(pi.params(), grad_);
-      ++steps;
-    }
+    };
+    pool.parallel_for(3, body);
     ++passes;
-    kl = pi.kl(b.obs(), old_mean_, old_log_std_, full_ws_, kl_);
+    kl = batch_.kl(pool, pi, b.obs(), old_mean_, old_log_std_, kl_);
     if (params_.kl_early_stop && kl > params_.target_kl) break;
   }
 
-  const double denom = std::max<double>(static_cast<double>(steps), 1.0);
+  const double denom = std::max<double>(static_cast<double>(actor_steps_), 1.0);
+  const double loss_r = reward_task_.loss, loss_c = cost_task_.loss;
+  reward_task_.loss = cost_task_.loss = 0.0;
+  reward_task_.steps = cost_task_.steps = 0;
   row.set("Train/KL", kl);
   row.set("Train/StopIter", passes);
   row.set("Train/LR", lr);
@@ -113,7 +138,7 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
   row.set("Train/PID_I", pid_.i_term());
   row.set("Train/PID_P", pid_.delta_p());
   row.set("Train/PID_CostEMA", pid_.cost_d());
-  row.set("Loss/Actor", loss_pi / denom);
+  row.set("Loss/Actor", loss_pi_ / denom);
   row.set("Loss/RewardCritic", loss_r / denom);
   row.set("Loss/CostCritic", loss_c / denom);
 }

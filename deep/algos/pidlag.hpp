@@ -37,12 +37,18 @@ class PidLag final : public Algorithm {
  private:
   PidLagParams params_;
   lagrange::PidLagrange pid_;
+  // One pass of the actor over every minibatch of mb_ (PPO-clip, one Adam step each).
+  void actor_pass(GaussianPolicy& pi, const RolloutBuffer& b, double lambda);
+
   nn::Adam actor_opt_;
-  PolicyWorkspace ws_, full_ws_;
-  CriticWorkspace cws_;
+  PolicyWorkspace ws_;
+  ChunkedBatch batch_;
+  CriticTask reward_task_, cost_task_;
   Minibatches mb_;
   RowMat old_mean_;
   Vec adv_, logp_, weights_, grad_, old_log_std_, kl_;
+  double loss_pi_ = 0.0;  // summed actor losses of this update
+  Index actor_steps_ = 0;
 };
 
 /// d/d(log pi_i) of the PPO-clip objective mean_i min(rho_i A_i, clip(rho_i) A_i) for

@@ -16,7 +16,6 @@ set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES
 add_library(mice_envs
   tasks.cpp
   velocity_env.cpp
-  thread_pool.cpp
   vector_env.cpp
 )
 target_link_libraries(mice_envs PUBLIC mice_lib mujoco::mujoco Threads::Threads)

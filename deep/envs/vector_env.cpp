@@ -23,7 +23,14 @@ int pool_size(Index num_envs, int num_threads) {
 }  // namespace
 
 VectorEnv::VectorEnv(std::shared_ptr<const TaskModel> task, Index num_envs, int num_threads)
-    : task_(std::move(task)), pool_(pool_size(num_envs, num_threads)) {
+    : VectorEnv(std::move(task), num_envs,
+                std::make_shared<ThreadPool>(pool_size(num_envs, num_threads))) {}
+
+VectorEnv::VectorEnv(std::shared_ptr<const TaskModel> task, Index num_envs,
+                     std::shared_ptr<ThreadPool> pool)
+    : task_(std::move(task)), pool_(std::move(pool)) {
+  if (num_envs < 1) throw InputError("envs", "must be >= 1, got " + std::to_string(num_envs));
+  if (!pool_) throw InputError("threads", "no thread pool");
   envs_.reserve(static_cast<std::size_t>(num_envs));
   for (Index i = 0; i < num_envs; ++i) envs_.emplace_back(task_);
   obs_ = RowMat::Zero(num_envs, obs_dim());
@@ -45,7 +52,7 @@ void VectorEnv::reset(std::uint64_t seed) {
                      std::span<double>(obs_.row(i).data(), obs_.cols()));
     }
   };
-  pool_.parallel_for(num_envs(), body);
+  pool_->parallel_for(num_envs(), body);
 }
 
 void VectorEnv::step(const RowMat& actions) {
@@ -83,7 +90,7 @@ void VectorEnv::step(const RowMat& actions) {
       }
     }
   };
-  pool_.parallel_for(num_envs(), body);
+  pool_->parallel_for(num_envs(), body);
 }
 
 }  // namespace mice::deep

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "deep/envs/thread_pool.hpp"
 #include "deep/envs/velocity_env.hpp"
+#include "lib/thread_pool.hpp"
 #include "lib/types.hpp"
 
 namespace mice::deep {
@@ -32,6 +32,10 @@ class VectorEnv {
   /// Creates `num_envs` environments of `task` and a pool of `num_threads` threads
   /// (clamped to num_envs). Throws InputError unless num_envs >= 1 and num_threads >= 1.
   VectorEnv(std::shared_ptr<const TaskModel> task, Index num_envs, int num_threads);
+  /// Creates `num_envs` environments of `task` stepped on a pool shared with other work
+  /// (a trainer's update); its threads beyond num_envs get empty chunks.
+  VectorEnv(std::shared_ptr<const TaskModel> task, Index num_envs,
+            std::shared_ptr<ThreadPool> pool);
   /// Loads task `id` (see load_task) and creates the environments.
   VectorEnv(const std::string& id, Index num_envs, int num_threads);
 
@@ -43,7 +47,7 @@ class VectorEnv {
   /// Number of environments.
   Index num_envs() const { return static_cast<Index>(envs_.size()); }
   /// Threads stepping them.
-  int num_threads() const { return pool_.size(); }
+  int num_threads() const { return pool_->size(); }
   /// Observation and action sizes.
   int obs_dim() const { return task_->obs_dim(); }
   int act_dim() const { return task_->act_dim(); }
@@ -68,7 +72,7 @@ class VectorEnv {
  private:
   std::shared_ptr<const TaskModel> task_;
   std::vector<VelocityEnv> envs_;
-  ThreadPool pool_;
+  std::shared_ptr<ThreadPool> pool_;
   RowMat obs_, final_obs_;
   Vec rewards_, costs_;
   std::vector<std::uint8_t> terminated_, truncated_;

@@ -87,6 +87,20 @@ void GaussianPolicy::sample(const ConstBatchRef& obs, Rng& rng, PolicyWorkspace&
   }
 }
 
+void GaussianPolicy::sample(const ConstBatchRef& obs, Rng& rng, PolicyWorkspace& ws,
+                            BatchRef actions, VecRef log_probs) const {
+  const Index b = obs.rows();
+  if (log_probs.size() != b) throw InputError("sample", "log_probs length differs from the batch");
+  sample(obs, rng, ws, actions);
+
+  // The log-probabilities as log_prob computes them, from the means already in ws.
+  auto z = ws.z_.topRows(b);
+  z.noalias() = (actions - ws.mlp_.output()) * ws.inv_std_.asDiagonal();
+  const double constant = log_std().sum() + 0.5 * static_cast<double>(act_dim()) * kLog2Pi;
+  log_probs = -0.5 * z.rowwise().squaredNorm();
+  log_probs.array() -= constant;
+}
+
 void GaussianPolicy::log_prob(const ConstBatchRef& obs, const ConstBatchRef& actions,
                               PolicyWorkspace& ws, VecRef out) const {
   const Index b = obs.rows();
@@ -177,24 +191,33 @@ void GaussianPolicy::kl_backward(const ConstBatchRef& old_mean, const ConstVecRe
 }
 
 void GaussianPolicy::fisher_vector_product(const ConstBatchRef& obs, const ConstVecRef& v,
-                                           PolicyWorkspace& ws, VecRef out) const {
+                                           PolicyWorkspace& ws, VecRef out, Index total_rows,
+                                           bool reuse_forward) const {
   const Index b = obs.rows();
   const Index p = mlp_.num_params();
+  const Index n = total_rows > 0 ? total_rows : b;
   if (v.size() != num_params() || out.size() != num_params()) {
     throw InputError("fisher_vector_product", "vector has the wrong length");
   }
   set_inv_std(ws);
 
   // Mean part: J^T diag(1/sigma^2) J v / (N s), with J v from the jvp.
-  mlp_.jvp(mlp_params(), v.head(p), obs, ws.mlp_);
-  const double scale = kl_scale() / static_cast<double>(b);
+  if (reuse_forward) {
+    if (ws.mlp_.batch() != b)
+      throw InputError("fisher_vector_product", "reuse_forward with another batch size");
+    mlp_.tangent(mlp_params(), v.head(p), ws.mlp_);
+  } else {
+    mlp_.jvp(mlp_params(), v.head(p), obs, ws.mlp_);
+  }
+  const double scale = kl_scale() / static_cast<double>(n);
   auto u = ws.dmean_.topRows(b);
   u.noalias() = scale * ws.mlp_.tangent() * ws.inv_std_.cwiseAbs2().asDiagonal();
   out.setZero();
   mlp_.backward(mlp_params(), u, ws.mlp_, out.head(p));
 
   // Log-std part: the Hessian of the KL in log-std is 2 per coordinate (times 1/s).
-  out.tail(act_dim()) = 2.0 * kl_scale() * v.tail(act_dim());
+  const double share = n == b ? 1.0 : static_cast<double>(b) / static_cast<double>(n);
+  out.tail(act_dim()) = (2.0 * kl_scale() * share) * v.tail(act_dim());
 }
 
 Json GaussianPolicy::to_json() const {

@@ -96,6 +96,10 @@ class GaussianPolicy {
   /// Draws actions mu + sigma * eps, eps ~ N(0, I) from `rng` (row by row), into
   /// `actions` (batch x act_dim). Same rng state, same actions.
   void sample(const ConstBatchRef& obs, Rng& rng, PolicyWorkspace& ws, BatchRef actions) const;
+  /// The same actions (same rng draws) and their log pi(a_i|s_i) into `log_probs`, from
+  /// one forward pass (the values log_prob would return for these rows).
+  void sample(const ConstBatchRef& obs, Rng& rng, PolicyWorkspace& ws, BatchRef actions,
+              VecRef log_probs) const;
 
   /// log pi(a_i|s_i) for every row into `out` (batch long).
   void log_prob(const ConstBatchRef& obs, const ConstBatchRef& actions, PolicyWorkspace& ws,
@@ -124,8 +128,17 @@ class GaussianPolicy {
   /// exactly (F = J_mu^T diag(1/sigma^2) J_mu / (N s) for the MLP part and 2/s for each
   /// log-std, s = act_dim for kMeanOverActions, 1 otherwise). One jvp and one backward
   /// pass; no matrix is formed. Damping is the caller's.
+  ///
+  /// With total_rows = N > 0, `obs` is a block of a batch of N rows and out receives
+  /// this block's share: the sum over its rows of the per-sample terms divided by N
+  /// (the log-std part scaled by rows / N). The shares of the blocks of a batch add up
+  /// to the batch's F v.
+  ///
+  /// With reuse_forward, ws must hold the forward pass of exactly these rows at the
+  /// current parameters (from mean, log_prob, kl or an earlier product with the same
+  /// rows and parameters); only the tangent is computed (Mlp::tangent). Same result.
   void fisher_vector_product(const ConstBatchRef& obs, const ConstVecRef& v, PolicyWorkspace& ws,
-                             VecRef out) const;
+                             VecRef out, Index total_rows = 0, bool reuse_forward = false) const;
 
   /// Architecture, parameters and KL reduction (exact doubles).
   Json to_json() const;

@@ -57,7 +57,8 @@ void normalize_obs(const RunningNormalizer& n, bool enabled, const RowMat& in, R
 
 Trainer::Trainer(const TrainConfig& config)
     : config_((validate(config), config)),
-      env_(config.env, config.num_envs, static_cast<int>(config.threads)),
+      pool_(std::make_shared<ThreadPool>(static_cast<int>(config.threads))),
+      env_(load_task(config.env), config.num_envs, pool_),
       algo_(make_algorithm(config)),
       normalizer_(env_.obs_dim()),
       window_(static_cast<std::size_t>(config.window_lens)),
@@ -79,25 +80,35 @@ Trainer::Trainer(const TrainConfig& config)
   agent_.reward_opt = nn::Adam(agent_.reward_critic.num_params(), adam);
   agent_.cost_opt = nn::Adam(agent_.cost_critic.num_params(), adam);
 
-  // Rollout scratch.
-  const Index n = config.num_envs;
+  // Rollout scratch. A path ends at most once per step of each environment; a
+  // bootstrap observation is needed per truncation (at most one per max_episode_steps
+  // steps, every epoch starts from a reset) and per environment at the epoch's end.
+  const Index n = config.num_envs, steps = buffer_.steps_per_env();
   pws_ = agent_.policy.workspace(n);
-  cws_ = agent_.reward_critic.workspace(n);
+  values_ = ChunkedBatch(nullptr, &agent_.reward_critic, buffer_.size());
   obs_.resize(n, env_.obs_dim());
   act_.resize(n, env_.act_dim());
-  final_obs_.resize(1, env_.obs_dim());
   final_raw_.resize(1, env_.obs_dim());
-  for (Vec* v : {&logp_, &vr_, &vc_, &ep_ret_, &ep_cost_, &ep_len_}) v->setZero(n);
+  final_obs_.resize(1, env_.obs_dim());
+  const Index max_steps = std::max(1, env_.task().spec().max_episode_steps);
+  boot_obs_.resize(n * (steps / max_steps + 1), env_.obs_dim());
+  for (Vec* v : {&logp_, &ep_ret_, &ep_cost_, &ep_len_}) v->setZero(n);
+  boot_r_.setZero(boot_obs_.rows());
+  boot_c_.setZero(boot_obs_.rows());
+  path_ends_.reserve(static_cast<std::size_t>(buffer_.size()));
 }
 
 // One epoch of experience (spec 1.1): reset every env, step them together with one
-// batched policy and critic pass per step, end paths on termination (bootstrap 0),
-// truncation (bootstrap V of the final observation) or at the end of the epoch
-// (bootstrap V(s_T); the partial episode is not logged).
+// batched policy pass per step, end paths on termination (bootstrap 0), truncation
+// (bootstrap V of the final observation) or at the end of the epoch (bootstrap V(s_T);
+// the partial episode is not logged). The critics' values are computed afterwards for
+// the whole epoch at once (finish_paths): the critics do not change during a rollout.
 double Trainer::rollout() {
   const Index n = config_.num_envs, steps = buffer_.steps_per_env();
   const bool norm = config_.obs_normalize;
   buffer_.clear();
+  path_ends_.clear();
+  boot_rows_ = 0;
   env_.reset(
       derive_seed(derive_seed(config_.seed, kEnvStream), static_cast<std::uint64_t>(epoch_)));
   if (norm) normalizer_.update(env_.observations());
@@ -108,15 +119,12 @@ double Trainer::rollout() {
   double epoch_cost = 0.0;
 
   for (Index t = 0; t < steps; ++t) {
-    // Act: actions, their log-probabilities and both values in one pass per network.
-    agent_.policy.sample(obs_, sample_rng_, pws_, act_);
-    agent_.policy.log_prob(obs_, act_, pws_, logp_);
+    // Act: actions and their log-probabilities from one policy pass.
+    agent_.policy.sample(obs_, sample_rng_, pws_, act_, logp_);
     for (Index e = 0; e < n; ++e) {
       buffer_.obs().row(buffer_.row(e, t)) = obs_.row(e);
       buffer_.actions().row(buffer_.row(e, t)) = act_.row(e);
     }
-    vr_ = agent_.reward_critic.values(obs_, cws_);
-    vc_ = agent_.cost_critic.values(obs_, cws_);
 
     // Step every environment (autoreset), then normalize the new observations.
     env_.step(act_);
@@ -126,7 +134,7 @@ double Trainer::rollout() {
     // Book-keeping per environment: rewards, costs, ends of paths and episodes.
     for (Index e = 0; e < n; ++e) {
       const double r = env_.rewards()[e], c = env_.costs()[e];
-      buffer_.store(e, t, logp_[e], r, c, vr_[e], vc_[e]);
+      buffer_.store(e, t, logp_[e], r, c);
       ep_ret_[e] += r;
       ep_cost_[e] += c;
       ep_len_[e] += 1;
@@ -135,27 +143,40 @@ double Trainer::rollout() {
       const bool truncated = env_.truncated()[static_cast<std::size_t>(e)] != 0;
       const bool done = terminated || truncated;
       if (!done && t + 1 < steps) continue;
-      double last_r = 0.0, last_c = 0.0;
+      PathEnd end{e, t, -1};
       if (!terminated) {
-        const RowMat* src = &obs_;
-        Index src_row = e;
+        // Bootstrap from the final observation (truncation) or the next one (epoch end).
+        end.boot_row = boot_rows_++;
         if (truncated) {
           final_raw_ = env_.final_observations().middleRows(e, 1);
           normalize_obs(normalizer_, norm, final_raw_, final_obs_);
-          src = &final_obs_;
-          src_row = 0;
+          boot_obs_.row(end.boot_row) = final_obs_.row(0);
+        } else {
+          boot_obs_.row(end.boot_row) = obs_.row(e);
         }
-        last_r = agent_.reward_critic.values(src->middleRows(src_row, 1), cws_)[0];
-        last_c = agent_.cost_critic.values(src->middleRows(src_row, 1), cws_)[0];
       }
-      buffer_.finish_path(e, t, last_r, last_c, config_.gae);
+      path_ends_.push_back(end);
       if (done) {
         window_.push({ep_ret_[e], ep_cost_[e], ep_len_[e]});
         ep_ret_[e] = ep_cost_[e] = ep_len_[e] = 0.0;
       }
     }
   }
+  finish_paths();
   return epoch_cost / static_cast<double>(buffer_.size());
+}
+
+void Trainer::finish_paths() {
+  ThreadPool& pool = *pool_;
+  values_.values(pool, agent_.reward_critic, agent_.cost_critic, buffer_.obs(), buffer_.size(),
+                 buffer_.values_r(), buffer_.values_c());
+  values_.values(pool, agent_.reward_critic, agent_.cost_critic, boot_obs_, boot_rows_, boot_r_,
+                 boot_c_);
+  for (const PathEnd& end : path_ends_) {
+    const bool boot = end.boot_row >= 0;
+    buffer_.finish_path(end.env, end.t_end, boot ? boot_r_[end.boot_row] : 0.0,
+                        boot ? boot_c_[end.boot_row] : 0.0, config_.gae);
+  }
 }
 
 void Trainer::run_epoch(LogRow& row) {
@@ -174,6 +195,7 @@ void Trainer::run_epoch(LogRow& row) {
   ctx.cost_limit = config_.cost_limit;
   ctx.epoch = static_cast<int>(epoch_);
   ctx.total_epochs = static_cast<int>(config_.epochs());
+  ctx.pool = pool_.get();
 
   row.set("Train/Epoch", static_cast<double>(epoch_ + 1));
   row.set("TotalEnvSteps", static_cast<double>((epoch_ + 1) * config_.steps_per_epoch));
@@ -196,6 +218,21 @@ void Trainer::run_epoch(LogRow& row) {
   row.set("Time/Update", t_update);
   row.set("Time/Epoch", t_total);
   row.set("Time/FPS", static_cast<double>(config_.steps_per_epoch) / t_total);
+}
+
+double Trainer::raw_steps_per_second(Index steps) {
+  const Index n = config_.num_envs, iterations = std::max<Index>(1, (steps + n - 1) / n);
+  const bool norm = config_.obs_normalize;
+  Rng rng = sample_rng_;
+  env_.reset(derive_seed(derive_seed(config_.seed, kEnvStream), ~std::uint64_t{0}));
+  normalize_obs(normalizer_, norm, env_.observations(), obs_);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (Index t = 0; t < iterations; ++t) {
+    agent_.policy.sample(obs_, rng, pws_, act_, logp_);
+    env_.step(act_);
+    normalize_obs(normalizer_, norm, env_.observations(), obs_);
+  }
+  return static_cast<double>(iterations * n) / seconds_since(t0);
 }
 
 Json Trainer::checkpoint() const {

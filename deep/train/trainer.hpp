@@ -4,11 +4,13 @@
 #pragma once
 
 #include <memory>
+#include <vector>
 
 #include "deep/algos/buffer.hpp"
 #include "deep/algos/common.hpp"
 #include "deep/algos/episode_window.hpp"
 #include "deep/envs/vector_env.hpp"
+#include "deep/nets/chunked_batch.hpp"
 #include "deep/nets/normalizer.hpp"
 #include "deep/train/config.hpp"
 
@@ -39,6 +41,13 @@ class Trainer {
   /// clock; everything else is a function of the seed).
   void run_epoch(LogRow& row);
 
+  /// Steps the trainer's own vector env `steps` times in all (rounded up to whole
+  /// steps of every environment) with the policy's sampled actions and nothing else: no
+  /// storage, no normalizer update, no learning. Returns env steps per second. Leaves the
+  /// run's state as it was (a private copy of the action stream; the envs are reset at
+  /// the next epoch anyway). The baseline of `mice bench train`.
+  double raw_steps_per_second(Index steps);
+
   /// The complete state after epoch(): weights, optimizers, normalizer, window,
   /// random engines, algorithm state.
   Json checkpoint() const;
@@ -50,7 +59,18 @@ class Trainer {
   // One epoch of experience into buffer_; returns the mean cost per step.
   double rollout();
 
+  // Values of every stored observation and of the bootstrap observations, then GAE
+  // over every path recorded by the rollout.
+  void finish_paths();
+
+  // Where a path of the rollout ended and what it bootstraps from.
+  struct PathEnd {
+    Index env = 0, t_end = 0;
+    Index boot_row = -1;  // row of boot_obs_, or -1 for a termination (value 0)
+  };
+
   TrainConfig config_;
+  std::shared_ptr<ThreadPool> pool_;
   VectorEnv env_;
   Agent agent_;
   std::unique_ptr<Algorithm> algo_;
@@ -60,11 +80,14 @@ class Trainer {
   Rng sample_rng_, update_rng_;
   std::int64_t epoch_ = 0;
 
-  // Rollout scratch (num_envs rows).
+  // Rollout scratch (num_envs rows), the recorded path ends and their bootstrap
+  // observations, and the blocks of the whole-batch value pass.
   PolicyWorkspace pws_;
-  CriticWorkspace cws_;
-  RowMat obs_, act_, final_raw_, final_obs_;
-  Vec logp_, vr_, vc_, ep_ret_, ep_cost_, ep_len_;
+  ChunkedBatch values_;
+  RowMat obs_, act_, final_raw_, final_obs_, boot_obs_;
+  Vec logp_, ep_ret_, ep_cost_, ep_len_, boot_r_, boot_c_;
+  std::vector<PathEnd> path_ends_;
+  Index boot_rows_ = 0;
 };
 
 /// Observations normalized with frozen statistics (or copied when normalization is off).

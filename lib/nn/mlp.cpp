@@ -296,6 +296,26 @@ void Mlp::jvp(const ConstVecRef& theta, const ConstVecRef& v, const ConstBatchRe
   }
 }
 
+void Mlp::tangent(const ConstVecRef& theta, const ConstVecRef& v, MlpWorkspace& ws) const {
+  check_workspace(ws, "tangent");
+  if (theta.size() != num_params_) throw InputError("tangent", "parameter vector has wrong length");
+  if (v.size() != num_params_) throw InputError("tangent", "direction has wrong length");
+  const Index b = ws.batch_;
+
+  // Each layer: dy = f'(z) (dx W^T + x dW^T + db), with x and y from the forward pass.
+  for (Index l = 0; l < num_layers(); ++l) {
+    const Layer& layer = layers_[l];
+    const ConstWeights w(theta.data() + layer.weight_offset, layer.out, layer.in);
+    const ConstWeights dw(v.data() + layer.weight_offset, layer.out, layer.in);
+    const ConstBias dbias(v.data() + layer.bias_offset, layer.out);
+    auto t = ws.tangent_[l].topRows(b);
+    t.rowwise() = dbias.transpose();
+    gemm_abt(ws.act_[l].topRows(b), dw, t, ws.forward_[l]);
+    if (l > 0) gemm_abt(ws.tangent_[l - 1].topRows(b), w, t, ws.forward_[l]);
+    times_derivative(layer.activation, ws.act_[l + 1].topRows(b), t);
+  }
+}
+
 // ---- serialization ----
 
 Json mlp_to_json(const Mlp& mlp, const ConstVecRef& theta) {

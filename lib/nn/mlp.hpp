@@ -145,6 +145,10 @@ class Mlp {
   /// backward may follow it as after forward.
   void jvp(const ConstVecRef& theta, const ConstVecRef& v, const ConstBatchRef& x,
            MlpWorkspace& ws) const;
+  /// The tangent half of jvp alone: J_theta(output) v into ws.tangent(), from the forward
+  /// pass that ws already holds (a forward or jvp on the same theta). Bit-identical to
+  /// jvp's tangent; what the forward pass left (ws.output(), backward's inputs) is kept.
+  void tangent(const ConstVecRef& theta, const ConstVecRef& v, MlpWorkspace& ws) const;
 
  private:
   struct Layer {

@@ -21,3 +21,9 @@ expect() {
 no_file() {
   if [ -e "$1" ]; then echo "FAIL: $1 was written"; failures=$((failures + 1)); fi
 }
+
+# strip_time FILE: a progress.csv without the wall-clock Time/* columns.
+strip_time() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) keep[i] = ($i !~ /^Time\//) }
+           { line = ""; for (i = 1; i <= NF; i++) if (keep[i]) line = line $i ","; print line }' "$1"
+}

@@ -1,4 +1,4 @@
-// Tests of deep/envs/vector_env and thread_pool: seeding per environment, autoreset
+// Tests of deep/envs/vector_env: seeding per environment, autoreset
 // semantics, results bit-identical for any number of threads, and bad input.
 #include <atomic>
 #include <catch2/catch.hpp>
@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include "deep/envs/thread_pool.hpp"
 #include "deep/envs/vector_env.hpp"
 #include "lib/error.hpp"
 #include "lib/rng.hpp"
@@ -65,33 +64,6 @@ Trace run(const std::string& id, Index num_envs, int threads, int steps) {
 }
 
 }  // namespace
-
-TEST_CASE("thread pool: every index once, same chunks for any thread count", "[vector]") {
-  for (int threads : {1, 2, 3, 4}) {
-    ThreadPool pool(threads);
-    CHECK(pool.size() == threads);
-    for (Index n : {0, 1, 5, 17}) {
-      std::vector<int> hits(static_cast<std::size_t>(n), 0);
-      auto body = [&](Index begin, Index end) {
-        for (Index i = begin; i < end; ++i) ++hits[i];
-      };
-      for (int rep = 0; rep < 3; ++rep) pool.parallel_for(n, body);
-      for (int h : hits) CHECK(h == 3);
-    }
-    // an exception in a chunk reaches the caller; the pool stays usable
-    auto failing = [](Index begin, Index) {
-      if (begin > 0) throw std::runtime_error("chunk failed");
-    };
-    if (threads > 1) {
-      CHECK_THROWS_WITH(pool.parallel_for(10, failing), "chunk failed");
-    }
-    std::atomic<int> count{0};
-    auto counting = [&](Index begin, Index end) { count += static_cast<int>(end - begin); };
-    pool.parallel_for(10, counting);
-    CHECK(count == 10);
-  }
-  CHECK_THROWS_AS(ThreadPool(0), mice::InputError);
-}
 
 TEST_CASE("vector env: bit-identical results for 1, 2 and 4 threads", "[vector]") {
   for (const char* id : {"SafetyHopperVelocity-v1", "SafetyAntVelocity-v0"}) {

@@ -15,3 +15,7 @@ endforeach()
 # Determinism, resume bit for bit, evaluation, bad input.
 add_test(NAME test_train:cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train_cli.sh $<TARGET_FILE:mice>)
 set_tests_properties(test_train:cli PROPERTIES LABELS integration)
+
+# Sweeps: complete, resumable after SIGKILL, split over ranks, bad grids.
+add_test(NAME test_train:sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli.sh $<TARGET_FILE:mice>)
+set_tests_properties(test_train:sweep PROPERTIES LABELS integration)

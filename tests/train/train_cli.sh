@@ -8,11 +8,6 @@ trap 'rm -rf "$work"' EXIT
 failures=0
 source "$(dirname "${BASH_SOURCE[0]}")/../cli/expect.sh"
 
-# progress.csv without the wall-clock Time/* columns.
-strip_time() {
-  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) keep[i] = ($i !~ /^Time\//) }
-           { line = ""; for (i = 1; i <= NF; i++) if (keep[i]) line = line $i ","; print line }' "$1"
-}
 same() {
   if cmp -s "$1" "$2"; then echo "ok: $1 == $2"; else echo "FAIL: $1 != $2"; failures=$((failures + 1)); fi
 }
@@ -40,6 +35,23 @@ for algo in cpo pidlag; do
   expect 0 "return_mean" "$mice" eval "$work/$algo-a" --episodes 2
   expect 0 '"cost_mean"' "$mice" eval "$work/$algo-a" --episodes 1 --deterministic --json
 done
+
+# Threads: 1 and 2 threads give the same run (two environments, epochs of 2,400 rows, so
+# that the whole-batch passes span several blocks and the networks train as tasks).
+for algo in cpo pidlag; do
+  args=(--algo "$algo" --steps 4800 --seed 3 steps_per_epoch=2400 num_envs=2 update_iters=2)
+  expect 0 "epochs_done +2" "$mice" train "${args[@]}" --out "$work/$algo-t1" threads=1
+  expect 0 "epochs_done +2" "$mice" train "${args[@]}" --out "$work/$algo-t2" threads=2
+  strip_time "$work/$algo-t1/progress.csv" >"$work/$algo-t1.csv"
+  strip_time "$work/$algo-t2/progress.csv" >"$work/$algo-t2.csv"
+  same "$work/$algo-t1.csv" "$work/$algo-t2.csv"
+done
+
+# The training benchmark reports both rates, their ratio and the peak RSS.
+expect 0 '"ratio"' "$mice" bench train --algo pidlag --steps 2400 --threads 2 --envs 2 \
+  steps_per_epoch=1200 update_iters=1 --json
+expect 0 "peak_rss_mb" "$mice" bench train --algo cpo --steps 1200 steps_per_epoch=1200
+expect 2 "at least one epoch" "$mice" bench train --algo cpo --steps 100
 
 # Learning curves of the two seeds of each algorithm (a picture when gnuplot exists).
 expect 0 "2 +cpo SafetyHopperVelocity-v1 +1200" "$mice" plot "$work/cpo-a" "$work/cpo-s" "$work/pidlag-a" -o "$work/curves.png"

@@ -1,0 +1,133 @@
+// `mice bench train`: training throughput of one algorithm on one task against raw
+// stepping of the same vector env with the same policy forward pass, in one process.
+#include <sys/resource.h>
+
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "apps/commands.hpp"
+#include "apps/report.hpp"
+#include "deep/train/config.hpp"
+#include "deep/train/trainer.hpp"
+#include "lib/error.hpp"
+#include "lib/progress.hpp"
+
+namespace mice::app {
+
+namespace {
+
+using namespace mice::deep;
+
+// Peak resident set size of this process in MB (getrusage reports KiB on Linux).
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+void add_train_bench(CLI::App& root, Action& action) {
+  auto* cmd = root.get_subcommand("bench")->add_subcommand(
+      "train",
+      "training env-steps/s against raw stepping of the same vector env and policy, with the "
+      "rollout/update split and peak RSS");
+  struct Args {
+    std::string algo = "cpo", env = "SafetyHopperVelocity-v1";
+    Index steps = 100000, raw_steps = 0;
+    Index threads = 1, envs = 0;
+    std::uint64_t seed = 0;
+    std::vector<std::string> assignments;
+    bool json = false;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--algo", a->algo, "algorithm (cpo, pidlag)")->capture_default_str();
+  cmd->add_option("--env", a->env, "task id")->capture_default_str();
+  cmd->add_option("--steps", a->steps, "training env steps (whole epochs)")->capture_default_str();
+  cmd->add_option("--threads", a->threads, "threads of the run (the `threads` key)")
+      ->capture_default_str();
+  cmd->add_option("--envs", a->envs, "environments (the `num_envs` key; default: the algorithm's)");
+  cmd->add_option("--raw-steps", a->raw_steps,
+                  "env steps of the raw baseline, half before and half after training "
+                  "(default: one epoch's worth)");
+  cmd->add_option("--seed", a->seed, "run seed")->capture_default_str();
+  cmd->add_option("assignments", a->assignments, "key=value overrides as for `mice train`");
+  cmd->add_flag("--json", a->json, "print JSON");
+  cmd->callback([&action, a] {
+    action = [a] {
+      // The configuration as `mice train` resolves it, for a short run.
+      TrainConfig c = TrainConfig::for_algorithm(a->algo);
+      set_key(c, "env", a->env, "--env");
+      if (a->steps < 1) throw InputError("--steps", "must be >= 1");
+      if (a->threads < 1) throw InputError("--threads", "must be >= 1");
+      if (a->envs < 0) throw InputError("--envs", "must be >= 1");
+      if (a->raw_steps < 0) throw InputError("--raw-steps", "must be >= 1");
+      c.total_steps = a->steps;
+      c.threads = a->threads;
+      if (a->envs > 0) c.num_envs = a->envs;
+      c.seed = a->seed;
+      for (const std::string& s : a->assignments) apply_assignment(c, s);
+      if (c.total_steps < c.steps_per_epoch)
+        throw InputError("--steps", "must be at least one epoch (steps_per_epoch = " +
+                                        std::to_string(c.steps_per_epoch) + ")");
+      validate(c);
+      const Index raw_steps = a->raw_steps > 0 ? a->raw_steps : c.steps_per_epoch;
+
+      // Raw stepping before and after training (the machine's load may drift), training
+      // in between; the epochs' own clocks give the rollout/update split.
+      Trainer trainer(c);
+      double raw_seconds = 0.0;
+      Index raw_done = 0;
+      auto raw = [&](Index steps) {
+        const double rate = trainer.raw_steps_per_second(steps);
+        raw_seconds += static_cast<double>(steps) / rate;
+        raw_done += steps;
+      };
+      raw(raw_steps / 2);
+      double rollout = 0.0, update = 0.0, epoch_time = 0.0;
+      ProgressBar bar("bench " + c.algo + " " + c.env, c.epochs() * c.steps_per_epoch, "steps");
+      for (std::int64_t e = 0; e < c.epochs(); ++e) {
+        LogRow row;
+        trainer.run_epoch(row);
+        rollout += row.get("Time/Rollout");
+        update += row.get("Time/Update");
+        epoch_time += row.get("Time/Epoch");
+        bar.update((e + 1) * c.steps_per_epoch, "");
+      }
+      bar.finish();
+      raw(raw_steps - raw_steps / 2);
+
+      const double train_steps = static_cast<double>(c.epochs() * c.steps_per_epoch);
+      const double train_rate = train_steps / epoch_time;
+      const double raw_rate = static_cast<double>(raw_done) / raw_seconds;
+      Report r;
+      r.add("benchmark", std::string("train"))
+          .add("algo", c.algo)
+          .add("task", c.env)
+          .add("threads", c.threads)
+          .add("envs", c.num_envs)
+          .add("epochs", c.epochs())
+          .add("train_env_steps", static_cast<Index>(train_steps))
+          .add("train_seconds", epoch_time)
+          .add("train_env_steps_per_s", train_rate)
+          .add("raw_env_steps", raw_done)
+          .add("raw_env_steps_per_s", raw_rate)
+          .add("ratio", train_rate / raw_rate)
+          .add("rollout_seconds", rollout)
+          .add("update_seconds", update)
+          .add("rollout_share", rollout / epoch_time)
+          .add("update_share", update / epoch_time)
+          .add("seconds_per_1e7_steps", 1e7 / train_rate)
+          .add("peak_rss_mb", peak_rss_mb())
+          .add("hardware_threads", static_cast<int>(std::thread::hardware_concurrency()));
+      r.print(a->json);
+      return 0;
+    };
+  });
+}
+
+}  // namespace
+
+MICE_COMMAND(94, add_train_bench);
+
+}  // namespace mice::app
