@@ -17,6 +17,7 @@
 #include "deep/train/curves.hpp"
 #include "deep/train/evaluate.hpp"
 #include "deep/train/run.hpp"
+#include "deep/train/world_comm.hpp"
 #include "lib/error.hpp"
 #include "lib/plot/plot.hpp"
 #include "lib/table.hpp"
@@ -64,25 +65,32 @@ int run_train(const TrainArgs& a) {
   RunOptions options;
   options.stop_after = a.stop_after;
   if (a.stop_after < 0) throw InputError("--stop-after", "must be >= 0");
+  // Under mpirun every rank trains its share; rank 0 writes and reports.
+  Comm& comm = world_comm();
+  const bool quiet = comm.rank() != 0;
   RunSummary s;
   if (!a.resume.empty()) {
     if (!a.algo.empty() || !a.env.empty() || !a.config_file.empty() || !a.assignments.empty() ||
         a.steps || a.seed || !a.out.empty())
       throw InputError("--resume", "takes the run's own configuration; drop the other options");
-    std::cerr << "mice train: resuming " << a.resume << "\n";
-    s = resume_run(a.resume, options);
+    if (!quiet) std::cerr << "mice train: resuming " << a.resume << "\n";
+    s = resume_run(a.resume, options, comm);
   } else {
     const TrainConfig c = resolve(a);
     const std::string dir = a.out.empty() ? default_run_dir(c) : a.out;
-    std::cerr << "mice train: " << c.algo << " on " << c.env << ", " << c.total_steps
-              << " steps, seed " << c.seed << "; run directory " << dir << "\n";
-    s = start_run(c, dir, options);
+    if (!quiet)
+      std::cerr << "mice train: " << c.algo << " on " << c.env << ", " << c.total_steps
+                << " steps, seed " << c.seed << ", " << comm.size()
+                << (comm.size() == 1 ? " process" : " ranks") << "; run directory " << dir << "\n";
+    s = start_run(c, dir, options, comm);
   }
+  if (quiet) return 0;
   Report r;
   r.add("run_dir", s.dir)
       .add("epochs_done", s.epochs_done)
       .add("epochs", s.epochs)
       .add("steps_this_run", s.steps)
+      .add("ranks", comm.size())
       .add("seconds", s.seconds)
       .add("steps_per_s", s.seconds > 0 ? static_cast<double>(s.steps) / s.seconds : 0.0)
       .add("EpRet", s.last.get("Metrics/EpRet"))

@@ -11,6 +11,7 @@
 #include "apps/report.hpp"
 #include "deep/train/config.hpp"
 #include "deep/train/trainer.hpp"
+#include "deep/train/world_comm.hpp"
 #include "lib/error.hpp"
 #include "lib/progress.hpp"
 
@@ -75,7 +76,10 @@ void add_train_bench(CLI::App& root, Action& action) {
 
       // Raw stepping before and after training (the machine's load may drift), training
       // in between; the epochs' own clocks give the rollout/update split.
-      Trainer trainer(c);
+      // Under mpirun every rank trains its share (rank 0 reports the whole run).
+      Comm& comm = world_comm();
+      validate_ranks(c, comm.size());
+      Trainer trainer(c, comm);
       double raw_seconds = 0.0;
       Index raw_done = 0;
       auto raw = [&](Index steps) {
@@ -85,7 +89,8 @@ void add_train_bench(CLI::App& root, Action& action) {
       };
       raw(raw_steps / 2);
       double rollout = 0.0, update = 0.0, epoch_time = 0.0;
-      ProgressBar bar("bench " + c.algo + " " + c.env, c.epochs() * c.steps_per_epoch, "steps");
+      ProgressBar bar("bench " + c.algo + " " + c.env, c.epochs() * c.steps_per_epoch, "steps",
+                      false);
       for (std::int64_t e = 0; e < c.epochs(); ++e) {
         LogRow row;
         trainer.run_epoch(row);
@@ -97,13 +102,16 @@ void add_train_bench(CLI::App& root, Action& action) {
       bar.finish();
       raw(raw_steps - raw_steps / 2);
 
+      // Raw stepping ran on every rank at once: their rates add up.
       const double train_steps = static_cast<double>(c.epochs() * c.steps_per_epoch);
       const double train_rate = train_steps / epoch_time;
-      const double raw_rate = static_cast<double>(raw_done) / raw_seconds;
+      const double raw_rate = comm.sum(static_cast<double>(raw_done) / raw_seconds);
+      if (comm.rank() != 0) return 0;
       Report r;
       r.add("benchmark", std::string("train"))
           .add("algo", c.algo)
           .add("task", c.env)
+          .add("ranks", comm.size())
           .add("threads", c.threads)
           .add("envs", c.num_envs)
           .add("epochs", c.epochs())

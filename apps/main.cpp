@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "apps/commands.hpp"
+#include "deep/train/world_comm.hpp"
 #include "lib/error.hpp"
 #include "lib/version.hpp"
 
@@ -75,7 +76,9 @@ int main(int argc, char** argv) {
   try {
     return action ? action() : mice::kExitBadInput;
   } catch (const mice::InputError& e) {
-    std::cerr << "mice: error: " << e.what() << "\n";
+    // Under mpirun every rank meets the same bad input: rank 0 says it.
+    if (!mice::deep::secondary_rank_from_environment())
+      std::cerr << "mice: error: " << e.what() << "\n";
     return mice::kExitBadInput;
   } catch (const mice::NumericalError& e) {
     std::cerr << "mice: numerical failure: " << e.what() << "\n";

@@ -12,6 +12,7 @@ add_custom_target(mice_revision
 find_package(Threads REQUIRED)
 add_library(mice_lib
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  comm.cpp
   json_io.cpp
   progress.cpp
   table.cpp

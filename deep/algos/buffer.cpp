@@ -63,16 +63,17 @@ Index RolloutBuffer::finished_rows() const {
   return n;
 }
 
-void RolloutBuffer::normalize_advantages(const GaeParams& params) {
+void RolloutBuffer::normalize_advantages(const GaeParams& params, Comm& comm) {
   if (finished_rows() != size())
     throw NumericalError("rollout buffer: normalize_advantages before every path was finished");
-  const double n = static_cast<double>(size());
+  // Rows of every rank (two passes: the mean, then the squared deviations from it).
+  const double n = comm.sum(static_cast<double>(size()));
   if (params.standardize_reward_adv) {
-    const double mean = adv_r_.sum() / n;
-    const double std = std::sqrt((adv_r_.array() - mean).square().sum() / n);
+    const double mean = comm.sum(adv_r_.sum()) / n;
+    const double std = std::sqrt(comm.sum((adv_r_.array() - mean).square().sum()) / n);
     adv_r_ = (adv_r_.array() - mean) / (std + 1e-8);
   }
-  if (params.center_cost_adv) adv_c_.array() -= adv_c_.sum() / n;
+  if (params.center_cost_adv) adv_c_.array() -= comm.sum(adv_c_.sum()) / n;
 }
 
 }  // namespace mice::deep

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 
+#include "lib/comm.hpp"
 #include "lib/types.hpp"
 
 namespace mice::deep {
@@ -62,8 +63,8 @@ class RolloutBuffer {
                    const GaeParams& params);
 
   /// After every path is finished: normalizes the advantages over the whole epoch as
-  /// `params` says (mean and the population std over all rows).
-  void normalize_advantages(const GaeParams& params);
+  /// `params` says (mean and the population std over all rows, of every rank of `comm`).
+  void normalize_advantages(const GaeParams& params, Comm& comm = serial_comm());
 
   const RowMat& obs() const { return obs_; }
   const RowMat& actions() const { return act_; }

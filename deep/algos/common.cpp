@@ -115,8 +115,14 @@ void Minibatches::follow(const Minibatches& other) {
 CriticTask::CriticTask(const RolloutBuffer& buffer, const Critic& critic, Index batch_size)
     : mb(buffer, batch_size), ws(critic.workspace(std::min(batch_size, buffer.size()))) {}
 
+void average_over_ranks(Vec& grad, Comm& comm) {
+  if (comm.size() == 1) return;
+  comm.allreduce_sum(grad);
+  grad *= 1.0 / static_cast<double>(comm.size());
+}
+
 void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& b, CriticTask& task,
-                 double max_grad_norm) {
+                 double max_grad_norm, Comm& comm) {
   const bool reward = kind == CriticKind::kReward;
   Critic& critic = reward ? agent.reward_critic : agent.cost_critic;
   nn::Adam& opt = reward ? agent.reward_opt : agent.cost_opt;
@@ -125,6 +131,7 @@ void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& b, CriticTa
     const Index n = task.mb.gather(b, k);
     critic.zero_grad();
     task.loss += critic.loss_backward(task.mb.obs.topRows(n), targets.head(n), task.ws);
+    average_over_ranks(critic.grad(), comm);
     nn::clip_grad_norm(critic.grad(), max_grad_norm);
     opt.step(critic.params(), critic.grad());
     ++task.steps;

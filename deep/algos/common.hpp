@@ -10,6 +10,7 @@
 #include "deep/nets/chunked_batch.hpp"
 #include "deep/nets/critic.hpp"
 #include "deep/nets/gaussian_policy.hpp"
+#include "lib/comm.hpp"
 #include "lib/json_io.hpp"
 #include "lib/nn/adam.hpp"
 #include "lib/rng.hpp"
@@ -39,6 +40,9 @@ struct UpdateContext {
   /// not depend on its size: whole-batch passes run in fixed blocks (ChunkedBatch) and
   /// independent networks train as separate tasks.
   ThreadPool* pool = nullptr;
+  /// The data-parallel processes (null: this process alone). Every sum over the batch
+  /// is all-reduced, so every rank takes the same step.
+  Comm* comm = nullptr;
 };
 
 /// One progress.csv row in the making: named values in the order they were set.
@@ -110,7 +114,13 @@ struct CriticTask {
 /// One pass of one critic over every minibatch of task.mb in its current order: an Adam
 /// step per minibatch on MSE + weight decay against the TD(lambda) targets, the gradient
 /// norm clipped to max_grad_norm (spec 1.5). Adds to task.loss and task.steps.
+/// With several ranks each takes its own minibatch of the same size and the gradients
+/// are averaged over the ranks before the clip and the step.
 void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& buffer, CriticTask& task,
-                 double max_grad_norm);
+                 double max_grad_norm, Comm& comm);
+
+/// The mean over the ranks of a gradient of a per-rank mean (equal rows per rank);
+/// nothing for one rank.
+void average_over_ranks(Vec& grad, Comm& comm);
 
 }  // namespace mice::deep

@@ -147,23 +147,23 @@ Cpo::Cpo(const CpoParams& params) : params_(params) {
                      "max_grad_norm > 0");
 }
 
-void Cpo::hvp(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs, const Vec& v,
-              Vec& out) {
-  // The blocks hold the forward pass at theta_k since surrogates(): only tangents here.
-  batch_.fisher_vector_product(pool, pi, obs, v, out, /*reuse_forward=*/true);
+void Cpo::hvp(const GaussianPolicy& pi, const RowMat& obs, const Vec& v, Vec& out) {
+  // The blocks hold the forward pass at theta_k since surrogates(): only tangents here;
+  // each rank's rows give their share of the whole batch's F v.
+  batch_.fisher_vector_product(*pool_, pi, obs, v, out, /*reuse_forward=*/true, n_total_);
+  comm_->allreduce_sum(out);
   out += params_.cg_damping * v;
 }
 
 // OmniSafe's conjugate gradients (spec 2.2 step 4): from x = 0, at most cg_iters
 // iterations, stop when ||r|| < 1e-10, 1e-6 added to the denominators.
-void Cpo::conjugate_gradient(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs,
-                             const Vec& rhs, Vec& x) {
+void Cpo::conjugate_gradient(const GaussianPolicy& pi, const RowMat& obs, const Vec& rhs, Vec& x) {
   x.setZero();
   cg_r_ = rhs;
   cg_d_ = rhs;
   double rr = cg_r_.squaredNorm();
   for (int i = 0; i < params_.cg_iters; ++i) {
-    hvp(pool, pi, obs, cg_d_, cg_z_);
+    hvp(pi, obs, cg_d_, cg_z_);
     const double alpha = rr / (cg_d_.dot(cg_z_) + 1e-6);
     x += alpha * cg_d_;
     cg_r_ -= alpha * cg_z_;
@@ -174,25 +174,37 @@ void Cpo::conjugate_gradient(ThreadPool& pool, const GaussianPolicy& pi, const R
   }
 }
 
-void Cpo::surrogates(ThreadPool& pool, const GaussianPolicy& pi, const RolloutBuffer& b, double& lr,
-                     double& lc) {
-  batch_.log_prob(pool, pi, b.obs(), b.actions(), logp_);
+void Cpo::surrogates(const GaussianPolicy& pi, const RolloutBuffer& b, double& lr, double& lc) {
+  batch_.log_prob(*pool_, pi, b.obs(), b.actions(), logp_);
   weights_ = (logp_ - b.log_probs()).array().exp();  // importance ratios
-  const double n = static_cast<double>(b.size());
-  lr = weights_.dot(b.adv_r()) / n;
-  lc = weights_.dot(b.adv_c()) / n;
+  double sums[2] = {weights_.dot(b.adv_r()), weights_.dot(b.adv_c())};
+  comm_->allreduce_sum(sums, 2);
+  lr = sums[0] / static_cast<double>(n_total_);
+  lc = sums[1] / static_cast<double>(n_total_);
+}
+
+// The mean KL over every rank's rows (per-row values in kl_).
+double Cpo::mean_kl(const GaussianPolicy& pi, const RolloutBuffer& b) {
+  batch_.kl(*pool_, pi, b.obs(), old_mean_, old_log_std_, kl_);
+  return comm_->sum(kl_.sum()) / static_cast<double>(n_total_);
 }
 
 void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent, Rng& rng,
                  LogRow& row) {
   if (ctx.pool == nullptr) throw InputError("cpo update", "needs a thread pool");
-  ThreadPool& pool = *ctx.pool;
+  pool_ = ctx.pool;
+  comm_ = ctx.comm != nullptr ? ctx.comm : &serial_comm();
+  ThreadPool& pool = *pool_;
+  Comm& comm = *comm_;
   GaussianPolicy& pi = agent.policy;
   const Index n = b.size(), np = pi.num_params();
+  n_total_ = static_cast<Index>(comm.sum(static_cast<double>(n)));
   if (batch_.max_rows() < n) {
+    // Each rank's minibatch is its share of the critic minibatch.
+    const Index local_batch = params_.critic_batch / comm.size();
     batch_ = ChunkedBatch(&pi, nullptr, n);
-    reward_task_ = CriticTask(b, agent.reward_critic, params_.critic_batch);
-    cost_task_ = CriticTask(b, agent.cost_critic, params_.critic_batch);
+    reward_task_ = CriticTask(b, agent.reward_critic, local_batch);
+    cost_task_ = CriticTask(b, agent.cost_critic, local_batch);
     old_mean_.resize(n, pi.act_dim());
     for (Vec* v : {&logp_, &weights_, &kl_, &scaled_}) v->setZero(n);
     for (Vec* v : {&g_, &bgrad_, &x_, &p_, &step_, &theta0_, &cg_r_, &cg_d_, &cg_z_, &hv_})
@@ -203,21 +215,23 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   theta0_ = pi.params();
   old_log_std_ = pi.log_std();
   double lr_old, lc_old;
-  surrogates(pool, pi, b, lr_old, lc_old);
+  surrogates(pi, b, lr_old, lc_old);
   batch_.mean(pool, pi, b.obs(), old_mean_);
-  const double inv_n = 1.0 / static_cast<double>(n);
+  const double inv_n = 1.0 / static_cast<double>(n_total_);
   g_.setZero();
   scaled_ = weights_.cwiseProduct(b.adv_r()) * inv_n;
   batch_.log_prob_backward(pool, pi, b.actions(), scaled_, g_);
+  comm.allreduce_sum(g_);
   bgrad_.setZero();
   scaled_ = weights_.cwiseProduct(b.adv_c()) * inv_n;
   batch_.log_prob_backward(pool, pi, b.actions(), scaled_, bgrad_);
+  comm.allreduce_sum(bgrad_);
 
   // Steps 3-5: x = H^-1 g, p = H^-1 b, and the scalars of the dual.
-  conjugate_gradient(pool, pi, b.obs(), g_, x_);
-  hvp(pool, pi, b.obs(), x_, hv_);
+  conjugate_gradient(pi, b.obs(), g_, x_);
+  hvp(pi, b.obs(), x_, hv_);
   const double q = x_.dot(hv_);
-  conjugate_gradient(pool, pi, b.obs(), bgrad_, p_);
+  conjugate_gradient(pi, b.obs(), bgrad_, p_);
   const double r = g_.dot(p_), s = bgrad_.dot(p_);
 
   // Step 6: the constraint value c.
@@ -235,8 +249,8 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   for (int k = 0; k < params_.line_search_steps; ++k, frac *= params_.line_search_decay) {
     pi.params() = theta0_ + frac * step_;
     double tr, tc;
-    surrogates(pool, pi, b, tr, tc);
-    const double trial_kl = batch_.kl(pool, pi, b.obs(), old_mean_, old_log_std_, kl_);
+    surrogates(pi, b, tr, tc);
+    const double trial_kl = mean_kl(pi, b);
     const bool reward_ok = dual.optim_case <= 1 || tr - lr_old >= 0.0;
     const bool cost_ok = tc - lc_old <= std::max(-c, 0.0);
     if (std::isfinite(trial_kl) && reward_ok && cost_ok && trial_kl <= params_.target_kl) {
@@ -258,14 +272,22 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
     auto body = [&](Index first, Index last) {
       for (Index task = first; task < last; ++task) {
         if (task == 0)
-          critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm);
+          critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm, comm);
         else
-          critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm);
+          critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm, comm);
       }
     };
-    pool.parallel_for(2, body);
+    // (One thread when ranks all-reduce inside the passes: MPI is called from this
+    // thread only. The tasks are independent, so the result is the same.)
+    if (comm.size() > 1)
+      body(0, 2);
+    else
+      pool.parallel_for(2, body);
   }
-  const double loss_r = reward_task_.loss, loss_c = cost_task_.loss;
+  // Losses: the mean over the ranks of each rank's minibatch losses.
+  const double ranks = static_cast<double>(comm.size());
+  const double loss_r = comm.sum(reward_task_.loss) / ranks;
+  const double loss_c = comm.sum(cost_task_.loss) / ranks;
   const Index steps = reward_task_.steps;
   reward_task_.loss = cost_task_.loss = 0.0;
   reward_task_.steps = cost_task_.steps = 0;

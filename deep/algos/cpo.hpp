@@ -94,15 +94,18 @@ class Cpo final : public Algorithm {
 
  private:
   // Solves (H + damping I) x = rhs by conjugate gradients (OmniSafe's variant).
-  void conjugate_gradient(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs,
-                          const Vec& rhs, Vec& x);
-  // (H + damping I) v into out.
-  void hvp(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs, const Vec& v, Vec& out);
+  void conjugate_gradient(const GaussianPolicy& pi, const RowMat& obs, const Vec& rhs, Vec& x);
+  // (H + damping I) v into out, over every rank's rows.
+  void hvp(const GaussianPolicy& pi, const RowMat& obs, const Vec& v, Vec& out);
   // Reward and cost surrogates mean(ratio A) at the policy's current parameters.
-  void surrogates(ThreadPool& pool, const GaussianPolicy& pi, const RolloutBuffer& b, double& lr,
-                  double& lc);
+  void surrogates(const GaussianPolicy& pi, const RolloutBuffer& b, double& lr, double& lc);
+  // Mean KL(pi_k || pi) over every rank's rows.
+  double mean_kl(const GaussianPolicy& pi, const RolloutBuffer& b);
 
   CpoParams params_;
+  ThreadPool* pool_ = nullptr;  // of the current update
+  Comm* comm_ = nullptr;        // of the current update
+  Index n_total_ = 0;           // rows of every rank's batch
   ChunkedBatch batch_;
   CriticTask reward_task_, cost_task_;
   RowMat old_mean_;

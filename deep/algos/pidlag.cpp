@@ -39,7 +39,7 @@ void PidLag::load_state(const Json& j, const std::string& where) {
 
 // PPO-clip loss -mean(min(rho A, clip(rho) A)) - entropy_coef H on the mixed advantage,
 // one Adam step per minibatch of the current order.
-void PidLag::actor_pass(GaussianPolicy& pi, const RolloutBuffer& b, double lambda) {
+void PidLag::actor_pass(GaussianPolicy& pi, const RolloutBuffer& b, double lambda, Comm& comm) {
   for (Index k = 0; k < mb_.count(); ++k) {
     const Index m = mb_.gather(b, k);
     auto logp = logp_.head(m);
@@ -58,6 +58,7 @@ void PidLag::actor_pass(GaussianPolicy& pi, const RolloutBuffer& b, double lambd
     grad_.setZero();
     pi.log_prob_backward(mb_.act.topRows(m), w, ws_, grad_);
     if (params_.entropy_coef > 0) pi.entropy_backward(-params_.entropy_coef, grad_);
+    average_over_ranks(grad_, comm);
     nn::clip_grad_norm(grad_, params_.max_grad_norm);
     actor_opt_.step(pi.params(), grad_);
     ++actor_steps_;
@@ -68,17 +69,21 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
                     LogRow& row) {
   if (ctx.pool == nullptr) throw InputError("pidlag update", "needs a thread pool");
   ThreadPool& pool = *ctx.pool;
+  Comm& comm = ctx.comm != nullptr ? *ctx.comm : serial_comm();
   GaussianPolicy& pi = agent.policy;
   const Index n = b.size();
+  const double n_total = comm.sum(static_cast<double>(n));
   if (batch_.max_rows() < n) {
-    ws_ = pi.workspace(params_.batch_size);
+    // Each rank's minibatch is its share of the minibatch.
+    const Index local_batch = params_.batch_size / comm.size();
+    ws_ = pi.workspace(local_batch);
     batch_ = ChunkedBatch(&pi, nullptr, n);
-    reward_task_ = CriticTask(b, agent.reward_critic, params_.batch_size);
-    cost_task_ = CriticTask(b, agent.cost_critic, params_.batch_size);
-    mb_ = Minibatches(b, params_.batch_size);
+    reward_task_ = CriticTask(b, agent.reward_critic, local_batch);
+    cost_task_ = CriticTask(b, agent.cost_critic, local_batch);
+    mb_ = Minibatches(b, local_batch);
     old_mean_.resize(n, pi.act_dim());
     kl_.setZero(n);
-    for (Vec* v : {&adv_, &logp_, &weights_}) v->setZero(params_.batch_size);
+    for (Vec* v : {&adv_, &logp_, &weights_}) v->setZero(local_batch);
     grad_.setZero(pi.num_params());
   }
   if (actor_opt_.num_params() != pi.num_params())
@@ -114,21 +119,31 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
     auto body = [&](Index first, Index last) {
       for (Index task = first; task < last; ++task) {
         if (task == 0)
-          actor_pass(pi, b, lambda);
+          actor_pass(pi, b, lambda, comm);
         else if (task == 1)
-          critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm);
+          critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm, comm);
         else
-          critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm);
+          critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm, comm);
       }
     };
-    pool.parallel_for(3, body);
+    // (One thread when ranks all-reduce inside the passes: MPI is called from this
+    // thread only. The tasks are independent, so the result is the same.)
+    if (comm.size() > 1)
+      body(0, 3);
+    else
+      pool.parallel_for(3, body);
     ++passes;
-    kl = batch_.kl(pool, pi, b.obs(), old_mean_, old_log_std_, kl_);
+    batch_.kl(pool, pi, b.obs(), old_mean_, old_log_std_, kl_);
+    kl = comm.sum(kl_.sum()) / n_total;  // the mean over every rank's rows
     if (params_.kl_early_stop && kl > params_.target_kl) break;
   }
 
   const double denom = std::max<double>(static_cast<double>(actor_steps_), 1.0);
-  const double loss_r = reward_task_.loss, loss_c = cost_task_.loss;
+  // Losses: the mean over the ranks of each rank's minibatch losses.
+  const double ranks = static_cast<double>(comm.size());
+  const double loss_r = comm.sum(reward_task_.loss) / ranks;
+  const double loss_c = comm.sum(cost_task_.loss) / ranks;
+  loss_pi_ = comm.sum(loss_pi_) / ranks;
   reward_task_.loss = cost_task_.loss = 0.0;
   reward_task_.steps = cost_task_.steps = 0;
   row.set("Train/KL", kl);

@@ -38,7 +38,7 @@ class PidLag final : public Algorithm {
   PidLagParams params_;
   lagrange::PidLagrange pid_;
   // One pass of the actor over every minibatch of mb_ (PPO-clip, one Adam step each).
-  void actor_pass(GaussianPolicy& pi, const RolloutBuffer& b, double lambda);
+  void actor_pass(GaussianPolicy& pi, const RolloutBuffer& b, double lambda, Comm& comm);
 
   nn::Adam actor_opt_;
   PolicyWorkspace ws_;

@@ -45,10 +45,10 @@ VectorEnv::VectorEnv(std::shared_ptr<const TaskModel> task, Index num_envs,
 VectorEnv::VectorEnv(const std::string& id, Index num_envs, int num_threads)
     : VectorEnv(load_task(id), num_envs, num_threads) {}
 
-void VectorEnv::reset(std::uint64_t seed) {
+void VectorEnv::reset(std::uint64_t seed, Index first) {
   auto body = [&](Index begin, Index end) {
     for (Index i = begin; i < end; ++i) {
-      envs_[i].reset(derive_seed(seed, static_cast<std::uint64_t>(i)),
+      envs_[i].reset(derive_seed(seed, static_cast<std::uint64_t>(first + i)),
                      std::span<double>(obs_.row(i).data(), obs_.cols()));
     }
   };

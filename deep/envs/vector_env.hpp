@@ -39,8 +39,10 @@ class VectorEnv {
   /// Loads task `id` (see load_task) and creates the environments.
   VectorEnv(const std::string& id, Index num_envs, int num_threads);
 
-  /// Resets every environment (environment i with seed derive_seed(seed, i)).
-  void reset(std::uint64_t seed);
+  /// Resets every environment: environment i with seed derive_seed(seed, first + i),
+  /// where `first` is the global index of environment 0 (a data-parallel rank's share
+  /// of a larger vector env gets the seeds that environments have in the whole).
+  void reset(std::uint64_t seed, Index first = 0);
   /// Steps every environment with its row of `actions`, resetting the ones that end.
   void step(const RowMat& actions);
 

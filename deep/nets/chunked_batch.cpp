@@ -88,11 +88,11 @@ double ChunkedBatch::kl(ThreadPool& pool, const GaussianPolicy& pi, const RowMat
 
 void ChunkedBatch::fisher_vector_product(ThreadPool& pool, const GaussianPolicy& pi,
                                          const RowMat& obs, const Vec& v, Vec& out,
-                                         bool reuse_forward) {
-  const Index rows = obs.rows();
+                                         bool reuse_forward, Index total_rows) {
+  const Index rows = obs.rows(), total = total_rows > 0 ? total_rows : rows;
   for_blocks(pool, rows, true, [&](Index k, Index begin, Index size) {
     pi.fisher_vector_product(obs.middleRows(begin, size), v, pws_[static_cast<std::size_t>(k)],
-                             share_[static_cast<std::size_t>(k)], rows, reuse_forward);
+                             share_[static_cast<std::size_t>(k)], total, reuse_forward);
   });
   out.setZero(pi.num_params());
   add_shares(blocks(rows, true), out);

@@ -46,8 +46,11 @@ class ChunkedBatch {
   /// out = F v of the whole batch (GaussianPolicy::fisher_vector_product, block shares).
   /// With reuse_forward, the blocks' forward passes of the last call on the same rows
   /// and parameters are reused (CPO's conjugate gradient after the surrogates).
+  /// With total_rows > 0 the rows are a share of a batch of total_rows rows (one
+  /// rank's share): out is their part of that batch's F v.
   void fisher_vector_product(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs,
-                             const Vec& v, Vec& out, bool reuse_forward = false);
+                             const Vec& v, Vec& out, bool reuse_forward = false,
+                             Index total_rows = 0);
   /// V_r(s_i) and V_c(s_i) of the rows [0, rows) of `obs` into out_r and out_c.
   void values(ThreadPool& pool, const Critic& reward, const Critic& cost, const RowMat& obs,
               Index rows, Vec& out_r, Vec& out_c);

@@ -87,11 +87,22 @@ void GaussianPolicy::sample(const ConstBatchRef& obs, Rng& rng, PolicyWorkspace&
   }
 }
 
-void GaussianPolicy::sample(const ConstBatchRef& obs, Rng& rng, PolicyWorkspace& ws,
+void GaussianPolicy::sample(const ConstBatchRef& obs, std::span<Rng> rngs, PolicyWorkspace& ws,
                             BatchRef actions, VecRef log_probs) const {
   const Index b = obs.rows();
-  if (log_probs.size() != b) throw InputError("sample", "log_probs length differs from the batch");
-  sample(obs, rng, ws, actions);
+  check_shape(actions, b, act_dim(), "sample: actions");
+  if (log_probs.size() != b || static_cast<Index>(rngs.size()) != b)
+    throw InputError("sample", "log_probs or random engines differ from the batch in length");
+  mlp_.forward(mlp_params(), obs, ws.mlp_);
+  set_inv_std(ws);
+
+  // a = mu + sigma * eps, row i drawn from its own engine.
+  const auto mu = ws.mlp_.output();
+  for (Index i = 0; i < b; ++i) {
+    std::normal_distribution<double> normal(0.0, 1.0);
+    Rng& rng = rngs[static_cast<std::size_t>(i)];
+    for (Index j = 0; j < act_dim(); ++j) actions(i, j) = mu(i, j) + normal(rng) / ws.inv_std_[j];
+  }
 
   // The log-probabilities as log_prob computes them, from the means already in ws.
   auto z = ws.z_.topRows(b);

@@ -2,6 +2,7 @@
 // one flat parameter vector, with the exact Fisher-vector product of the mean KL.
 #pragma once
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -96,9 +97,10 @@ class GaussianPolicy {
   /// Draws actions mu + sigma * eps, eps ~ N(0, I) from `rng` (row by row), into
   /// `actions` (batch x act_dim). Same rng state, same actions.
   void sample(const ConstBatchRef& obs, Rng& rng, PolicyWorkspace& ws, BatchRef actions) const;
-  /// The same actions (same rng draws) and their log pi(a_i|s_i) into `log_probs`, from
-  /// one forward pass (the values log_prob would return for these rows).
-  void sample(const ConstBatchRef& obs, Rng& rng, PolicyWorkspace& ws, BatchRef actions,
+  /// Row i drawn from its own engine rngs[i] (one stream per environment, so a row's
+  /// action does not depend on how the batch is split), and log pi(a_i|s_i) into
+  /// `log_probs` from the same forward pass (the values log_prob returns for these rows).
+  void sample(const ConstBatchRef& obs, std::span<Rng> rngs, PolicyWorkspace& ws, BatchRef actions,
               VecRef log_probs) const;
 
   /// log pi(a_i|s_i) for every row into `out` (batch long).

@@ -304,6 +304,24 @@ Json params_to_json(const TrainConfig& c) {
   return j;
 }
 
+void validate_ranks(const TrainConfig& c, int ranks) {
+  if (ranks < 1) throw InputError("ranks", "must be >= 1");
+  if (ranks == 1) return;
+  if (c.num_envs < ranks)
+    throw InputError("num_envs", "is " + std::to_string(c.num_envs) + ", fewer environments than " +
+                                     std::to_string(ranks) +
+                                     " ranks (each rank steps num_envs / ranks of them)");
+  if (c.num_envs % ranks != 0)
+    throw InputError("num_envs", "must be a multiple of the number of ranks (" +
+                                     std::to_string(ranks) + "), got " +
+                                     std::to_string(c.num_envs));
+  const bool cpo = c.algo == "cpo";
+  const Index batch = cpo ? c.cpo.critic_batch : c.pidlag.batch_size;
+  if (batch % ranks != 0)
+    throw InputError("batch_size", "must be a multiple of the number of ranks (" +
+                                       std::to_string(ranks) + "), got " + std::to_string(batch));
+}
+
 std::string describe_keys(const std::string& algo) {
   const TrainConfig c = TrainConfig::for_algorithm(algo);
   std::string out;

@@ -55,6 +55,10 @@ void apply_assignment(TrainConfig& c, const std::string& assignment);
 void apply_json(TrainConfig& c, const Json& j, const std::string& where);
 /// Throws InputError naming the first key whose value is out of range.
 void validate(const TrainConfig& c);
+/// Throws InputError unless the run splits over `ranks` data-parallel processes: num_envs
+/// a multiple of ranks (so at least one environment each), and the algorithm's minibatch
+/// a multiple of ranks (each rank takes minibatch / ranks rows of its own share).
+void validate_ranks(const TrainConfig& c, int ranks);
 /// Every key of the algorithm with its value.
 Json params_to_json(const TrainConfig& c);
 /// One line per key: name, type, default and meaning (for --help and docs).

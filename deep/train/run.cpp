@@ -86,24 +86,28 @@ RunSummary drive(Trainer& trainer, const std::string& dir, ProgressCsv& csv,
   const std::int64_t first = trainer.epoch();
   const std::int64_t last =
       options.stop_after > 0 ? std::min(c.epochs(), first + options.stop_after) : c.epochs();
+  // Only rank 0 writes; every rank takes part in the checkpoint (a collective).
+  const bool writer = trainer.comm().rank() == 0;
   ProgressBar bar(c.algo + " " + c.env, (last - first) * c.steps_per_epoch, "steps");
   const auto t0 = std::chrono::steady_clock::now();
-  fs::create_directories(checkpoint_dir(dir));
+  if (writer) fs::create_directories(checkpoint_dir(dir));
   while (trainer.epoch() < last) {
     LogRow row;
     trainer.run_epoch(row);
+    const Json checkpoint = trainer.checkpoint();
+    s.last = row;
+    if (!writer) continue;
     // progress.csv first, then the checkpoint: a stop between the two leaves one row
     // more than the checkpoint has, which resume drops.
     csv.add(row);
     csv.write(progress_path(dir));
-    const std::string state = trainer.checkpoint().dump();
+    const std::string state = checkpoint.dump();
     write_file_atomic(latest_path(dir), state);
     if (c.checkpoint_every > 0 && trainer.epoch() % c.checkpoint_every == 0)
       write_file_atomic(
           (fs::path(checkpoint_dir(dir)) / fmt::format("epoch_{:06d}.json", trainer.epoch()))
               .string(),
           state);
-    s.last = row;
     if (options.progress)
       bar.update((trainer.epoch() - first) * c.steps_per_epoch,
                  fmt::format("epoch {}/{} EpRet {:.1f} EpCost {:.1f}", trainer.epoch(), c.epochs(),
@@ -114,6 +118,14 @@ RunSummary drive(Trainer& trainer, const std::string& dir, ProgressCsv& csv,
   s.steps = (trainer.epoch() - first) * c.steps_per_epoch;
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
+}
+
+// Ranks other than 0: the same epochs and collectives, nothing written or drawn.
+RunSummary drive_quiet(Trainer& trainer, const std::string& dir, const RunOptions& options) {
+  ProgressCsv unused;
+  RunOptions quiet = options;
+  quiet.progress = false;
+  return drive(trainer, dir, unused, quiet);
 }
 
 }  // namespace
@@ -127,12 +139,16 @@ std::string default_run_dir(const TrainConfig& config) {
   return fmt::format("runs/{}_{}_{}_s{}", stamp, config.algo, config.env, config.seed);
 }
 
-RunSummary start_run(const TrainConfig& config, const std::string& dir, const RunOptions& options) {
+RunSummary start_run(const TrainConfig& config, const std::string& dir, const RunOptions& options,
+                     Comm& comm) {
   validate(config);
+  validate_ranks(config, comm.size());
   std::error_code ec;
   if (fs::exists(dir, ec) && !(fs::is_directory(dir, ec) && fs::is_empty(dir, ec)))
     throw InputError(dir, "already exists and is not empty; choose another --out or use --resume");
-  Trainer trainer(config);
+  Trainer trainer(config, comm);
+  comm.sum(0.0);  // every rank has checked the directory before rank 0 creates it
+  if (comm.rank() != 0) return drive_quiet(trainer, dir, options);
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir, "cannot create the run directory: " + ec.message());
   const Json cfg{{"format", "mice-run"},
@@ -160,8 +176,8 @@ TrainConfig load_run_config(const std::string& dir) {
   return c;
 }
 
-std::unique_ptr<Trainer> load_trainer(const std::string& dir) {
-  auto trainer = std::make_unique<Trainer>(load_run_config(dir));
+std::unique_ptr<Trainer> load_trainer(const std::string& dir, Comm& comm) {
+  auto trainer = std::make_unique<Trainer>(load_run_config(dir), comm);
   const std::string path = latest_path(dir);
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(dir, "has no checkpoints/latest.json to resume from");
@@ -169,8 +185,8 @@ std::unique_ptr<Trainer> load_trainer(const std::string& dir) {
   return trainer;
 }
 
-RunSummary resume_run(const std::string& dir, const RunOptions& options) {
-  const std::unique_ptr<Trainer> trainer = load_trainer(dir);
+RunSummary resume_run(const std::string& dir, const RunOptions& options, Comm& comm) {
+  const std::unique_ptr<Trainer> trainer = load_trainer(dir, comm);
   ProgressCsv csv;
   csv.load(progress_path(dir), trainer->epoch());
   return drive(*trainer, dir, csv, options);

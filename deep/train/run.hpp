@@ -38,16 +38,20 @@ struct RunSummary {
 std::string default_run_dir(const TrainConfig& config);
 
 /// Starts a new run in `dir`, which must not exist or be empty (nothing is overwritten).
-RunSummary start_run(const TrainConfig& config, const std::string& dir, const RunOptions& options);
+/// With several ranks in `comm`, every rank trains its share and rank 0 writes.
+RunSummary start_run(const TrainConfig& config, const std::string& dir, const RunOptions& options,
+                     Comm& comm = serial_comm());
 
-/// Continues the run in `dir` from checkpoints/latest.json.
-RunSummary resume_run(const std::string& dir, const RunOptions& options);
+/// Continues the run in `dir` from checkpoints/latest.json (with as many ranks as the
+/// run was started with).
+RunSummary resume_run(const std::string& dir, const RunOptions& options,
+                      Comm& comm = serial_comm());
 
 /// The configuration stored in DIR/config.json; throws InputError when DIR is not a run
 /// directory or the file is malformed.
 TrainConfig load_run_config(const std::string& dir);
 
 /// A trainer holding the state of DIR/checkpoints/latest.json.
-std::unique_ptr<Trainer> load_trainer(const std::string& dir);
+std::unique_ptr<Trainer> load_trainer(const std::string& dir, Comm& comm = serial_comm());
 
 }  // namespace mice::deep

@@ -1,5 +1,6 @@
 #include "deep/train/trainer.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <sstream>
 
@@ -13,6 +14,9 @@ namespace {
 
 // Seed streams of a run (derive_seed(config.seed, stream)).
 constexpr std::uint64_t kInitStream = 0, kSampleStream = 1, kUpdateStream = 2, kEnvStream = 3;
+
+// 2: one action stream per environment and one update stream per rank, and the rank count.
+constexpr std::int64_t kCheckpointVersion = 2;
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -55,17 +59,34 @@ void normalize_obs(const RunningNormalizer& n, bool enabled, const RowMat& in, R
     out = in;
 }
 
-Trainer::Trainer(const TrainConfig& config)
-    : config_((validate(config), config)),
+Trainer::Trainer(const TrainConfig& config, Comm& comm)
+    : config_((validate(config), validate_ranks(config, comm.size()), config)),
+      comm_(&comm),
+      first_env_(config.num_envs / comm.size() * comm.rank()),
       pool_(std::make_shared<ThreadPool>(static_cast<int>(config.threads))),
-      env_(load_task(config.env), config.num_envs, pool_),
+      env_(load_task(config.env), config.num_envs / comm.size(), pool_),
       algo_(make_algorithm(config)),
       normalizer_(env_.obs_dim()),
       window_(static_cast<std::size_t>(config.window_lens)),
-      buffer_(config.num_envs, config.steps_per_epoch / config.num_envs, env_.obs_dim(),
-              env_.act_dim()),
-      sample_rng_(derive_seed(config.seed, kSampleStream)),
-      update_rng_(derive_seed(config.seed, kUpdateStream)) {
+      buffer_(config.num_envs / comm.size(), config.steps_per_epoch / config.num_envs,
+              env_.obs_dim(), env_.act_dim()),
+      // Rank 0 keeps the one-process stream, so a one-rank run is the plain run.
+      update_rng_(comm.rank() == 0 ? derive_seed(config.seed, kUpdateStream)
+                                   : derive_seed(derive_seed(config.seed, kUpdateStream),
+                                                 static_cast<std::uint64_t>(comm.rank()))) {
+  // Every rank must run the same configuration.
+  const std::vector<std::string> all = comm.allgather(params_to_json(config).dump());
+  for (std::size_t r = 1; r < all.size(); ++r)
+    if (all[r] != all[0])
+      throw InputError("ranks", "rank " + std::to_string(r) +
+                                    " has another configuration than rank 0 (every rank must "
+                                    "be started with the same keys)");
+
+  // One action stream per environment, by its global index.
+  for (Index e = 0; e < env_.num_envs(); ++e)
+    sample_rngs_.emplace_back(derive_seed(derive_seed(config.seed, kSampleStream),
+                                          static_cast<std::uint64_t>(first_env_ + e)));
+
   // Networks with PyTorch's default init (spec 1.3), drawn from the init stream.
   Rng init(derive_seed(config.seed, kInitStream));
   agent_.policy = GaussianPolicy(env_.obs_dim(), env_.act_dim(), policy_params(config));
@@ -83,7 +104,7 @@ Trainer::Trainer(const TrainConfig& config)
   // Rollout scratch. A path ends at most once per step of each environment; a
   // bootstrap observation is needed per truncation (at most one per max_episode_steps
   // steps, every epoch starts from a reset) and per environment at the epoch's end.
-  const Index n = config.num_envs, steps = buffer_.steps_per_env();
+  const Index n = env_.num_envs(), steps = buffer_.steps_per_env();
   pws_ = agent_.policy.workspace(n);
   values_ = ChunkedBatch(nullptr, &agent_.reward_critic, buffer_.size());
   obs_.resize(n, env_.obs_dim());
@@ -96,6 +117,79 @@ Trainer::Trainer(const TrainConfig& config)
   boot_r_.setZero(boot_obs_.rows());
   boot_c_.setZero(boot_obs_.rows());
   path_ends_.reserve(static_cast<std::size_t>(buffer_.size()));
+  finished_.reserve(static_cast<std::size_t>(buffer_.size()));
+  if (comm.size() > 1) {
+    global_obs_.setZero(config.num_envs, env_.obs_dim());
+    gathered_.setZero(5 * config.steps_per_epoch + comm.size());
+  }
+
+  // The same initial parameters on every rank (they are drawn from the same stream;
+  // rank 0's are broadcast so that nothing else can make them differ).
+  comm.broadcast(agent_.policy.params().data(), agent_.policy.num_params(), 0);
+  comm.broadcast(agent_.reward_critic.params().data(), agent_.reward_critic.num_params(), 0);
+  comm.broadcast(agent_.cost_critic.params().data(), agent_.cost_critic.num_params(), 0);
+}
+
+void Trainer::check_ranks_agree() const {
+  if (comm_->size() == 1) return;
+  // A fingerprint of the learned parameters: rank 0's against every rank's.
+  double mine[3] = {agent_.policy.params().sum(), agent_.reward_critic.params().sum(),
+                    agent_.cost_critic.params().sum()};
+  double root[3] = {mine[0], mine[1], mine[2]};
+  comm_->broadcast(root, 3, 0);
+  double differs = (mine[0] != root[0] || mine[1] != root[1] || mine[2] != root[2]) ? 1.0 : 0.0;
+  if (comm_->sum(differs) > 0)
+    throw NumericalError("data-parallel ranks diverged at epoch " + std::to_string(epoch_ + 1) +
+                         ": their parameters differ (the MPI reduction did not give every "
+                         "rank the same bits)");
+}
+
+void Trainer::update_normalizer() {
+  if (comm_->size() == 1) {
+    normalizer_.update(env_.observations());
+    return;
+  }
+  // All ranks' rows in global order: each writes its own rows, zeros elsewhere, summed.
+  global_obs_.setZero();
+  global_obs_.middleRows(first_env_, env_.num_envs()) = env_.observations();
+  comm_->allreduce_sum(global_obs_.data(), global_obs_.size());
+  normalizer_.update(global_obs_);
+}
+
+void Trainer::push_episodes() {
+  if (comm_->size() == 1) {
+    for (const Finished& f : finished_) window_.push(f.episode);
+    return;
+  }
+  // Counts per rank, then every rank's episodes at its offset of one summed array.
+  const int ranks = comm_->size(), rank = comm_->rank();
+  auto counts = gathered_.head(ranks);
+  counts.setZero();
+  counts[rank] = static_cast<double>(finished_.size());
+  comm_->allreduce_sum(counts.data(), ranks);
+  Index offset = 0, total = 0;
+  for (int r = 0; r < ranks; ++r) {
+    if (r < rank) offset += static_cast<Index>(counts[r]);
+    total += static_cast<Index>(counts[r]);
+  }
+  auto data = gathered_.segment(ranks, 5 * total);
+  data.setZero();
+  for (std::size_t i = 0; i < finished_.size(); ++i) {
+    const Finished& f = finished_[i];
+    const Index k = 5 * (offset + static_cast<Index>(i));
+    data.segment(k, 5) << f.step, f.env, f.episode.ret, f.episode.cost, f.episode.len;
+  }
+  comm_->allreduce_sum(data.data(), data.size());
+
+  // The order of a one-process run: by step, then by environment.
+  finished_.clear();
+  for (Index i = 0; i < total; ++i)
+    finished_.push_back(
+        {data[5 * i], data[5 * i + 1], Episode{data[5 * i + 2], data[5 * i + 3], data[5 * i + 4]}});
+  std::sort(finished_.begin(), finished_.end(), [](const Finished& a, const Finished& b) {
+    return a.step != b.step ? a.step < b.step : a.env < b.env;
+  });
+  for (const Finished& f : finished_) window_.push(f.episode);
 }
 
 // One epoch of experience (spec 1.1): reset every env, step them together with one
@@ -104,14 +198,15 @@ Trainer::Trainer(const TrainConfig& config)
 // the partial episode is not logged). The critics' values are computed afterwards for
 // the whole epoch at once (finish_paths): the critics do not change during a rollout.
 double Trainer::rollout() {
-  const Index n = config_.num_envs, steps = buffer_.steps_per_env();
+  const Index n = env_.num_envs(), steps = buffer_.steps_per_env();
   const bool norm = config_.obs_normalize;
   buffer_.clear();
   path_ends_.clear();
+  finished_.clear();
   boot_rows_ = 0;
-  env_.reset(
-      derive_seed(derive_seed(config_.seed, kEnvStream), static_cast<std::uint64_t>(epoch_)));
-  if (norm) normalizer_.update(env_.observations());
+  env_.reset(derive_seed(derive_seed(config_.seed, kEnvStream), static_cast<std::uint64_t>(epoch_)),
+             first_env_);
+  if (norm) update_normalizer();
   normalize_obs(normalizer_, norm, env_.observations(), obs_);
   ep_ret_.setZero();
   ep_cost_.setZero();
@@ -120,7 +215,7 @@ double Trainer::rollout() {
 
   for (Index t = 0; t < steps; ++t) {
     // Act: actions and their log-probabilities from one policy pass.
-    agent_.policy.sample(obs_, sample_rng_, pws_, act_, logp_);
+    agent_.policy.sample(obs_, sample_rngs_, pws_, act_, logp_);
     for (Index e = 0; e < n; ++e) {
       buffer_.obs().row(buffer_.row(e, t)) = obs_.row(e);
       buffer_.actions().row(buffer_.row(e, t)) = act_.row(e);
@@ -128,7 +223,7 @@ double Trainer::rollout() {
 
     // Step every environment (autoreset), then normalize the new observations.
     env_.step(act_);
-    if (norm) normalizer_.update(env_.observations());
+    if (norm) update_normalizer();
     normalize_obs(normalizer_, norm, env_.observations(), obs_);
 
     // Book-keeping per environment: rewards, costs, ends of paths and episodes.
@@ -157,13 +252,15 @@ double Trainer::rollout() {
       }
       path_ends_.push_back(end);
       if (done) {
-        window_.push({ep_ret_[e], ep_cost_[e], ep_len_[e]});
+        finished_.push_back({static_cast<double>(t), static_cast<double>(first_env_ + e),
+                             Episode{ep_ret_[e], ep_cost_[e], ep_len_[e]}});
         ep_ret_[e] = ep_cost_[e] = ep_len_[e] = 0.0;
       }
     }
   }
+  push_episodes();
   finish_paths();
-  return epoch_cost / static_cast<double>(buffer_.size());
+  return comm_->sum(epoch_cost) / static_cast<double>(config_.steps_per_epoch);
 }
 
 void Trainer::finish_paths() {
@@ -183,7 +280,7 @@ void Trainer::run_epoch(LogRow& row) {
   const auto t0 = std::chrono::steady_clock::now();
   const double cost_per_step = rollout();
   const double t_rollout = seconds_since(t0);
-  buffer_.normalize_advantages(config_.gae);
+  buffer_.normalize_advantages(config_.gae, *comm_);
 
   // J_C for the update: the window mean; while no episode has ended yet, the epoch's
   // cost per step times the episode limit (an unbiased guess for untruncated episodes).
@@ -196,6 +293,7 @@ void Trainer::run_epoch(LogRow& row) {
   ctx.epoch = static_cast<int>(epoch_);
   ctx.total_epochs = static_cast<int>(config_.epochs());
   ctx.pool = pool_.get();
+  ctx.comm = comm_;
 
   row.set("Train/Epoch", static_cast<double>(epoch_ + 1));
   row.set("TotalEnvSteps", static_cast<double>((epoch_ + 1) * config_.steps_per_epoch));
@@ -205,13 +303,17 @@ void Trainer::run_epoch(LogRow& row) {
   row.set("Metrics/Episodes", static_cast<double>(window_.size()));
   row.set("Train/JcUsed", ctx.ep_cost);
   row.set("Rollout/CostPerStep", cost_per_step);
-  row.set("Value/Adv_r_raw_mean", buffer_.target_r().mean() - buffer_.values_r().mean());
-  row.set("Value/V_r_mean", buffer_.values_r().mean());
-  row.set("Value/V_c_mean", buffer_.values_c().mean());
+  // Means over every rank's rows (for one rank: Eigen's mean, sum / size).
+  const double rows = static_cast<double>(config_.steps_per_epoch);
+  const double v_r = comm_->sum(buffer_.values_r().sum()) / rows;
+  row.set("Value/Adv_r_raw_mean", comm_->sum(buffer_.target_r().sum()) / rows - v_r);
+  row.set("Value/V_r_mean", v_r);
+  row.set("Value/V_c_mean", comm_->sum(buffer_.values_c().sum()) / rows);
 
   const auto t1 = std::chrono::steady_clock::now();
   algo_->update(buffer_, ctx, agent_, update_rng_, row);
   const double t_update = seconds_since(t1), t_total = seconds_since(t0);
+  check_ranks_agree();
   ++epoch_;
 
   row.set("Time/Rollout", t_rollout);
@@ -221,14 +323,14 @@ void Trainer::run_epoch(LogRow& row) {
 }
 
 double Trainer::raw_steps_per_second(Index steps) {
-  const Index n = config_.num_envs, iterations = std::max<Index>(1, (steps + n - 1) / n);
+  const Index n = env_.num_envs(), iterations = std::max<Index>(1, (steps + n - 1) / n);
   const bool norm = config_.obs_normalize;
-  Rng rng = sample_rng_;
-  env_.reset(derive_seed(derive_seed(config_.seed, kEnvStream), ~std::uint64_t{0}));
+  std::vector<Rng> rngs = sample_rngs_;
+  env_.reset(derive_seed(derive_seed(config_.seed, kEnvStream), ~std::uint64_t{0}), first_env_);
   normalize_obs(normalizer_, norm, env_.observations(), obs_);
   const auto t0 = std::chrono::steady_clock::now();
   for (Index t = 0; t < iterations; ++t) {
-    agent_.policy.sample(obs_, rng, pws_, act_, logp_);
+    agent_.policy.sample(obs_, rngs, pws_, act_, logp_);
     env_.step(act_);
     normalize_obs(normalizer_, norm, env_.observations(), obs_);
   }
@@ -236,28 +338,46 @@ double Trainer::raw_steps_per_second(Index steps) {
 }
 
 Json Trainer::checkpoint() const {
-  return Json{
-      {"format", "mice-checkpoint"},
-      {"version", 1},
-      {"algo", config_.algo},
-      {"epoch", epoch_},
-      {"total_env_steps", total_env_steps()},
-      {"params", params_to_json(config_)},
-      {"agent", agent_.to_json()},
-      {"algorithm", algo_->state()},
-      {"normalizer", normalizer_.to_json()},
-      {"window", window_.to_json()},
-      {"rng", {{"sample", rng_to_string(sample_rng_)}, {"update", rng_to_string(update_rng_)}}}};
+  // Random engines of every environment (global order) and of every rank's update.
+  Json mine = Json::array();
+  for (const Rng& r : sample_rngs_) mine.push_back(rng_to_string(r));
+  const std::vector<std::string> all =
+      comm_->allgather(Json{{"sample", mine}, {"update", rng_to_string(update_rng_)}}.dump());
+  Json sample = Json::array(), update = Json::array();
+  for (const std::string& text : all) {
+    const Json r = Json::parse(text);
+    for (const Json& e : r.at("sample")) sample.push_back(e);
+    update.push_back(r.at("update"));
+  }
+  return Json{{"format", "mice-checkpoint"},
+              {"version", kCheckpointVersion},
+              {"algo", config_.algo},
+              {"epoch", epoch_},
+              {"total_env_steps", total_env_steps()},
+              {"ranks", comm_->size()},
+              {"params", params_to_json(config_)},
+              {"agent", agent_.to_json()},
+              {"algorithm", algo_->state()},
+              {"normalizer", normalizer_.to_json()},
+              {"window", window_.to_json()},
+              {"rng", {{"sample", sample}, {"update", update}}}};
 }
 
 void Trainer::restore(const Json& j, const std::string& where) {
   if (!j.is_object() || j.value("format", "") != "mice-checkpoint")
     throw InputError(where, "not a mice checkpoint (field 'format' is not \"mice-checkpoint\")");
-  if (json_get<std::int64_t>(j, "version", where) != 1)
-    throw InputError(where + ".version", "unsupported checkpoint version");
+  if (json_get<std::int64_t>(j, "version", where) != kCheckpointVersion)
+    throw InputError(where + ".version", "unsupported checkpoint version (this build reads " +
+                                             std::to_string(kCheckpointVersion) + ")");
   if (json_get<std::string>(j, "algo", where) != config_.algo || !j.contains("params") ||
       j.at("params") != params_to_json(config_))
     throw InputError(where, "belongs to another configuration than the run's config.json");
+  const std::int64_t ranks = json_get<std::int64_t>(j, "ranks", where);
+  if (ranks != comm_->size())
+    throw InputError(where + ".ranks", "was written by a run of " + std::to_string(ranks) +
+                                           " rank(s); resume it with as many (mpirun -np " +
+                                           std::to_string(ranks) + "), not " +
+                                           std::to_string(comm_->size()));
   const std::int64_t epoch = json_get<std::int64_t>(j, "epoch", where);
   if (epoch < 0 || epoch > config_.epochs()) throw InputError(where + ".epoch", "out of range");
   if (!j.contains("agent") || !j.contains("algorithm") || !j.contains("normalizer") ||
@@ -274,17 +394,31 @@ void Trainer::restore(const Json& j, const std::string& where) {
     throw InputError(where + ".normalizer", "has the wrong dimension");
   EpisodeWindow window(window_.capacity());
   window.from_json(j.at("window"), where + ".window");
-  Rng sample, update;
-  rng_from_string(sample, json_get<std::string>(j.at("rng"), "sample", where + ".rng"),
-                  where + ".rng.sample");
-  rng_from_string(update, json_get<std::string>(j.at("rng"), "update", where + ".rng"),
-                  where + ".rng.update");
+  const Json& rng = j.at("rng");
+  if (!rng.is_object() || !rng.contains("sample") || !rng.at("sample").is_array() ||
+      rng.at("sample").size() != static_cast<std::size_t>(config_.num_envs) ||
+      !rng.contains("update") || !rng.at("update").is_array() ||
+      rng.at("update").size() != static_cast<std::size_t>(ranks))
+    throw InputError(where + ".rng", "needs one sample engine per environment (" +
+                                         std::to_string(config_.num_envs) +
+                                         ") and one update engine per rank");
+  std::vector<Rng> sample(sample_rngs_.size());
+  for (std::size_t e = 0; e < sample.size(); ++e) {
+    const Json& text = rng.at("sample")[static_cast<std::size_t>(first_env_) + e];
+    const std::string at = where + ".rng.sample[" + std::to_string(first_env_ + e) + "]";
+    if (!text.is_string()) throw InputError(at, "expected a random-engine state");
+    rng_from_string(sample[e], text.get<std::string>(), at);
+  }
+  Rng update;
+  const Json& utext = rng.at("update")[static_cast<std::size_t>(comm_->rank())];
+  if (!utext.is_string()) throw InputError(where + ".rng.update", "expected a random-engine state");
+  rng_from_string(update, utext.get<std::string>(), where + ".rng.update");
 
   agent_ = std::move(agent);
   algo_ = std::move(algo);
   normalizer_ = std::move(norm);
   window_ = std::move(window);
-  sample_rng_ = sample;
+  sample_rngs_ = std::move(sample);
   update_rng_ = update;
   epoch_ = epoch;
 }

@@ -13,6 +13,7 @@
 #include "deep/nets/chunked_batch.hpp"
 #include "deep/nets/normalizer.hpp"
 #include "deep/train/config.hpp"
+#include "lib/comm.hpp"
 
 namespace mice::deep {
 
@@ -26,9 +27,19 @@ std::unique_ptr<Algorithm> make_algorithm(const TrainConfig& config);
 /// noise; the minibatch shuffles; the environments, reset at the start of every epoch
 /// with a seed derived from the run seed and the epoch (OmniSafe resets every epoch,
 /// spec 1.1), so no simulator state has to be saved.
+///
+/// Data parallelism: with a Comm of N processes (ranks), rank r steps environments
+/// [r E / N, (r + 1) E / N) of the config's E, each seeded and sampled exactly as that
+/// environment is in a one-process run (per-environment action streams). The
+/// normalizer is updated with every step's observations of all ranks, the episode
+/// window with all ranks' episodes in (step, environment) order, and the algorithms
+/// all-reduce their sums, so every rank takes the same update. Rank 0 writes the run.
 class Trainer {
  public:
-  explicit Trainer(const TrainConfig& config);
+  /// Throws InputError when the config is invalid, cannot be split over comm's ranks
+  /// (more ranks than environments, a minibatch that is not a multiple of the ranks),
+  /// or differs between ranks.
+  explicit Trainer(const TrainConfig& config, Comm& comm = serial_comm());
 
   const TrainConfig& config() const { return config_; }
   /// Epochs finished so far.
@@ -48,8 +59,12 @@ class Trainer {
   /// the next epoch anyway). The baseline of `mice bench train`.
   double raw_steps_per_second(Index steps);
 
+  /// The processes of this run.
+  Comm& comm() const { return *comm_; }
+
   /// The complete state after epoch(): weights, optimizers, normalizer, window,
-  /// random engines, algorithm state.
+  /// random engines (of every environment and rank), algorithm state. A collective:
+  /// every rank calls it; every rank gets the whole checkpoint.
   Json checkpoint() const;
   /// Restores a checkpoint of a run with the same configuration. Throws InputError
   /// naming the field when it is malformed or belongs to another configuration.
@@ -63,6 +78,20 @@ class Trainer {
   // over every path recorded by the rollout.
   void finish_paths();
 
+  // Throws NumericalError unless every rank holds the same parameters (a fingerprint).
+  void check_ranks_agree() const;
+  // Updates the normalizer with the current observations of every rank's environments.
+  void update_normalizer();
+  // Pushes this epoch's finished episodes of every rank into the window, in (step,
+  // global environment) order.
+  void push_episodes();
+
+  // An episode finished in this epoch, with where and when, for the ordered merge.
+  struct Finished {
+    double step = 0, env = 0;
+    Episode episode;
+  };
+
   // Where a path of the rollout ended and what it bootstraps from.
   struct PathEnd {
     Index env = 0, t_end = 0;
@@ -70,6 +99,8 @@ class Trainer {
   };
 
   TrainConfig config_;
+  Comm* comm_;
+  Index first_env_ = 0;  // global index of this rank's environment 0
   std::shared_ptr<ThreadPool> pool_;
   VectorEnv env_;
   Agent agent_;
@@ -77,7 +108,8 @@ class Trainer {
   RunningNormalizer normalizer_;
   EpisodeWindow window_;
   RolloutBuffer buffer_;
-  Rng sample_rng_, update_rng_;
+  std::vector<Rng> sample_rngs_;  // one action stream per environment of this rank
+  Rng update_rng_;
   std::int64_t epoch_ = 0;
 
   // Rollout scratch (num_envs rows), the recorded path ends and their bootstrap
@@ -88,6 +120,9 @@ class Trainer {
   Vec logp_, ep_ret_, ep_cost_, ep_len_, boot_r_, boot_c_;
   std::vector<PathEnd> path_ends_;
   Index boot_rows_ = 0;
+  std::vector<Finished> finished_;
+  RowMat global_obs_;  // every rank's observations of a step (several ranks only)
+  Vec gathered_;       // every rank's finished episodes (several ranks only)
 };
 
 /// Observations normalized with frozen statistics (or copied when normalization is off).

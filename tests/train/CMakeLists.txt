@@ -19,3 +19,7 @@ set_tests_properties(test_train:cli PROPERTIES LABELS integration)
 # Sweeps: complete, resumable after SIGKILL, split over ranks, bad grids.
 add_test(NAME test_train:sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli.sh $<TARGET_FILE:mice>)
 set_tests_properties(test_train:sweep PROPERTIES LABELS integration)
+
+# Data-parallel training under mpirun (skipped, exit 77, without mpirun).
+add_test(NAME test_train:mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cli.sh $<TARGET_FILE:mice>)
+set_tests_properties(test_train:mpi PROPERTIES LABELS integration SKIP_RETURN_CODE 77)
