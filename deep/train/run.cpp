@@ -1,9 +1,16 @@
 #include "deep/train/run.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iostream>
+#include <memory>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -42,6 +49,70 @@ std::string join(const LogRow& row, Cell cell) {
   }
   line.push_back('\n');
   return line;
+}
+
+// An exclusive lock on DIR/.lock for as long as this process writes the run (flock: the
+// kernel drops it when the process dies, so a killed run never leaves it held).
+class RunLock {
+ public:
+  explicit RunLock(const std::string& dir) {
+    const std::string path = (fs::path(dir) / ".lock").string();
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw InputError(dir, "cannot create the lock file " + path);
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      char pid[32] = {0};
+      const ssize_t n = ::pread(fd_, pid, sizeof pid - 1, 0);
+      ::close(fd_);
+      fd_ = -1;
+      throw InputError(dir,
+                       fmt::format("is being written by another mice process (pid {}); "
+                                   "wait for it or stop it",
+                                   n > 0 ? std::string(pid, static_cast<std::size_t>(n)) : "?"));
+    }
+    const std::string mine = std::to_string(::getpid());
+    if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, mine.data(), mine.size(), 0) < 0) {
+      // the pid is only informative
+    }
+  }
+  ~RunLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// Empty, or holding only the lock file a dead run left behind.
+bool empty_run_dir(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return true;
+  if (!fs::is_directory(dir, ec)) return false;
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.path().filename() != ".lock") return false;
+  return true;
+}
+
+// Runs `step` on rank 0 (taking the run's lock there) and tells every rank whether it
+// worked, so that a refusal on rank 0 stops all ranks instead of leaving them waiting.
+std::unique_ptr<RunLock> lock_on_rank0(Comm& comm, const std::string& dir,
+                                       const std::function<void()>& step) {
+  std::unique_ptr<RunLock> lock;
+  double ok = 1.0;
+  std::string error;
+  if (comm.rank() == 0) {
+    try {
+      step();
+      lock = std::make_unique<RunLock>(dir);
+    } catch (const InputError& e) {
+      ok = 0.0;
+      error = e.what();
+    }
+  }
+  comm.broadcast(&ok, 1, 0);
+  if (ok == 0.0) throw InputError(dir, comm.rank() == 0 ? error : "refused on rank 0");
+  return lock;
 }
 
 // progress.csv kept in memory and rewritten atomically after every epoch.
@@ -93,7 +164,17 @@ RunSummary drive(Trainer& trainer, const std::string& dir, ProgressCsv& csv,
   if (writer) fs::create_directories(checkpoint_dir(dir));
   while (trainer.epoch() < last) {
     LogRow row;
-    trainer.run_epoch(row);
+    try {
+      trainer.run_epoch(row);
+    } catch (const NumericalError& e) {
+      // Nothing of the failed epoch is written: the last checkpoint stays good.
+      const std::int64_t good = trainer.epoch();
+      throw NumericalError(
+          good > 0 ? fmt::format("{}; stopped, {} holds the last good state (epoch {}): `mice "
+                                 "eval {}` and `mice train --resume {}` use it",
+                                 e.what(), latest_path(dir), good, dir, dir)
+                   : fmt::format("{}; stopped before any checkpoint was written", e.what()));
+    }
     const Json checkpoint = trainer.checkpoint();
     s.last = row;
     if (!writer) continue;
@@ -143,14 +224,22 @@ RunSummary start_run(const TrainConfig& config, const std::string& dir, const Ru
                      Comm& comm) {
   validate(config);
   validate_ranks(config, comm.size());
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !(fs::is_directory(dir, ec) && fs::is_empty(dir, ec)))
-    throw InputError(dir, "already exists and is not empty; choose another --out or use --resume");
+  auto refuse_nonempty = [&] {
+    if (!empty_run_dir(dir))
+      throw InputError(dir,
+                       "already exists and is not empty; choose another --out or use --resume");
+  };
+  refuse_nonempty();
   Trainer trainer(config, comm);
-  comm.sum(0.0);  // every rank has checked the directory before rank 0 creates it
+  // Rank 0 creates the directory and takes its lock; then it checks again (another
+  // process may have started the same directory meanwhile).
+  const auto lock = lock_on_rank0(comm, dir, [&] {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw InputError(dir, "cannot create the run directory: " + ec.message());
+  });
   if (comm.rank() != 0) return drive_quiet(trainer, dir, options);
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(dir, "cannot create the run directory: " + ec.message());
+  refuse_nonempty();
   const Json cfg{{"format", "mice-run"},
                  {"version", 1},
                  {"algo", config.algo},
@@ -186,9 +275,21 @@ std::unique_ptr<Trainer> load_trainer(const std::string& dir, Comm& comm) {
 }
 
 RunSummary resume_run(const std::string& dir, const RunOptions& options, Comm& comm) {
-  const std::unique_ptr<Trainer> trainer = load_trainer(dir, comm);
+  const TrainConfig config = load_run_config(dir);
+  const auto lock = lock_on_rank0(comm, dir, [] {});
+  // A run stopped before its first checkpoint starts again from epoch 0.
+  std::error_code ec;
+  std::unique_ptr<Trainer> trainer;
+  if (fs::exists(latest_path(dir), ec)) {
+    trainer = load_trainer(dir, comm);
+  } else {
+    trainer = std::make_unique<Trainer>(config, comm);
+    if (comm.rank() == 0)
+      std::cerr << "mice train: " << dir << " has no checkpoint yet; starting it from epoch 0\n";
+  }
   ProgressCsv csv;
-  csv.load(progress_path(dir), trainer->epoch());
+  if (trainer->epoch() > 0) csv.load(progress_path(dir), trainer->epoch());
+  if (comm.rank() != 0) return drive_quiet(*trainer, dir, options);
   return drive(*trainer, dir, csv, options);
 }
 

@@ -100,15 +100,12 @@ void write_record(const SweepGrid& grid, const SweepOptions& o,
                              state == RunState::kPartial ? "resuming" : "starting", run.name, dir);
     std::cout.flush();
     RunSummary s;
-    if (state == RunState::kPartial) {
+    // A directory with config.json is resumed (from epoch 0 when it has no checkpoint).
+    std::error_code ec;
+    if (fs::exists(fs::path(dir) / "config.json", ec))
       s = resume_run(dir, options);
-    } else {
-      // A run killed before its first checkpoint left only these: start it afresh.
-      std::error_code ec;
-      for (const char* f : {"config.json", "progress.csv"}) fs::remove(fs::path(dir) / f, ec);
-      fs::remove(fs::path(dir) / "checkpoints", ec);  // only when empty
+    else
       s = start_run(run.config, dir, options);
-    }
     std::cout << fmt::format(
         "mice sweep: {} at epoch {}/{}, {} steps in {:.1f} s, EpRet {}, "
         "EpCost {}\n",
@@ -213,8 +210,11 @@ std::string to_string(RunState s) {
 
 RunState run_state(const std::string& dir, const TrainConfig& config) {
   std::error_code ec;
-  if (!fs::exists(dir, ec) || (fs::is_directory(dir, ec) && fs::is_empty(dir, ec)))
-    return RunState::kNew;
+  if (!fs::exists(dir, ec)) return RunState::kNew;
+  bool only_lock = fs::is_directory(dir, ec);
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    only_lock = only_lock && entry.path().filename() == ".lock";
+  if (only_lock) return RunState::kNew;
   if (!fs::exists(fs::path(dir) / "config.json", ec))
     throw InputError(dir, "exists and is not a run directory (no config.json)");
   const TrainConfig stored = load_run_config(dir);

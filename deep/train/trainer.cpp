@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <sstream>
+
+#include <fmt/format.h>
 
 #include "deep/algos/cpo.hpp"
 #include "deep/algos/pidlag.hpp"
@@ -74,6 +79,9 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
       update_rng_(comm.rank() == 0 ? derive_seed(config.seed, kUpdateStream)
                                    : derive_seed(derive_seed(config.seed, kUpdateStream),
                                                  static_cast<std::uint64_t>(comm.rank()))) {
+  // Test hook: MICE_FAULT_NAN_EPOCH=k puts a NaN into the policy after epoch k's update.
+  if (const char* f = std::getenv("MICE_FAULT_NAN_EPOCH")) fault_epoch_ = std::atoll(f);
+
   // Every rank must run the same configuration.
   const std::vector<std::string> all = comm.allgather(params_to_json(config).dump());
   for (std::size_t r = 1; r < all.size(); ++r)
@@ -128,6 +136,29 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
   comm.broadcast(agent_.policy.params().data(), agent_.policy.num_params(), 0);
   comm.broadcast(agent_.reward_critic.params().data(), agent_.reward_critic.num_params(), 0);
   comm.broadcast(agent_.cost_critic.params().data(), agent_.cost_critic.num_params(), 0);
+}
+
+void Trainer::check_finite(const LogRow& row) const {
+  // Every learned number and every loss of the update (the Metrics/* window means are
+  // NaN by design while no episode has ended).
+  auto first_bad = [](const Vec& v) -> Index {
+    for (Index i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i])) return i;
+    return -1;
+  };
+  const std::pair<const char*, const Vec*> parts[] = {
+      {"policy parameter", &agent_.policy.params()},
+      {"reward critic parameter", &agent_.reward_critic.params()},
+      {"cost critic parameter", &agent_.cost_critic.params()}};
+  for (const auto& [what, v] : parts)
+    if (const Index i = first_bad(*v); i >= 0)
+      throw NumericalError(
+          fmt::format("training diverged in epoch {}: {} {} is {} after the update", epoch_ + 1,
+                      what, i, (*v)[i]));
+  for (const auto& [name, value] : row.columns())
+    if (!std::isfinite(value) && name.rfind("Metrics/", 0) != 0)
+      throw NumericalError(
+          fmt::format("training diverged in epoch {}: {} is {}", epoch_ + 1, name, value));
 }
 
 void Trainer::check_ranks_agree() const {
@@ -221,6 +252,13 @@ double Trainer::rollout() {
       buffer_.actions().row(buffer_.row(e, t)) = act_.row(e);
     }
 
+    // A policy gone non-finite stops the run here (exit 1), not in the env's input check.
+    if (!act_.allFinite())
+      throw NumericalError(
+          fmt::format("training diverged in epoch {}, step {}: the policy's "
+                      "action is not finite",
+                      epoch_ + 1, t));
+
     // Step every environment (autoreset), then normalize the new observations.
     env_.step(act_);
     if (norm) update_normalizer();
@@ -313,6 +351,9 @@ void Trainer::run_epoch(LogRow& row) {
   const auto t1 = std::chrono::steady_clock::now();
   algo_->update(buffer_, ctx, agent_, update_rng_, row);
   const double t_update = seconds_since(t1), t_total = seconds_since(t0);
+  if (fault_epoch_ == epoch_ + 1)  // test hook: MICE_FAULT_NAN_EPOCH
+    agent_.policy.params()[0] = std::numeric_limits<double>::quiet_NaN();
+  check_finite(row);
   check_ranks_agree();
   ++epoch_;
 

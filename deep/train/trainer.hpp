@@ -49,7 +49,9 @@ class Trainer {
   const RunningNormalizer& normalizer() const { return normalizer_; }
 
   /// Runs the next epoch and fills `row` with its metrics (Time/* columns are wall
-  /// clock; everything else is a function of the seed).
+  /// clock; everything else is a function of the seed). Throws NumericalError when the
+  /// policy's actions, a parameter or a loss becomes non-finite (the state is then not
+  /// to be checkpointed).
   void run_epoch(LogRow& row);
 
   /// Steps the trainer's own vector env `steps` times in all (rounded up to whole
@@ -78,6 +80,8 @@ class Trainer {
   // over every path recorded by the rollout.
   void finish_paths();
 
+  // Throws NumericalError naming the first non-finite parameter or loss of the update.
+  void check_finite(const LogRow& row) const;
   // Throws NumericalError unless every rank holds the same parameters (a fingerprint).
   void check_ranks_agree() const;
   // Updates the normalizer with the current observations of every rank's environments.
@@ -111,6 +115,7 @@ class Trainer {
   std::vector<Rng> sample_rngs_;  // one action stream per environment of this rank
   Rng update_rng_;
   std::int64_t epoch_ = 0;
+  std::int64_t fault_epoch_ = 0;  // MICE_FAULT_NAN_EPOCH (tests), 0: none
 
   // Rollout scratch (num_envs rows), the recorded path ends and their bootstrap
   // observations, and the blocks of the whole-batch value pass.

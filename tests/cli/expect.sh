@@ -27,3 +27,8 @@ strip_time() {
   awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) keep[i] = ($i !~ /^Time\//) }
            { line = ""; for (i = 1; i <= NF; i++) if (keep[i]) line = line $i ","; print line }' "$1"
 }
+
+# check CONDITION TEXT: evaluate a shell condition; count a failure when it is false.
+check() {
+  if eval "$1"; then echo "ok: $2"; else echo "FAIL: $2"; failures=$((failures + 1)); fi
+}

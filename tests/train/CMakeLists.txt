@@ -23,3 +23,7 @@ set_tests_properties(test_train:sweep PROPERTIES LABELS integration)
 # Data-parallel training under mpirun (skipped, exit 77, without mpirun).
 add_test(NAME test_train:mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cli.sh $<TARGET_FILE:mice>)
 set_tests_properties(test_train:mpi PROPERTIES LABELS integration SKIP_RETURN_CODE 77)
+
+# Faults of unattended runs: divergence, SIGKILL at random moments, two writers.
+add_test(NAME test_train:faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_cli.sh $<TARGET_FILE:mice>)
+set_tests_properties(test_train:faults PROPERTIES LABELS integration)

@@ -17,9 +17,6 @@ source "$(dirname "${BASH_SOURCE[0]}")/../cli/expect.sh"
 # As root in CI, on a machine with fewer cores than ranks.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mpi2=(mpirun --oversubscribe --bind-to none -np 2)
-check() {
-  if eval "$1"; then echo "ok: $2"; else echo "FAIL: $2"; failures=$((failures + 1)); fi
-}
 # close A B TOL: every numeric cell of two progress.csv files (Time/* aside) agrees to a
 # relative TOL (absolute for cells below 1).
 close() {

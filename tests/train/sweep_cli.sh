@@ -9,9 +9,6 @@ trap 'rm -rf "$work"' EXIT
 failures=0
 source "$(dirname "${BASH_SOURCE[0]}")/../cli/expect.sh"
 
-check() {
-  if eval "$1"; then echo "ok: $2"; else echo "FAIL: $2"; failures=$((failures + 1)); fi
-}
 # grid OUT STEPS: 2 algorithms x 2 seeds of Hopper, epochs of 400 steps.
 grid() {
   cat <<JSON
