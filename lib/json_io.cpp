@@ -1,9 +1,11 @@
 #include "lib/json_io.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <vector>
 
@@ -32,16 +34,51 @@ std::pair<std::size_t, std::size_t> line_column(const std::string& text, std::si
 }  // namespace
 
 Json read_json_file(const std::string& path) {
-  // Read the whole file; a missing or unreadable file is a user error.
+  // Read the whole file, refusing one larger than the cap before holding it (a device
+  // such as /dev/zero has no size, so the cap is enforced while reading).
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot open file (missing or unreadable)");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  std::string text;
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxJsonFileBytes)
+      throw InputError(path, fmt::format("is larger than {} bytes, the limit for a JSON input",
+                                         kMaxJsonFileBytes));
+  }
 
-  // Parse, turning the parser's byte offset into line:column.
+  // Parse; a key repeated in one object is refused (naming it and its path), as is a
+  // number beyond the range of a double; the parser's byte offset becomes line:column.
+  std::vector<std::set<std::string>> seen;
+  std::vector<std::string> names;
+  auto callback = [&](int depth, Json::parse_event_t event, Json& parsed) {
+    switch (event) {
+      case Json::parse_event_t::object_start:
+        seen.emplace_back();
+        names.resize(static_cast<std::size_t>(depth) + 1);
+        break;
+      case Json::parse_event_t::object_end:
+        if (!seen.empty()) seen.pop_back();
+        break;
+      case Json::parse_event_t::key: {
+        const std::string key = parsed.get<std::string>();
+        names.resize(static_cast<std::size_t>(depth));
+        if (!seen.empty() && !seen.back().insert(key).second) {
+          std::string at;
+          for (const std::string& n : names)
+            if (!n.empty()) at += (at.empty() ? "" : ".") + n;
+          throw InputError(path + (at.empty() ? "" : ": " + at), "duplicate key '" + key + "'");
+        }
+        names.push_back(key);
+        break;
+      }
+      default:
+        break;
+    }
+    return true;
+  };
   try {
-    return Json::parse(text);
+    return Json::parse(text, callback);
   } catch (const Json::parse_error& e) {
     const auto [line, column] = line_column(text, e.byte == 0 ? 0 : e.byte - 1);
     std::string reason = e.what();
@@ -49,6 +86,12 @@ Json read_json_file(const std::string& path) {
     if (pos != std::string::npos) reason = reason.substr(pos);
     throw InputError(path + ":" + std::to_string(line) + ":" + std::to_string(column),
                      "invalid JSON (" + reason + ")");
+  } catch (const Json::out_of_range& e) {
+    // e.g. 1e400: "number overflow parsing '1e400'"
+    std::string reason = e.what();
+    const auto pos = reason.find("number overflow");
+    throw InputError(path, (pos != std::string::npos ? reason.substr(pos) : reason) +
+                               " (beyond the range of a double)");
   }
 }
 
@@ -58,23 +101,33 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   const fs::path tmp = dir / fmt::format(".{}.tmp.{}", target.filename().string(), getpid());
 
-  // Write and flush the temporary file, then rename it over the target.
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, "cannot write to folder " + dir.string());
-    out << content;
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      fs::remove(tmp, ignored);
-      throw InputError(path, "write failed");
-    }
+  // Write the temporary file and fsync it, rename it over the target, fsync the folder:
+  // after a crash the target is the old or the new content, never a torn one.
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw InputError(path, "cannot write to folder " + dir.string());
+  std::size_t done = 0;
+  bool ok = true;
+  while (ok && done < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    ok = n > 0;
+    if (ok) done += static_cast<std::size_t>(n);
   }
+  ok = ok && ::fsync(fd) == 0;
+  ok = ::close(fd) == 0 && ok;
   std::error_code ec;
+  if (!ok) {
+    fs::remove(tmp, ec);
+    throw InputError(path, "write failed");
+  }
   fs::rename(tmp, target, ec);
   if (ec) {
     fs::remove(tmp, ec);
     throw InputError(path, "cannot rename temporary file into place");
+  }
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
   }
 }
 

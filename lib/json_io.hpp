@@ -1,6 +1,7 @@
 // Reading JSON files with precise error messages, and atomic file writes.
 #pragma once
 
+#include <cstddef>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -8,12 +9,20 @@ namespace mice {
 
 using Json = nlohmann::json;
 
+/// Largest JSON file read_json_file accepts: 256 MiB (a 1e7-step checkpoint is about
+/// 1 MB, the largest model files tens of MB).
+inline constexpr std::size_t kMaxJsonFileBytes = std::size_t{256} << 20;
+
 /// Reads and parses a JSON file. Throws InputError naming the file and, for a
-/// syntax error, the line and column (a truncated file reports "unexpected end").
+/// syntax error, the line and column (a truncated file reports "unexpected end"); for a
+/// key repeated within one object, the key and its path; for a number beyond the range
+/// of a double (1e400), the number; for a file over kMaxJsonFileBytes, the limit
+/// (checked while reading, so /dev/zero is refused too).
 Json read_json_file(const std::string& path);
 
-/// Writes `content` to `path` atomically: a temporary file in the same folder is
-/// written, flushed and renamed over `path`, so readers never see a partial file.
+/// Writes `content` to `path` atomically and durably: a temporary file in the same
+/// folder is written, fsynced and renamed over `path`, then the folder is fsynced, so
+/// readers never see a partial file and a crash leaves the old or the new content.
 /// Throws InputError when the folder cannot be written.
 void write_file_atomic(const std::string& path, const std::string& content);
 

@@ -32,6 +32,34 @@ TEST_CASE("syntax errors report line and column", "[json]") {
   fs::remove_all(d);
 }
 
+TEST_CASE("duplicate keys, numbers beyond a double and oversized input are refused", "[json]") {
+  const fs::path d = fresh_dir("refused");
+  auto write = [&](const std::string& name, const std::string& text) {
+    const std::string path = (d / name).string();
+    std::ofstream(path) << text;
+    return path;
+  };
+  // a key twice in one object: named with its path; the same key in two objects is fine
+  const std::string dup =
+      write("dup.json", R"({"params": {"gamma": 0.99, "lam": 1, "gamma": 0.5}})");
+  CHECK_THROWS_WITH(read_json_file(dup),
+                    Catch::Contains(dup + ": params") && Catch::Contains("duplicate key 'gamma'"));
+  const std::string top = write("top.json", R"({"a": 1, "a": 2})");
+  CHECK_THROWS_WITH(read_json_file(top), Catch::Contains("duplicate key 'a'"));
+  const std::string ok =
+      write("ok.json", R"({"x": {"a": 1}, "y": {"a": 2}, "z": [{"a": 1}, {"a": 2}]})");
+  CHECK(read_json_file(ok).at("y").at("a") == 2);
+  // 1e400 overflows a double
+  const std::string big = write("big.json", R"({"lr": 1e400})");
+  CHECK_THROWS_WITH(read_json_file(big),
+                    Catch::Contains(big) && Catch::Contains("number overflow parsing '1e400'"));
+  CHECK_THROWS_AS(read_json_file(big), InputError);
+  // a device without a size: refused at the cap, not read to exhaustion
+  if (fs::exists("/dev/zero"))
+    CHECK_THROWS_WITH(read_json_file("/dev/zero"), Catch::Contains("limit for a JSON input"));
+  fs::remove_all(d);
+}
+
 TEST_CASE("atomic writes replace the file and leave no temporary behind", "[json]") {
   const fs::path d = fresh_dir("atomic");
   const std::string path = (d / "out.json").string();
