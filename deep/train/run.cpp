@@ -4,7 +4,9 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -94,6 +96,21 @@ bool empty_run_dir(const std::string& dir) {
   return true;
 }
 
+// Temporary files of atomic writes (".NAME.tmp.PID") that a killed process left in the
+// run directory or its checkpoints; only called while holding the run's lock, so no
+// live process is writing them.
+void remove_stale_temporaries(const std::string& dir) {
+  std::error_code ec;
+  for (const fs::path& folder : {fs::path(dir), fs::path(checkpoint_dir(dir))}) {
+    if (!fs::is_directory(folder, ec)) continue;
+    for (const auto& entry : fs::directory_iterator(folder, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name.size() > 1 && name[0] == '.' && name.find(".tmp.") != std::string::npos)
+        fs::remove(entry.path(), ec);
+    }
+  }
+}
+
 // Runs `step` on rank 0 (taking the run's lock there) and tells every rank whether it
 // worked, so that a refusal on rank 0 stops all ranks instead of leaving them waiting.
 std::unique_ptr<RunLock> lock_on_rank0(Comm& comm, const std::string& dir,
@@ -105,6 +122,7 @@ std::unique_ptr<RunLock> lock_on_rank0(Comm& comm, const std::string& dir,
     try {
       step();
       lock = std::make_unique<RunLock>(dir);
+      remove_stale_temporaries(dir);
     } catch (const InputError& e) {
       ok = 0.0;
       error = e.what();
@@ -127,7 +145,9 @@ class ProgressCsv {
     for (const std::string& r : rows_) text += r;
     write_file_atomic(path, text);
   }
-  // Reads the header and the first `rows` rows of an existing file.
+  // Reads the header and the first `rows` rows of an existing file, checking each: as
+  // many cells as the header, every cell a number, Train/Epoch counting 1, 2, ...
+  // Rows after them (an epoch whose checkpoint was not written, perhaps torn) are dropped.
   void load(const std::string& path, std::int64_t rows) {
     std::ifstream in(path);
     if (!in)
@@ -135,9 +155,32 @@ class ProgressCsv {
     std::string line;
     if (rows > 0 && !std::getline(in, line)) throw InputError(path, "empty");
     if (rows > 0) header_ = line + '\n';
+    const std::size_t cells =
+        static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
     for (std::int64_t k = 0; k < rows; ++k) {
+      const std::string at = fmt::format("{}:{}", path, k + 2);
       if (!std::getline(in, line))
         throw InputError(path, fmt::format("has {} rows, the checkpoint is at epoch {}", k, rows));
+      std::vector<double> values;
+      std::size_t begin = 0;
+      while (begin <= line.size()) {
+        const std::size_t end = std::min(line.find(',', begin), line.size());
+        const std::string cell = line.substr(begin, end - begin);
+        char* stop = nullptr;
+        const double v = std::strtod(cell.c_str(), &stop);
+        if (cell.empty() || *stop != '\0')
+          throw InputError(at, fmt::format("cell {} is '{}', not a number (corrupt progress.csv; "
+                                           "restore it or start the run again)",
+                                           values.size() + 1, cell));
+        values.push_back(v);
+        begin = end + 1;
+      }
+      if (values.size() != cells)
+        throw InputError(at, fmt::format("has {} cells, the header {} (corrupt progress.csv)",
+                                         values.size(), cells));
+      if (values.front() != static_cast<double>(k + 1))
+        throw InputError(at, fmt::format("Train/Epoch is {}, expected {} (corrupt progress.csv)",
+                                         values.front(), k + 1));
       rows_.push_back(line + '\n');
     }
   }

@@ -42,11 +42,26 @@ for delay in 0.7 0.3 1.1; do
   sleep "$delay"
   kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
 done
+touch "$work/k/.progress.csv.tmp.999999" "$work/k/checkpoints/.latest.json.tmp.999999"
 expect 0 "epochs_done +16" "$mice" train --resume "$work/k"
+check '[ -z "$(ls -A "$work/k" "$work/k/checkpoints" | grep "\.tmp\.")" ]' "stale temporary files of a dead process removed"
 strip_time "$work/slow-ref/progress.csv" >"$work/slow-ref.csv"
 strip_time "$work/k/progress.csv" >"$work/k.csv"
 check 'cmp -s "$work/slow-ref.csv" "$work/k.csv"' "after 4 kills and resumes: the unbroken run's progress.csv"
 check 'cmp -s "$work/slow-ref/checkpoints/latest.json" "$work/k/checkpoints/latest.json"' "and its checkpoint"
+
+# progress.csv on resume: a torn row after the checkpoint's epoch is dropped; a corrupt
+# row before it is refused with its line, and nothing is overwritten.
+expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/csv" --stop-after 2
+printf '3,3000,1' >>"$work/csv/progress.csv"
+expect 0 "epochs_done +3" "$mice" train --resume "$work/csv" --stop-after 1
+strip_time "$work/csv/progress.csv" | head -4 >"$work/csv.csv"
+head -4 "$work/ref.csv" >"$work/ref4.csv"
+check 'cmp -s "$work/ref4.csv" "$work/csv.csv"' "torn last row dropped, epochs 1-3 as in the unbroken run"
+sed -i '3s/^2,/2x,/' "$work/csv/progress.csv"
+cp "$work/csv/progress.csv" "$work/csv.copy"
+expect 2 "progress.csv:3: cell 1 is '2x', not a number" "$mice" train --resume "$work/csv"
+check 'cmp -s "$work/csv.copy" "$work/csv/progress.csv"' "corrupt progress.csv left as it was"
 
 # Two processes on one run directory: the second is refused while the first writes.
 "$mice" train "${slow[@]}" --out "$work/two" >/dev/null 2>&1 &
