@@ -16,8 +16,10 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD) -j $(JOBS)
 
-## Runs the main job (the teaching demo) on built-in defaults.
-run: build
+## Runs the main job (the teaching demo) on built-in defaults; builds only the
+## executable (the tests are built by `make test`).
+run: configure
+	@cmake --build $(BUILD) -j $(JOBS) --target mice
 	@$(MICE) demo
 
 ## Unit tests, short integration tests and smoke runs (everything but label `slow`).

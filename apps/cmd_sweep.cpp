@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "deep/train/sweep.hpp"
 #include "lib/error.hpp"
@@ -30,8 +31,8 @@ void add_sweep_command(CLI::App& root, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("grid", a->grid, "the grid file (JSON)")->required();
   cmd->add_option("--out", a->out, "folder of the run directories (overrides the grid's out)");
-  cmd->add_option("--jobs,-j", a->jobs, "runs at the same time on this machine")
-      ->capture_default_str();
+  add_integer(cmd, "--jobs,-j", a->jobs, 1, 4096,
+              "runs at the same time on this machine (default 1)");
   cmd->add_flag("--dry-run", a->dry_run, "list the runs and their state, run nothing");
   cmd->add_flag("--json", a->json, "print the outcome as JSON");
   cmd->callback([&action, a] {

@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "deep/train/curves.hpp"
 #include "deep/train/evaluate.hpp"
@@ -28,9 +29,13 @@ namespace {
 
 using namespace mice::deep;
 
+// The largest step count accepted anywhere (2^53: exact in a double, far beyond any run).
+constexpr std::int64_t kMaxSteps = std::int64_t{1} << 53;
+
 struct TrainArgs {
   std::string algo, env, out, config_file, resume;
-  std::optional<std::int64_t> steps, seed;
+  std::optional<std::int64_t> steps;
+  std::optional<std::uint64_t> seed;
   std::int64_t stop_after = 0;
   std::vector<std::string> assignments;
   bool list_keys = false, json = false;
@@ -43,14 +48,8 @@ TrainConfig resolve(const TrainArgs& a) {
   TrainConfig c = TrainConfig::for_algorithm(a.algo);
   if (!a.config_file.empty()) apply_json(c, read_json_file(a.config_file), a.config_file);
   if (!a.env.empty()) set_key(c, "env", a.env, "--env");
-  if (a.steps) {
-    if (*a.steps < 1) throw InputError("--steps", "must be >= 1");
-    c.total_steps = *a.steps;
-  }
-  if (a.seed) {
-    if (*a.seed < 0) throw InputError("--seed", "must be >= 0");
-    c.seed = static_cast<std::uint64_t>(*a.seed);
-  }
+  if (a.steps) c.total_steps = *a.steps;
+  if (a.seed) c.seed = *a.seed;
   for (const std::string& s : a.assignments) apply_assignment(c, s);
   validate(c);
   return c;
@@ -64,7 +63,6 @@ int run_train(const TrainArgs& a) {
   }
   RunOptions options;
   options.stop_after = a.stop_after;
-  if (a.stop_after < 0) throw InputError("--stop-after", "must be >= 0");
   // Under mpirun every rank trains its share; rank 0 writes and reports.
   Comm& comm = world_comm();
   const bool quiet = comm.rank() != 0;
@@ -108,12 +106,14 @@ void add_train(CLI::App& root, Action& action) {
       "train", "train CPO or PIDLag on a velocity task (run directory, progress.csv, checkpoints)");
   cmd->add_option("--algo", a->algo, "cpo or pidlag");
   cmd->add_option("--env", a->env, "task id (default SafetyHopperVelocity-v1)");
-  cmd->add_option("--steps", a->steps, "total environment steps (default 1e7)");
-  cmd->add_option("--seed", a->seed, "run seed (default 0)");
+  add_integer(cmd, "--steps", a->steps, std::int64_t{1}, kMaxSteps,
+              "total environment steps (default 1e7)");
+  add_integer(cmd, "--seed", a->seed, std::uint64_t{0}, ~std::uint64_t{0}, "run seed (default 0)");
   cmd->add_option("--out", a->out, "run directory (default runs/<date>_<algo>_<env>_s<seed>)");
   cmd->add_option("--config", a->config_file, "JSON file of key: value (or a run's config.json)");
   cmd->add_option("--resume", a->resume, "continue the run in this directory");
-  cmd->add_option("--stop-after", a->stop_after, "stop after this many epochs (resume later)");
+  add_integer(cmd, "--stop-after", a->stop_after, std::int64_t{0}, kMaxSteps,
+              "stop after this many epochs (resume later)");
   cmd->add_flag("--list-keys", a->list_keys, "print the keys of --algo with defaults and exit");
   cmd->add_flag("--json", a->json, "print the summary as JSON");
   cmd->add_option("assignments", a->assignments, "key=value overrides (see --list-keys)");

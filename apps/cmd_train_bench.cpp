@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "deep/train/config.hpp"
 #include "deep/train/trainer.hpp"
@@ -44,14 +45,17 @@ void add_train_bench(CLI::App& root, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("--algo", a->algo, "algorithm (cpo, pidlag)")->capture_default_str();
   cmd->add_option("--env", a->env, "task id")->capture_default_str();
-  cmd->add_option("--steps", a->steps, "training env steps (whole epochs)")->capture_default_str();
-  cmd->add_option("--threads", a->threads, "threads of the run (the `threads` key)")
-      ->capture_default_str();
-  cmd->add_option("--envs", a->envs, "environments (the `num_envs` key; default: the algorithm's)");
-  cmd->add_option("--raw-steps", a->raw_steps,
-                  "env steps of the raw baseline, half before and half after training "
-                  "(default: one epoch's worth)");
-  cmd->add_option("--seed", a->seed, "run seed")->capture_default_str();
+  constexpr Index kMax = Index{1} << 53;
+  add_integer(cmd, "--steps", a->steps, Index{1}, kMax,
+              "training env steps, whole epochs (default 100000)");
+  add_integer(cmd, "--threads", a->threads, Index{1}, Index{1024},
+              "threads of the run, the `threads` key (default 1)");
+  add_integer(cmd, "--envs", a->envs, Index{1}, Index{1} << 20,
+              "environments, the `num_envs` key (default: the algorithm's)");
+  add_integer(cmd, "--raw-steps", a->raw_steps, Index{1}, kMax,
+              "env steps of the raw baseline, half before and half after training "
+              "(default: one epoch's worth)");
+  add_integer(cmd, "--seed", a->seed, std::uint64_t{0}, ~std::uint64_t{0}, "run seed (default 0)");
   cmd->add_option("assignments", a->assignments, "key=value overrides as for `mice train`");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
@@ -59,10 +63,6 @@ void add_train_bench(CLI::App& root, Action& action) {
       // The configuration as `mice train` resolves it, for a short run.
       TrainConfig c = TrainConfig::for_algorithm(a->algo);
       set_key(c, "env", a->env, "--env");
-      if (a->steps < 1) throw InputError("--steps", "must be >= 1");
-      if (a->threads < 1) throw InputError("--threads", "must be >= 1");
-      if (a->envs < 0) throw InputError("--envs", "must be >= 1");
-      if (a->raw_steps < 0) throw InputError("--raw-steps", "must be >= 1");
       c.total_steps = a->steps;
       c.threads = a->threads;
       if (a->envs > 0) c.num_envs = a->envs;

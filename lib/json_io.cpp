@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
+#include <type_traits>
 #include <vector>
 
 #include <fmt/format.h>
@@ -137,6 +139,15 @@ T json_get(const Json& j, const std::string& key, const std::string& where) {
   if (!j.is_object()) throw InputError(where, "expected a JSON object");
   const auto it = j.find(key);
   if (it == j.end()) throw InputError(name, "missing field");
+  // Integers are never truncated (1.5) or wrapped (2^63 and above).
+  if constexpr (std::is_same_v<T, std::int64_t>) {
+    if (!it->is_number_integer())
+      throw InputError(name, "expected an integer, found " + it->dump());
+    if (it->is_number_unsigned() &&
+        it->template get<std::uint64_t>() >
+            static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+      throw InputError(name, it->dump() + " is out of range for a 64-bit integer");
+  }
   try {
     return it->template get<T>();
   } catch (const Json::exception&) {

@@ -60,6 +60,15 @@ TEST_CASE("duplicate keys, numbers beyond a double and oversized input are refus
   fs::remove_all(d);
 }
 
+TEST_CASE("json_get of an integer refuses fractions and values beyond 64 bits", "[json]") {
+  const Json j = Json::parse(R"({"version": 1.5, "epoch": 9223372036854775808, "ok": 3})");
+  CHECK(json_get<std::int64_t>(j, "ok", "ckpt") == 3);
+  CHECK_THROWS_WITH(json_get<std::int64_t>(j, "version", "ckpt"),
+                    Catch::Contains("ckpt.version") && Catch::Contains("expected an integer"));
+  CHECK_THROWS_WITH(json_get<std::int64_t>(j, "epoch", "ckpt"),
+                    Catch::Contains("ckpt.epoch") && Catch::Contains("out of range"));
+}
+
 TEST_CASE("atomic writes replace the file and leave no temporary behind", "[json]") {
   const fs::path d = fresh_dir("atomic");
   const std::string path = (d / "out.json").string();

@@ -1,0 +1,42 @@
+// Integer options parsed strictly (lib/parse.hpp): CLI11's own conversion clamps values
+// beyond 64 bits, so `--seed 18446744073709551616` would silently become another seed.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+#include <type_traits>
+
+#include "lib/error.hpp"
+#include "lib/parse.hpp"
+
+namespace mice::app {
+
+/// `text` as a T in [lo, hi]; a usage error (exit 2) naming `flag` otherwise.
+template <typename T>
+T parse_option(const std::string& text, const std::string& flag, T lo, T hi) {
+  try {
+    if constexpr (std::is_same_v<T, std::uint64_t>)
+      return parse_uint64(text, flag, hi);
+    else
+      return static_cast<T>(parse_int64(text, flag, lo, hi));
+  } catch (const InputError& e) {
+    throw CLI::ValidationError(e.what());
+  }
+}
+
+/// Adds `name` to `cmd` as an integer in [lo, hi] written into `target` (a T or a
+/// std::optional<T>, set only when the option is given).
+template <typename Target, typename T>
+CLI::Option* add_integer(CLI::App* cmd, const std::string& name, Target& target, T lo, T hi,
+                         const std::string& description) {
+  const std::string flag = name.substr(0, name.find(','));
+  return cmd->add_option_function<std::string>(
+      name,
+      [&target, flag, lo, hi](const std::string& text) {
+        target = parse_option<T>(text, flag, lo, hi);
+      },
+      description);
+}
+
+}  // namespace mice::app
