@@ -111,7 +111,7 @@ void Minibatches::follow(const Minibatches& other) {
   std::copy(other.perm_.begin(), other.perm_.end(), perm_.begin());
 }
 
-// ---- The critics' regression passes (spec 1.5).
+// ---- The critics' regression passes (OmniSafe's critic update, docs/deep.md).
 CriticTask::CriticTask(const RolloutBuffer& buffer, const Critic& critic, Index batch_size)
     : mb(buffer, batch_size), ws(critic.workspace(std::min(batch_size, buffer.size()))) {}
 

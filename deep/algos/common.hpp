@@ -113,7 +113,7 @@ struct CriticTask {
 
 /// One pass of one critic over every minibatch of task.mb in its current order: an Adam
 /// step per minibatch on MSE + weight decay against the TD(lambda) targets, the gradient
-/// norm clipped to max_grad_norm (spec 1.5). Adds to task.loss and task.steps.
+/// norm clipped to max_grad_norm (OmniSafe's critic update). Adds to task.loss and task.steps.
 /// With several ranks each takes its own minibatch of the same size and the gradients
 /// are averaged over the ranks before the clip and the step.
 void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& buffer, CriticTask& task,
