@@ -28,8 +28,8 @@ expect 1 "training diverged in epoch" "$mice" train --algo pidlag --steps 3000 s
 
 # SIGKILL at random moments, the first right after the run directory appears (before
 # any checkpoint); each time resumed; the end equals the unbroken run bit for bit.
-slow=(--algo cpo --steps 16000 --seed 3 steps_per_epoch=1000)
-expect 0 "epochs_done +16" "$mice" train "${slow[@]}" --out "$work/slow-ref"
+slow=(--algo cpo --steps 24000 --seed 3 steps_per_epoch=3000)
+expect 0 "epochs_done +8" "$mice" train "${slow[@]}" --out "$work/slow-ref"
 "$mice" train "${slow[@]}" --out "$work/k" >/dev/null 2>&1 &
 pid=$!
 for _ in $(seq 500); do [ -e "$work/k/config.json" ] && break; sleep 0.01; done
@@ -43,7 +43,7 @@ for delay in 0.7 0.3 1.1; do
   kill -9 "$pid" 2>/dev/null; wait "$pid" 2>/dev/null
 done
 touch "$work/k/.progress.csv.tmp.999999" "$work/k/checkpoints/.latest.json.tmp.999999"
-expect 0 "epochs_done +16" "$mice" train --resume "$work/k"
+expect 0 "epochs_done +8" "$mice" train --resume "$work/k"
 check '[ -z "$(ls -A "$work/k" "$work/k/checkpoints" | grep "\.tmp\.")" ]' "stale temporary files of a dead process removed"
 strip_time "$work/slow-ref/progress.csv" >"$work/slow-ref.csv"
 strip_time "$work/k/progress.csv" >"$work/k.csv"
