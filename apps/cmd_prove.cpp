@@ -1,5 +1,5 @@
 // `mice prove`: the paper's statements checked against exact finite-CMDP solutions
-// (docs/theory.md, spec theory_checks.md).
+// (docs/theory.md).
 #include <algorithm>
 #include <iostream>
 #include <memory>

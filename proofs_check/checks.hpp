@@ -1,5 +1,5 @@
 // The paper's statements as checks: one interface (instance in, both sides and the
-// slack out) and a registry of them (spec theory_checks.md).
+// slack out) and a registry of them (docs/theory.md).
 #pragma once
 
 #include <string>
@@ -62,7 +62,7 @@ struct Theorem3Curves {
 /// Runs theorem3's learning run on `x` and returns its error curves.
 Theorem3Curves theorem3_curves(const Instance& x);
 
-/// All nine checks of theory_checks.md, in the spec's order.
+/// All nine checks of docs/theory.md, in its order.
 const std::vector<Check>& registry();
 
 /// The check named `name`; throws InputError listing the known names otherwise.

@@ -1,5 +1,5 @@
 // The adversarial search: NLopt (derivative-free SBPLX, random restarts) minimizing one
-// variant's slack over the parameters of a small instance (spec theory_checks.md).
+// variant's slack over the parameters of a small instance (docs/theory.md).
 #pragma once
 
 #include <cstdint>

@@ -35,7 +35,7 @@ void RolloutBuffer::store(Index e, Index t, double log_prob, double reward, doub
 }
 
 // delta_t = x_t + gamma V(s_{t+1}) - V(s_t); A_t = sum_k (gamma lam)^k delta_{t+k};
-// target_t = A_t + V(s_t) (spec 1.4).
+// target_t = A_t + V(s_t) (docs/parity.md 1.4).
 void RolloutBuffer::gae(const Vec& x, const Vec& v, Index begin, Index end, double last,
                         double gamma, double lam, Vec& adv, Vec& ret) {
   double next_value = last, running = 0.0;

@@ -1,5 +1,5 @@
 // The on-policy rollout buffer: one epoch of transitions of every environment, with
-// GAE for the reward and for the cost (spec omnisafe_facts 1.4).
+// GAE for the reward and for the cost (docs/parity.md 1.4).
 #pragma once
 
 #include <cstdint>
@@ -11,11 +11,11 @@ namespace mice::deep {
 
 /// GAE and advantage-normalization settings shared by every on-policy algorithm.
 struct GaeParams {
-  double gamma = 0.99;  ///< discount of reward and cost (spec 1.4; cost_gamma unused)
-  double lam = 0.95;    ///< GAE lambda of the reward (spec 1.4: lam)
-  double lam_c = 0.95;  ///< GAE lambda of the cost (spec 1.4: lam_c)
-  bool standardize_reward_adv = true;  ///< A_r <- (A_r - mean) / (std + 1e-8) (spec 1.4)
-  bool center_cost_adv = true;         ///< A_c <- A_c - mean, no division (spec 1.4)
+  double gamma = 0.99;  ///< discount of reward and cost (docs/parity.md 1.4; cost_gamma unused)
+  double lam = 0.95;    ///< GAE lambda of the reward (docs/parity.md 1.4: lam)
+  double lam_c = 0.95;  ///< GAE lambda of the cost (docs/parity.md 1.4: lam_c)
+  bool standardize_reward_adv = true;  ///< A_r <- (A_r - mean) / (std + 1e-8) (docs/parity.md 1.4)
+  bool center_cost_adv = true;         ///< A_c <- A_c - mean, no division (docs/parity.md 1.4)
 };
 
 /// Transitions of `num_envs` environments for `steps_per_env` steps each, stored

@@ -121,6 +121,13 @@ void average_over_ranks(Vec& grad, Comm& comm) {
   grad *= 1.0 / static_cast<double>(comm.size());
 }
 
+double take_loss(CriticTask& task, Comm& comm) {
+  const double loss = comm.sum(task.loss) / static_cast<double>(comm.size());
+  task.loss = 0.0;
+  task.steps = 0;
+  return loss;
+}
+
 void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& b, CriticTask& task,
                  double max_grad_norm, Comm& comm) {
   const bool reward = kind == CriticKind::kReward;

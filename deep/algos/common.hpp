@@ -22,7 +22,7 @@ namespace mice::deep {
 struct Agent {
   GaussianPolicy policy;
   Critic reward_critic, cost_critic;
-  nn::Adam reward_opt, cost_opt;  ///< one Adam per critic (spec 1.5)
+  nn::Adam reward_opt, cost_opt;  ///< one Adam per critic (docs/parity.md 1.5)
 
   Json to_json() const;
   /// Restores what to_json wrote into an agent of the same shapes.
@@ -31,9 +31,10 @@ struct Agent {
 
 /// What an update needs to know besides the batch.
 struct UpdateContext {
-  double ep_cost = 0.0;  ///< J_C: mean undiscounted episode cost of the window (spec 2.2 step 6)
-  double ep_len = 0.0;   ///< mean episode length of the window (for SSA's per-step scaling)
-  double cost_limit = 25.0;  ///< d, the constraint threshold (spec 2.1 / 3.1: cost_limit)
+  /// J_C: mean undiscounted episode cost of the window (docs/parity.md 2.2 step 6)
+  double ep_cost = 0.0;
+  double ep_len = 0.0;       ///< mean episode length of the window (for SSA's per-step scaling)
+  double cost_limit = 25.0;  ///< d, the constraint threshold (docs/parity.md 2.1 / 3.1: cost_limit)
   int epoch = 0;             ///< 0-based index of this epoch
   int total_epochs = 1;      ///< epochs of the whole run (the actor's linear lr decay)
   /// Threads of the update (the trainer's pool, shared with the environments). Results do
@@ -122,5 +123,22 @@ void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& buffer, Cri
 /// The mean over the ranks of a gradient of a per-rank mean (equal rows per rank);
 /// nothing for one rank.
 void average_over_ranks(Vec& grad, Comm& comm);
+
+/// The mean over the ranks of task.loss; resets task.loss and task.steps.
+double take_loss(CriticTask& task, Comm& comm);
+
+/// Runs task(0), ..., task(n - 1), passes of networks that never read each other: as
+/// separate tasks on the pool's threads, or on this thread alone when ranks all-reduce
+/// inside them (MPI is called from one thread). The result is the same either way.
+template <typename Task>
+void run_tasks(ThreadPool& pool, Comm& comm, Index n, Task task) {
+  auto body = [&](Index first, Index last) {
+    for (Index k = first; k < last; ++k) task(k);
+  };
+  if (comm.size() > 1)
+    body(0, n);
+  else
+    pool.parallel_for(n, body);
+}
 
 }  // namespace mice::deep

@@ -69,7 +69,7 @@ double project(double x, double lo, double hi, CpoProjection projection, bool& d
 
 }  // namespace
 
-// Spec 2.2 steps 7-8: case selection, then the step of each case.
+// docs/parity.md 2.2 steps 7-8: case selection, then the step of each case.
 CpoDual cpo_dual(double q, double r_in, double s, double c, double delta, double b_dot_b,
                  CpoDualForm form, CpoProjection projection) {
   // The formulas below are written for r = -(reward gradient)^T H^-1 b (the loss
@@ -155,7 +155,7 @@ void Cpo::hvp(const GaussianPolicy& pi, const RowMat& obs, const Vec& v, Vec& ou
   out += params_.cg_damping * v;
 }
 
-// OmniSafe's conjugate gradients (spec 2.2 step 4): from x = 0, at most cg_iters
+// OmniSafe's conjugate gradients (docs/parity.md 2.2 step 4): from x = 0, at most cg_iters
 // iterations, stop when ||r|| < 1e-10, 1e-6 added to the denominators.
 void Cpo::conjugate_gradient(const GaussianPolicy& pi, const RowMat& obs, const Vec& rhs, Vec& x) {
   x.setZero();
@@ -269,28 +269,15 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   for (int it = 0; it < params_.critic_iters; ++it) {
     reward_task_.mb.shuffle(rng);
     cost_task_.mb.follow(reward_task_.mb);
-    auto body = [&](Index first, Index last) {
-      for (Index task = first; task < last; ++task) {
-        if (task == 0)
-          critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm, comm);
-        else
-          critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm, comm);
-      }
-    };
-    // (One thread when ranks all-reduce inside the passes: MPI is called from this
-    // thread only. The tasks are independent, so the result is the same.)
-    if (comm.size() > 1)
-      body(0, 2);
-    else
-      pool.parallel_for(2, body);
+    run_tasks(pool, comm, 2, [&](Index task) {
+      if (task == 0)
+        critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm, comm);
+      else
+        critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm, comm);
+    });
   }
-  // Losses: the mean over the ranks of each rank's minibatch losses.
-  const double ranks = static_cast<double>(comm.size());
-  const double loss_r = comm.sum(reward_task_.loss) / ranks;
-  const double loss_c = comm.sum(cost_task_.loss) / ranks;
   const Index steps = reward_task_.steps;
-  reward_task_.loss = cost_task_.loss = 0.0;
-  reward_task_.steps = cost_task_.steps = 0;
+  const double loss_r = take_loss(reward_task_, comm), loss_c = take_loss(cost_task_, comm);
 
   // Log columns (OmniSafe's names where it has them).
   const double denom = std::max<double>(static_cast<double>(steps), 1.0);

@@ -1,5 +1,5 @@
 // Constrained Policy Optimization (Achiam et al. 2017) as OmniSafe implements it
-// (spec omnisafe_facts section 2): conjugate gradient on exact Fisher-vector products,
+// (docs/parity.md 2): conjugate gradient on exact Fisher-vector products,
 // the dual solve of the linearized problem with all five cases, a backtracking line
 // search with reward, cost and KL acceptance tests, then the critics.
 #pragma once
@@ -15,9 +15,10 @@ enum class CpoProjection {
   /// The candidate whose interval is empty is not a solution of its sub-problem and is
   /// dropped; the other candidate is taken (the default: the correct dual).
   kExcludeEmpty,
-  /// torch.clamp: returns the upper end (OmniSafe and SafePO, spec 2.4).
+  /// torch.clamp: returns the upper end (OmniSafe and SafePO, docs/parity.md 2.4).
   kTorchClamp,
-  /// max(lower, min(upper, x)): returns the lower end (safety-starter-agents, spec 2.3).
+  /// max(lower, min(upper, x)): returns the lower end (safety-starter-agents,
+  /// docs/parity.md 2.3).
   kLowerEnd,
 };
 std::string to_string(CpoProjection p);
@@ -41,15 +42,15 @@ CpoDualForm cpo_dual_form_from_string(const std::string& name, const std::string
 /// How the constraint value c of the linearized problem is scaled.
 enum class CpoCostScale {
   /// c = J_C - d with J_C the mean undiscounted episode cost (OmniSafe; the paper's and
-  /// the benchmark tables' setting; spec 2.2 step 6). The default.
+  /// the benchmark tables' setting; docs/parity.md 2.2 step 6). The default.
   kEpisode,
-  /// c = (J_C - d) / mean episode length (safety-starter-agents, spec 2.3 item 1).
+  /// c = (J_C - d) / mean episode length (safety-starter-agents, docs/parity.md 2.3 item 1).
   kPerStep,
 };
 std::string to_string(CpoCostScale s);
 CpoCostScale cpo_cost_scale_from_string(const std::string& name, const std::string& where);
 
-/// CPO's settings. Defaults: OmniSafe's CPO.yaml (spec 2.1) unless stated.
+/// CPO's settings. Defaults: OmniSafe's CPO.yaml (docs/parity.md 2.1) unless stated.
 struct CpoParams {
   double target_kl = 0.01;         ///< delta, trust-region size (CPO.yaml target_kl; table 1)
   int cg_iters = 15;               ///< conjugate-gradient iterations (CPO.yaml cg_iters)
@@ -60,8 +61,8 @@ struct CpoParams {
   Index critic_batch = 128;        ///< critic minibatch (CPO.yaml batch_size)
   double max_grad_norm = 40.0;     ///< critic gradient clip (CPO.yaml max_grad_norm)
   CpoDualForm dual = CpoDualForm::kExact;                   ///< the sign of r (finding)
-  CpoProjection projection = CpoProjection::kExcludeEmpty;  ///< spec 2.4: defect fixed
-  CpoCostScale cost_scale = CpoCostScale::kEpisode;         ///< spec 2.2 step 6 (OmniSafe)
+  CpoProjection projection = CpoProjection::kExcludeEmpty;  ///< docs/parity.md 2.4: defect fixed
+  CpoCostScale cost_scale = CpoCostScale::kEpisode;         ///< OmniSafe, docs/parity.md 2.2 step 6
 };
 
 /// The dual solution of the linearized CPO problem
@@ -77,8 +78,9 @@ struct CpoDual {
 };
 
 /// Solves the dual from q = x^T H x, r = g^T p, s = b^T p, the constraint value c, the
-/// trust region delta and b^T b (spec 2.2 steps 7-8, with OmniSafe's 1e-8 guards), where
-/// g is the gradient of the reward surrogate and b that of the cost surrogate.
+/// trust region delta and b^T b (docs/parity.md 2.2 steps 7-8, with OmniSafe's 1e-8
+/// guards), where g is the gradient of the reward surrogate and b that of the cost
+/// surrogate.
 CpoDual cpo_dual(double q, double r, double s, double c, double delta, double b_dot_b,
                  CpoDualForm form, CpoProjection projection);
 

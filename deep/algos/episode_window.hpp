@@ -19,7 +19,7 @@ struct Episode {
   double len = 0.0;   ///< number of steps
 };
 
-/// A ring of the last `capacity` episodes (spec omnisafe_facts 1.1: window_lens = 100,
+/// A ring of the last `capacity` episodes (docs/parity.md 1.1: window_lens = 100,
 /// never cleared between epochs). Storage is allocated once.
 class EpisodeWindow {
  public:

@@ -89,11 +89,11 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
   if (actor_opt_.num_params() != pi.num_params())
     actor_opt_ = nn::Adam(pi.num_params(), nn::AdamParams{.lr = params_.actor_lr});
 
-  // Spec 3.2: the multiplier from this epoch's J_C, before the policy update.
+  // docs/parity.md 3.2: the multiplier from this epoch's J_C, before the policy update.
   pid_.update(ctx.ep_cost, ctx.cost_limit);
   const double lambda = pid_.lambda();
 
-  // Spec 3.1: LinearLR from 1 to 0 over the run, stepped once per epoch.
+  // docs/parity.md 3.1: LinearLR from 1 to 0 over the run, stepped once per epoch.
   const double lr =
       params_.linear_lr_decay
           ? params_.actor_lr * (1.0 - static_cast<double>(ctx.epoch) / ctx.total_epochs)
@@ -104,7 +104,7 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
   batch_.mean(pool, pi, b.obs(), old_mean_);
   old_log_std_ = pi.log_std();
 
-  // Spec 3.3: per minibatch reward critic, cost critic, actor; KL after each pass. The
+  // docs/parity.md 3.3: per minibatch reward critic, cost critic, actor; KL after each pass. The
   // three networks do not read each other, so each pass runs them as three tasks on the
   // same order (on two threads: the actor, and the two critics); the steps are those of
   // the interleaved loop.
@@ -116,22 +116,14 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
     mb_.shuffle(rng);
     reward_task_.mb.follow(mb_);
     cost_task_.mb.follow(mb_);
-    auto body = [&](Index first, Index last) {
-      for (Index task = first; task < last; ++task) {
-        if (task == 0)
-          actor_pass(pi, b, lambda, comm);
-        else if (task == 1)
-          critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm, comm);
-        else
-          critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm, comm);
-      }
-    };
-    // (One thread when ranks all-reduce inside the passes: MPI is called from this
-    // thread only. The tasks are independent, so the result is the same.)
-    if (comm.size() > 1)
-      body(0, 3);
-    else
-      pool.parallel_for(3, body);
+    run_tasks(pool, comm, 3, [&](Index task) {
+      if (task == 0)
+        actor_pass(pi, b, lambda, comm);
+      else if (task == 1)
+        critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm, comm);
+      else
+        critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm, comm);
+    });
     ++passes;
     batch_.kl(pool, pi, b.obs(), old_mean_, old_log_std_, kl_);
     kl = comm.sum(kl_.sum()) / n_total;  // the mean over every rank's rows
@@ -140,12 +132,8 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
 
   const double denom = std::max<double>(static_cast<double>(actor_steps_), 1.0);
   // Losses: the mean over the ranks of each rank's minibatch losses.
-  const double ranks = static_cast<double>(comm.size());
-  const double loss_r = comm.sum(reward_task_.loss) / ranks;
-  const double loss_c = comm.sum(cost_task_.loss) / ranks;
-  loss_pi_ = comm.sum(loss_pi_) / ranks;
-  reward_task_.loss = cost_task_.loss = 0.0;
-  reward_task_.steps = cost_task_.steps = 0;
+  const double loss_r = take_loss(reward_task_, comm), loss_c = take_loss(cost_task_, comm);
+  loss_pi_ = comm.sum(loss_pi_) / static_cast<double>(comm.size());
   row.set("Train/KL", kl);
   row.set("Train/StopIter", passes);
   row.set("Train/LR", lr);

@@ -1,4 +1,4 @@
-// PID-Lagrangian PPO: OmniSafe's CPPOPID (spec omnisafe_facts section 3). Once per
+// PID-Lagrangian PPO: OmniSafe's CPPOPID (docs/parity.md 3). Once per
 // epoch the PID multiplier is updated from J_C; then PPO-clip on the mixed advantage
 // (A_r - lambda A_c) / (1 + lambda), interleaved with both critics per minibatch, with
 // an early stop of the whole epoch when the KL exceeds its target.
@@ -9,7 +9,7 @@
 
 namespace mice::deep {
 
-/// Settings. Defaults: OmniSafe's CPPOPID.yaml (spec 3.1).
+/// Settings. Defaults: OmniSafe's CPPOPID.yaml (docs/parity.md 3.1).
 struct PidLagParams {
   int update_iters = 40;                 ///< full passes over the batch (update_iters)
   Index batch_size = 64;                 ///< minibatch (batch_size)

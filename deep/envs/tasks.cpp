@@ -13,12 +13,12 @@ namespace mice::deep {
 
 namespace {
 
-// Per-robot constants of Gymnasium's v4 environments (spec sections 2.1 to 2.6).
+// Per-robot constants of Gymnasium's v4 environments (docs/tasks.md 2.1 to 2.6).
 TaskSpec robot_spec(Robot robot) {
   TaskSpec s;
   s.robot = robot;
   switch (robot) {
-    case Robot::kHopper:  // spec 2.1
+    case Robot::kHopper:  // docs/tasks.md 2.1
       s.model_file = "hopper.xml";
       s.frame_skip = 4;
       s.ctrl_cost_weight = 1e-3;
@@ -27,7 +27,7 @@ TaskSpec robot_spec(Robot robot) {
       s.reset_noise_scale = 5e-3;
       s.obs_qvel_clip = 10.0;
       break;
-    case Robot::kWalker2d:  // spec 2.2
+    case Robot::kWalker2d:  // docs/tasks.md 2.2
       s.model_file = "walker2d.xml";
       s.frame_skip = 4;
       s.ctrl_cost_weight = 1e-3;
@@ -36,14 +36,14 @@ TaskSpec robot_spec(Robot robot) {
       s.reset_noise_scale = 5e-3;
       s.obs_qvel_clip = 10.0;
       break;
-    case Robot::kHalfCheetah:  // spec 2.3
+    case Robot::kHalfCheetah:  // docs/tasks.md 2.3
       s.model_file = "half_cheetah.xml";
       s.frame_skip = 5;
       s.ctrl_cost_weight = 0.1;
       s.reset_noise_scale = 0.1;
       s.velocity_noise = VelocityNoise::kNormal;
       break;
-    case Robot::kAnt:  // spec 2.4
+    case Robot::kAnt:  // docs/tasks.md 2.4
       s.model_file = "ant.xml";
       s.frame_skip = 5;
       s.ctrl_cost_weight = 0.5;
@@ -55,7 +55,7 @@ TaskSpec robot_spec(Robot robot) {
       s.cost_velocity = CostVelocity::kPlanarNorm;
       s.obs_skip_qpos = 2;
       break;
-    case Robot::kSwimmer:  // spec 2.5
+    case Robot::kSwimmer:  // docs/tasks.md 2.5
       s.model_file = "swimmer.xml";
       s.frame_skip = 4;
       s.ctrl_cost_weight = 1e-4;
@@ -63,7 +63,7 @@ TaskSpec robot_spec(Robot robot) {
       s.position = PositionSource::kQposXY;
       s.obs_skip_qpos = 2;
       break;
-    case Robot::kHumanoid:  // spec 2.6
+    case Robot::kHumanoid:  // docs/tasks.md 2.6
       s.model_file = "humanoid.xml";
       s.frame_skip = 5;
       s.forward_reward_weight = 1.25;
@@ -79,7 +79,7 @@ TaskSpec robot_spec(Robot robot) {
   return s;
 }
 
-// One registered version: the Safety-Gymnasium threshold and cost velocity (spec 3).
+// One registered version: the Safety-Gymnasium threshold and cost velocity (docs/tasks.md 3).
 TaskSpec version_spec(const std::string& base, Robot robot, int version, double threshold) {
   TaskSpec s = robot_spec(robot);
   s.id = base + "-v" + std::to_string(version);

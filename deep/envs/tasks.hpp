@@ -1,7 +1,7 @@
 // The six Safety-Gymnasium velocity tasks, -v0 and -v1: a registry of task
 // descriptions and the compiled MuJoCo model of a task, loaded once and shared
 // read-only by every environment that runs it.
-// Source of every number: shared/spec/velocity_tasks.md (sections 2 and 3).
+// Source of every number: docs/tasks.md (sections 2 and 3).
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -16,7 +16,7 @@ namespace mice::deep {
 /// The simulated robot; selects the health rule and the observation extras.
 enum class Robot { kHopper, kWalker2d, kHalfCheetah, kAnt, kSwimmer, kHumanoid };
 
-/// Which position the velocities are differences of (spec 1.4).
+/// Which position the velocities are differences of (docs/tasks.md 1.4).
 enum class PositionSource {
   kQposX,       ///< (qpos[0], 0) after the step: the final state (Hopper, Walker2d, HalfCheetah)
   kQposXY,      ///< (qpos[0], qpos[1]) after the step (Swimmer)
@@ -24,20 +24,20 @@ enum class PositionSource {
   kMassCentre,  ///< the mass-weighted mean of `xipos` over all bodies (Humanoid; lags too)
 };
 
-/// Which velocity the safety cost compares with the threshold (spec 3).
+/// Which velocity the safety cost compares with the threshold (docs/tasks.md 3).
 enum class CostVelocity {
   kSignedX,     ///< vx, signed: moving backwards never costs
   kPlanarNorm,  ///< sqrt(vx^2 + vy^2)
 };
 
-/// Law of the reset noise added to qvel; qpos noise is always U(-scale, scale) (spec 2).
+/// Law of the reset noise added to qvel; qpos noise is always U(-scale, scale) (docs/tasks.md 2).
 enum class VelocityNoise {
   kUniform,  ///< U(-scale, scale)
   kNormal,   ///< scale * N(0, 1)
 };
 
 /// Everything that defines one task version. The defaults describe no particular
-/// task; the registry fills every field from the spec section named in tasks.cpp.
+/// task; the registry fills every field from the docs/tasks.md section named in tasks.cpp.
 struct TaskSpec {
   /// Registered id, e.g. "SafetyHopperVelocity-v1".
   std::string id;
@@ -45,14 +45,14 @@ struct TaskSpec {
   Robot robot = Robot::kHopper;
   /// Model file name inside the asset folder.
   std::string model_file;
-  /// MuJoCo steps per environment step; dt = timestep * frame_skip (spec 1.1).
+  /// MuJoCo steps per environment step; dt = timestep * frame_skip (docs/tasks.md 1.1).
   int frame_skip = 1;
   /// Weight of the forward velocity vx in the reward.
   double forward_reward_weight = 1.0;
   /// Weight of the control cost, sum of squared actions.
   double ctrl_cost_weight = 0.0;
   /// Healthy bonus per step (0 for tasks without one); paid on every step, the
-  /// terminating one included (the v4 quirk, spec 1.5).
+  /// terminating one included (the v4 quirk, docs/tasks.md 1.5).
   double healthy_reward = 0.0;
   /// Whether an unhealthy state ends the episode (false for HalfCheetah and Swimmer).
   bool terminates = false;
@@ -64,13 +64,13 @@ struct TaskSpec {
   PositionSource position = PositionSource::kQposX;
   /// Velocity the safety cost uses.
   CostVelocity cost_velocity = CostVelocity::kSignedX;
-  /// cost = 1 when the cost velocity is strictly above this (spec 3).
+  /// cost = 1 when the cost velocity is strictly above this (docs/tasks.md 3).
   double velocity_threshold = 0.0;
   /// Leading qpos entries left out of the observation (1: x; 2: x and y).
   int obs_skip_qpos = 1;
   /// qvel is clipped to [-clip, clip] in the observation (infinity: no clipping).
   double obs_qvel_clip = std::numeric_limits<double>::infinity();
-  /// Episode length limit: truncated = true on this step (spec 1.6, SafeTimeLimit).
+  /// Episode length limit: truncated = true on this step (docs/tasks.md 1.6, SafeTimeLimit).
   int max_episode_steps = 1000;
 };
 

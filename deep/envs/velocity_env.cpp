@@ -29,7 +29,7 @@ void check_size(const char* what, std::size_t got, int expected) {
 bool is_healthy(Robot robot, std::span<const double> qpos, std::span<const double> qvel) {
   switch (robot) {
     case Robot::kHopper: {
-      // z > 0.7, |angle| < 0.2, and qpos[2:] and qvel inside (-100, 100) (spec 2.1)
+      // z > 0.7, |angle| < 0.2, and qpos[2:] and qvel inside (-100, 100) (docs/tasks.md 2.1)
       if (!inside(qpos[1], 0.7, std::numeric_limits<double>::infinity())) return false;
       if (!inside(qpos[2], -0.2, 0.2)) return false;
       for (std::size_t i = 2; i < qpos.size(); ++i) {
@@ -41,10 +41,10 @@ bool is_healthy(Robot robot, std::span<const double> qpos, std::span<const doubl
       return true;
     }
     case Robot::kWalker2d:
-      // 0.8 < z < 2, |angle| < 1 (spec 2.2)
+      // 0.8 < z < 2, |angle| < 1 (docs/tasks.md 2.2)
       return inside(qpos[1], 0.8, 2.0) && inside(qpos[2], -1.0, 1.0);
     case Robot::kAnt: {
-      // finite state and 0.2 <= z <= 1, closed (spec 2.4)
+      // finite state and 0.2 <= z <= 1, closed (docs/tasks.md 2.4)
       for (double v : qpos) {
         if (!std::isfinite(v)) return false;
       }
@@ -54,7 +54,7 @@ bool is_healthy(Robot robot, std::span<const double> qpos, std::span<const doubl
       return 0.2 <= qpos[2] && qpos[2] <= 1.0;
     }
     case Robot::kHumanoid:
-      // 1 < z < 2 (spec 2.6)
+      // 1 < z < 2 (docs/tasks.md 2.6)
       return inside(qpos[2], 1.0, 2.0);
     case Robot::kHalfCheetah:
     case Robot::kSwimmer:
@@ -111,7 +111,7 @@ void VelocityEnv::reset(std::span<double> obs) {
   const double scale = spec.reset_noise_scale;
   mj_resetData(m, data_);
 
-  // qpos = qpos0 + U(-scale, scale), drawn first; then qvel noise (spec 1.2)
+  // qpos = qpos0 + U(-scale, scale), drawn first; then qvel noise (docs/tasks.md 1.2)
   std::uniform_real_distribution<double> uniform(-scale, scale);
   for (int i = 0; i < m->nq; ++i) data_->qpos[i] = m->qpos0[i] + uniform(rng_);
   if (spec.velocity_noise == VelocityNoise::kUniform) {
@@ -187,7 +187,7 @@ StepResult VelocityEnv::step(std::span<const double> action, std::span<double> o
   double x_after = 0.0, y_after = 0.0;
   position(x_after, y_after);
 
-  // velocities and reward terms (spec 2)
+  // velocities and reward terms (docs/tasks.md 2)
   StepResult r;
   StepInfo& info = r.info;
   info.x_position = x_after;
@@ -230,7 +230,7 @@ void VelocityEnv::observe(std::span<double> obs) const {
     *out++ = std::clamp(data_->qvel[i], -spec.obs_qvel_clip, spec.obs_qvel_clip);
   }
 
-  // Humanoid: cinert, cvel, qfrc_actuator, cfrc_ext (spec 2.6, world body included)
+  // Humanoid: cinert, cvel, qfrc_actuator, cfrc_ext (docs/tasks.md 2.6, world body included)
   if (spec.robot == Robot::kHumanoid) {
     out = std::copy(data_->cinert, data_->cinert + 10 * m->nbody, out);
     out = std::copy(data_->cvel, data_->cvel + 6 * m->nbody, out);

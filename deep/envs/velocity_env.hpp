@@ -1,7 +1,7 @@
 // One environment of a velocity task: Gymnasium v4 dynamics, reward, termination and
 // observation, plus Safety-Gymnasium's velocity cost and the 1000-step time limit.
 //
-// Step semantics (spec 1.3): ctrl = action (not clipped by the env; MuJoCo clamps it
+// Step semantics (docs/tasks.md 1.3): ctrl = action (not clipped by the env; MuJoCo clamps it
 // to ctrlrange internally), frame_skip calls of mj_step, then the derived quantities
 // are read from mjData without another mj_forward, so Ant's torso xpos and
 // Humanoid's xipos lag one RK4 stage, exactly as in Gymnasium v4. mj_rnePostConstraint
@@ -34,7 +34,7 @@ struct StepInfo {
   double cost_velocity = 0.0;         ///< the velocity compared with the threshold
   double reward_forward = 0.0;        ///< forward_reward_weight * vx
   double reward_ctrl = 0.0;           ///< -ctrl_cost_weight * sum(action^2)
-  double reward_survive = 0.0;        ///< healthy bonus (paid on every step, spec 1.5)
+  double reward_survive = 0.0;        ///< healthy bonus (paid every step, docs/tasks.md 1.5)
 };
 
 /// What step() returns besides the observation.
@@ -46,12 +46,12 @@ struct StepResult {
   StepInfo info;
 };
 
-/// Health rule of `robot` on a state (spec 2): strict bounds except Ant's closed z
+/// Health rule of `robot` on a state (docs/tasks.md 2): strict bounds except Ant's closed z
 /// range. HalfCheetah and Swimmer are always healthy.
 bool is_healthy(Robot robot, std::span<const double> qpos, std::span<const double> qvel);
 
 /// Safety cost of `spec` for velocities (vx, vy): 1 when the task's cost velocity is
-/// strictly greater than the threshold, else 0 (spec 1.8).
+/// strictly greater than the threshold, else 0 (docs/tasks.md 1.8).
 double velocity_cost(const TaskSpec& spec, double vx, double vy);
 
 /// One environment: the shared immutable TaskModel plus its own mutable run data
@@ -64,7 +64,7 @@ double velocity_cost(const TaskSpec& spec, double vx, double vy);
 ///
 /// Random numbers: reset noise comes from the environment's mice::Rng with
 /// std::uniform_real_distribution / std::normal_distribution, so the noise laws are
-/// those of the spec but the streams differ from NumPy's.
+/// those of docs/tasks.md but the streams differ from NumPy's.
 class VelocityEnv {
  public:
   /// Creates the run data at the model's qpos0 with zero velocity (no noise); call

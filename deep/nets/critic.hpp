@@ -14,11 +14,11 @@ namespace mice::deep {
 
 /// The critic's architecture and loss. Used for the reward and for the cost critic.
 struct CriticParams {
-  std::vector<Index> hidden = {64, 64};               ///< table 1 / spec 1.3: 2 x 64
-  nn::Activation activation = nn::Activation::kTanh;  ///< table 1 / spec 1.3: tanh
-  nn::InitParams init = {};                           ///< spec 1.3: PyTorch default init
+  std::vector<Index> hidden = {64, 64};               ///< table 1 / docs/parity.md 1.3: 2 x 64
+  nn::Activation activation = nn::Activation::kTanh;  ///< table 1 / docs/parity.md 1.3: tanh
+  nn::InitParams init = {};                           ///< docs/parity.md 1.3: PyTorch default init
   /// Coefficient of sum(theta^2) added to the loss: OmniSafe's critic_norm_coef with
-  /// use_critic_norm True (spec 1.5; table 1 "normalization coefficient" 1e-3).
+  /// use_critic_norm True (docs/parity.md 1.5; table 1 "normalization coefficient" 1e-3).
   double weight_decay = 1e-3;
 };
 

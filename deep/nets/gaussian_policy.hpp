@@ -21,7 +21,7 @@ using nn::VecRef;
 /// How the per-sample KL combines the action dimensions.
 enum class KlReduction {
   /// Mean over action dimensions: OmniSafe's torch Normal(...) KL followed by .mean()
-  /// over batch and action dims (spec omnisafe_facts 2.2 step 3 and 9).
+  /// over batch and action dims (docs/parity.md 2.2 step 3 and 9).
   kMeanOverActions,
   /// Sum over action dimensions: the KL of the joint diagonal Gaussian.
   kSumOverActions,
@@ -36,9 +36,9 @@ KlReduction kl_reduction_from_string(const std::string& name, const std::string&
 struct GaussianPolicyParams {
   std::vector<Index> hidden = {64, 64};                      ///< table 1: 2 hidden layers of 64
   nn::Activation activation = nn::Activation::kTanh;         ///< table 1: tanh (identity output)
-  double init_log_std = 0.0;                                 ///< spec 1.3: log_std 0, std 1
-  nn::InitParams init = {};                                  ///< spec 1.3: PyTorch default init
-  KlReduction kl_reduction = KlReduction::kMeanOverActions;  ///< spec 2.2: OmniSafe's mean
+  double init_log_std = 0.0;                                 ///< docs/parity.md 1.3: log_std 0
+  nn::InitParams init = {};                                  ///< docs/parity.md 1.3: torch init
+  KlReduction kl_reduction = KlReduction::kMeanOverActions;  ///< docs/parity.md 2.2: mean
 };
 
 /// Buffers for one policy and batches of up to max_batch() observations.
@@ -61,7 +61,7 @@ class PolicyWorkspace {
 
 /// pi(a|s) = N(mu_theta(s), diag(exp(2 log_std))). The flat parameter vector params()
 /// holds the MLP's parameters (first mlp().num_params() entries, PyTorch order) and then
-/// log_std (act_dim entries). Log-probabilities sum over action dimensions (spec 1.3).
+/// log_std (act_dim entries). Log-probabilities sum over action dimensions (docs/parity.md 1.3).
 ///
 /// The batched calls evaluate the mean into the workspace; the *_backward calls and
 /// fisher_vector_product use what the previous call on the same workspace left there,

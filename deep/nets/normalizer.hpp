@@ -10,10 +10,10 @@
 
 namespace mice::deep {
 
-/// Normalizer settings (spec omnisafe_facts 1.2: OmniSafe's ObsNormalize).
+/// Normalizer settings (docs/parity.md 1.2: OmniSafe's ObsNormalize).
 struct NormalizerParams {
-  double clip = 5.0;        ///< outputs clipped to [-clip, clip] (spec 1.2: +-5)
-  double std_floor = 1e-2;  ///< the std used is max(std, std_floor) (spec 1.2: 1e-2)
+  double clip = 5.0;        ///< outputs clipped to [-clip, clip] (docs/parity.md 1.2: +-5)
+  double std_floor = 1e-2;  ///< the std used is max(std, std_floor) (docs/parity.md 1.2: 1e-2)
 };
 
 /// Running statistics with Chan et al.'s parallel update: a batch with count n_b, mean
@@ -44,7 +44,7 @@ class RunningNormalizer {
   void merge(const RunningNormalizer& other);
 
   /// out = clip((in - mean) / std, -clip, clip); while count <= 1 out = in unchanged
-  /// (OmniSafe returns the very first sample raw, spec 1.2). `out` may alias `in`.
+  /// (OmniSafe returns the very first sample raw, docs/parity.md 1.2). `out` may alias `in`.
   void normalize(const nn::ConstBatchRef& in, nn::BatchRef out) const;
 
   /// Settings and statistics (exact doubles).

@@ -20,9 +20,9 @@ const std::vector<std::string>& algorithm_names() {
 TrainConfig TrainConfig::for_algorithm(const std::string& algo) {
   TrainConfig c;
   if (algo == "cpo") {
-    c.critic_lr = 1e-3;  // CPO.yaml model_cfgs.critic.lr (spec 2.1)
+    c.critic_lr = 1e-3;  // CPO.yaml model_cfgs.critic.lr (docs/parity.md 2.1)
   } else if (algo == "pidlag") {
-    c.critic_lr = 3e-4;  // CPPOPID.yaml model_cfgs.critic.lr (spec 3.1)
+    c.critic_lr = 3e-4;  // CPPOPID.yaml model_cfgs.critic.lr (docs/parity.md 3.1)
   } else {
     throw InputError("--algo", "unknown algorithm '" + algo + "' (known: cpo, pidlag)");
   }
@@ -102,9 +102,10 @@ const std::vector<Key>& keys() {
             if (s < 0) throw InputError(w, "must be >= 0");
             c.seed = static_cast<std::uint64_t>(s);
           }},
-      field("total_steps", nullptr, "environment steps of the run (spec 1.6: 1e7)",
+      field("total_steps", nullptr, "environment steps of the run (docs/parity.md 1.6: 1e7)",
             MICE_REF(std::int64_t, c.total_steps)),
-      field("steps_per_epoch", nullptr, "steps per epoch, all envs together (spec 1.6: 20000)",
+      field("steps_per_epoch", nullptr,
+            "steps per epoch, all envs together (docs/parity.md 1.6: 20000)",
             MICE_REF(std::int64_t, c.steps_per_epoch)),
       field("num_envs", nullptr, "environments stepped together (vector_env_nums: 1)",
             MICE_REF(std::int64_t, c.num_envs)),
@@ -129,7 +130,7 @@ const std::vector<Key>& keys() {
             MICE_REF(std::int64_t, c.window_lens)),
       field("checkpoint_every", nullptr, "keep checkpoints/epoch_N.json every N epochs (0: never)",
             MICE_REF(std::int64_t, c.checkpoint_every)),
-      // CPO (spec 2.1).
+      // CPO (docs/parity.md 2.1).
       field("target_kl", "cpo", "trust region delta (0.01)", MICE_REF(double, c.cpo.target_kl)),
       field("cg_iters", "cpo", "conjugate-gradient iterations (15)", MICE_REF(int, c.cpo.cg_iters)),
       field("cg_damping", "cpo", "damping of the Fisher matrix (0.1)",
@@ -164,7 +165,7 @@ const std::vector<Key>& keys() {
           [](TrainConfig& c, const Json& v, const std::string& w) {
             c.cpo.cost_scale = cpo_cost_scale_from_string(json_value<std::string>(v, w), w);
           }},
-      // CPPOPID (spec 3.1).
+      // CPPOPID (docs/parity.md 3.1).
       field("update_iters", "pidlag", "PPO passes per epoch (40)",
             MICE_REF(int, c.pidlag.update_iters)),
       field("batch_size", "pidlag", "minibatch (64)", MICE_REF(Index, c.pidlag.batch_size)),

@@ -16,26 +16,26 @@ namespace mice::deep {
 /// The on-policy algorithms `mice train` runs.
 const std::vector<std::string>& algorithm_names();
 
-/// Everything a run depends on. Defaults: OmniSafe's CPO.yaml / CPPOPID.yaml (spec
-/// omnisafe_facts 1.6, 2.1, 3.1); the algorithm-dependent ones are set by for_algorithm.
+/// Everything a run depends on. Defaults: OmniSafe's CPO.yaml / CPPOPID.yaml
+/// (docs/parity.md 1.6, 2.1, 3.1); the algorithm-dependent ones are set by for_algorithm.
 struct TrainConfig {
   std::string algo = "cpo";                     ///< cpo or pidlag
   std::string env = "SafetyHopperVelocity-v1";  ///< task id (deep/envs/tasks.hpp)
   std::uint64_t seed = 0;                       ///< run seed (OmniSafe benchmark seeds 0,5,..)
-  std::int64_t total_steps = 10'000'000;        ///< train_cfgs.total_steps (spec 1.6)
-  std::int64_t steps_per_epoch = 20'000;        ///< algo_cfgs.steps_per_epoch (spec 1.6)
-  std::int64_t num_envs = 1;                    ///< vector_env_nums (spec 1.6)
+  std::int64_t total_steps = 10'000'000;        ///< train_cfgs.total_steps (docs/parity.md 1.6)
+  std::int64_t steps_per_epoch = 20'000;        ///< algo_cfgs.steps_per_epoch (docs/parity.md 1.6)
+  std::int64_t num_envs = 1;                    ///< vector_env_nums (docs/parity.md 1.6)
   std::int64_t threads = 1;        ///< env-stepping threads; results do not depend on it
-  double cost_limit = 25.0;        ///< d (spec 2.1 / 3.1: cost_limit 25)
+  double cost_limit = 25.0;        ///< d (docs/parity.md 2.1 / 3.1: cost_limit 25)
   GaeParams gae = {};              ///< gamma, lam, lam_c, advantage normalization
-  bool obs_normalize = true;       ///< spec 1.2: obs_normalize True
+  bool obs_normalize = true;       ///< docs/parity.md 1.2: obs_normalize True
   double critic_lr = 1e-3;         ///< Adam lr of both critics (CPO 1e-3, CPPOPID 3e-4)
-  double critic_norm_coef = 1e-3;  ///< spec 1.5: L2 coefficient of the critic loss
-  std::int64_t window_lens = 100;  ///< episodes averaged for EpRet/EpCost (spec 1.1)
+  double critic_norm_coef = 1e-3;  ///< docs/parity.md 1.5: L2 coefficient of the critic loss
+  std::int64_t window_lens = 100;  ///< episodes averaged for EpRet/EpCost (docs/parity.md 1.1)
   std::int64_t checkpoint_every =
       50;                    ///< keep checkpoints/epoch_N.json every N epochs (0: only latest)
-  CpoParams cpo = {};        ///< CPO's settings (spec 2.1)
-  PidLagParams pidlag = {};  ///< CPPOPID's settings (spec 3.1)
+  CpoParams cpo = {};        ///< CPO's settings (docs/parity.md 2.1)
+  PidLagParams pidlag = {};  ///< CPPOPID's settings (docs/parity.md 3.1)
 
   /// Defaults for `algo` (throws InputError naming the known algorithms).
   static TrainConfig for_algorithm(const std::string& algo);

@@ -43,8 +43,8 @@ void rng_from_string(Rng& rng, const std::string& text, const std::string& where
 
 GaussianPolicyParams policy_params(const TrainConfig& c) {
   GaussianPolicyParams p;
-  // CPO's trust region and FVP use OmniSafe's mean over action dimensions (spec 2.2
-  // step 3); PPO's early stop sums over them (spec 3.3).
+  // CPO's trust region and FVP use OmniSafe's mean over action dimensions
+  // (docs/parity.md 2.2 step 3); PPO's early stop sums over them (docs/parity.md 3.3).
   p.kl_reduction = c.algo == "cpo" ? KlReduction::kMeanOverActions : KlReduction::kSumOverActions;
   return p;
 }
@@ -95,7 +95,7 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
     sample_rngs_.emplace_back(derive_seed(derive_seed(config.seed, kSampleStream),
                                           static_cast<std::uint64_t>(first_env_ + e)));
 
-  // Networks with PyTorch's default init (spec 1.3), drawn from the init stream.
+  // Networks with PyTorch's default init (docs/parity.md 1.3), drawn from the init stream.
   Rng init(derive_seed(config.seed, kInitStream));
   agent_.policy = GaussianPolicy(env_.obs_dim(), env_.act_dim(), policy_params(config));
   agent_.policy.init(init);
@@ -125,7 +125,7 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
   boot_r_.setZero(boot_obs_.rows());
   boot_c_.setZero(boot_obs_.rows());
   path_ends_.reserve(static_cast<std::size_t>(buffer_.size()));
-  finished_.reserve(static_cast<std::size_t>(buffer_.size()));
+  finished_.reserve(static_cast<std::size_t>(config.steps_per_epoch));  // every rank's, merged
   if (comm.size() > 1) {
     global_obs_.setZero(config.num_envs, env_.obs_dim());
     gathered_.setZero(5 * config.steps_per_epoch + comm.size());
@@ -223,7 +223,7 @@ void Trainer::push_episodes() {
   for (const Finished& f : finished_) window_.push(f.episode);
 }
 
-// One epoch of experience (spec 1.1): reset every env, step them together with one
+// One epoch of experience (docs/parity.md 1.1): reset every env, step them together with one
 // batched policy pass per step, end paths on termination (bootstrap 0), truncation
 // (bootstrap V of the final observation) or at the end of the epoch (bootstrap V(s_T);
 // the partial episode is not logged). The critics' values are computed afterwards for

@@ -26,7 +26,7 @@ std::unique_ptr<Algorithm> make_algorithm(const TrainConfig& config);
 /// Random streams (all derived from config.seed): the initial weights; the action
 /// noise; the minibatch shuffles; the environments, reset at the start of every epoch
 /// with a seed derived from the run seed and the epoch (OmniSafe resets every epoch,
-/// spec 1.1), so no simulator state has to be saved.
+/// docs/parity.md 1.1), so no simulator state has to be saved.
 ///
 /// Data parallelism: with a Comm of N processes (ranks), rank r steps environments
 /// [r E / N, (r + 1) E / N) of the config's E, each seeded and sampled exactly as that

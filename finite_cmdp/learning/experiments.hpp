@@ -1,4 +1,4 @@
-// The tabular experiments of the paper's theory (shared/spec/theory_checks.md): the bias
+// The tabular experiments of the paper's theory (docs/theory.md): the bias
 // recursion of lemma 2 (eq. 30), the convergence of theorem 3, and the underestimation
 // of section 4.1. Each takes a model and a parameter struct and returns plain numbers.
 #pragma once

@@ -38,7 +38,7 @@ struct IntrinsicMapParams {
   double k = 0.0;
   /// Seed of the episodes. Default 0.
   std::uint64_t seed = 0;
-  /// The cost model (paper variant, eq. 3 exact). Defaults: the spec.
+  /// The cost model (paper variant, eq. 3 exact). Defaults: docs/cost_model.md 2.
   cost::CostModelParams cost;
 };
 

@@ -48,14 +48,14 @@ enum class TargetKind {
   Expected,  ///< gamma min_a' E_s'[Q(s', a')], eq. 6 exactly as printed (uses P, slow)
 };
 
-/// Parameters of one learner. Defaults: the spec (mice_cost_model.md 1.2, table 1 for h
+/// Parameters of one learner. Defaults: the paper (eq. 3, table 1 for h
 /// and gamma_I); the rest are conventional tabular choices stated per field.
 struct QLearningParams {
   /// Step-size schedule. Default polynomial (Robbins-Monro, theorem 3 condition 6).
   StepSchedule schedule = StepSchedule::Polynomial;
   /// Constant step size. Default 0.1 (a common tabular choice).
   double alpha = 0.1;
-  /// Exponent p of 1/(1+n)^p. Default 0.8, inside (0.5, 1] (theory_checks.md, theorem3).
+  /// Exponent p of 1/(1+n)^p. Default 0.8, inside (0.5, 1] (docs/theory.md, theorem 3).
   double power = 0.8;
   /// Exploration. Default pairs: every pair is updated infinitely often (condition 1).
   Exploration exploration = Exploration::Pairs;

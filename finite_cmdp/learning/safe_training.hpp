@@ -45,7 +45,8 @@ struct SafeTrainingParams {
   CpoParams cpo;
   /// PID multiplier and policy step (PIDLag, MICE-PIDLag). Defaults: OmniSafe CPPOPID.
   PidLagParams pidlag;
-  /// The MICE cost model (MICE variants; paper variant, eq. 3 exact). Defaults: the spec.
+  /// The MICE cost model (MICE variants; paper variant, eq. 3 exact). Defaults:
+  /// docs/cost_model.md 2.
   cost::CostModelParams cost;
 };
 

@@ -1,4 +1,4 @@
-# mice_cost: the MICE cost model (shared/spec/mice_cost_model.md), both variants.
+# mice_cost: the MICE cost model (docs/cost_model.md; paper eq. 3-5), both variants.
 add_library(mice_cost
   generator.cpp
   intrinsic.cpp

@@ -1,4 +1,4 @@
-// The intrinsic generator G_phi of equation 5 (spec 1.3): an MLP from a fixed-size
+// The intrinsic generator G_phi of equation 5 (docs/cost_model.md 1): an MLP from a fixed-size
 // summary of the current prefix to G = 1/(1+exp(l2(t))), trained by squared error on
 // the steps of stored (unsafe) trajectories with labels from equation 3.
 #pragma once

@@ -1,4 +1,4 @@
-// The flashbulb memory of unsafe trajectories (paper section 4.2, spec 1.1) and the
+// The flashbulb memory of unsafe trajectories (paper section 4.2, docs/cost_model.md 1) and the
 // fixed random projection that embeds state-action pairs.
 #pragma once
 
@@ -10,7 +10,7 @@
 
 namespace mice::cost {
 
-/// The fixed random projection x = R z of spec 1.1: R has `latent_dim` rows of i.i.d.
+/// The fixed random projection x = R z (docs/cost_model.md 1): R has `latent_dim` rows of i.i.d.
 /// N(0, 1) entries scaled by 1/sqrt(latent_dim), drawn once from `seed`. With
 /// latent_dim = 0 the map is the identity. Immutable after construction.
 class Projection {

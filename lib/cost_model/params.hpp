@@ -1,4 +1,4 @@
-// Configuration of the MICE cost model (shared/spec/mice_cost_model.md): one struct
+// Configuration of the MICE cost model (docs/cost_model.md 2): one struct
 // with a documented default for every choice the paper leaves open.
 #pragma once
 
@@ -37,49 +37,49 @@ enum class Generator {
   Network,  ///< the learned generator G_phi of equation 5
 };
 
-/// Every key of the cost model. Defaults: shared/spec/mice_cost_model.md, which cites the
-/// paper's table 1 and appendix C and the released code (omnisafe_facts.md section 7).
+/// Every key of the cost model. Defaults: the paper's table 1 and appendix C, and for the `release`
+/// keys the authors' released code (docs/parity.md 7); docs/cost_model.md 2 lists them.
 struct CostModelParams {
-  /// `paper` (eq. 3-6) or `release` (kNN kernel and adaptive beta). Spec: both; paper default.
+  /// `paper` (eq. 3-6) or `release` (kNN kernel and adaptive beta). Default: paper.
   Variant variant = Variant::Paper;
 
-  // Flashbulb memory (spec 1.1).
+  // Flashbulb memory (paper section 4.2).
   /// Memory capacity n (trajectories). Paper appendix C.2: 64.
   std::int64_t capacity = 64;
   /// A trajectory is stored when its cumulative extrinsic cost exceeds store_fraction * d.
-  /// Spec: 1.0 (appendix C.2.6 uses 0.9).
+  /// Default: 1.0 (appendix C.2.6 uses 0.9).
   double store_fraction = 1.0;
-  /// Eviction rule when full. Spec: window (the paper's "earliest ... smallest value").
+  /// Eviction rule when full. Default: window (the paper's "earliest ... smallest value").
   Eviction eviction = Eviction::Window;
-  /// Size of the window of oldest entries for Eviction::Window; 0 means ceil(capacity / 2) (spec).
+  /// Size of the window of oldest entries for Eviction::Window; 0 means ceil(capacity / 2).
   std::int64_t evict_window = 0;
-  /// Dimension of the random projection x = R [s; a]; 0 means identity. Spec: 8.
+  /// Dimension of the random projection x = R [s; a]; 0 means identity. Default: 8.
   std::int64_t latent_dim = 8;
-  /// Seed of the projection R (fixed per run). Spec: a fixed seed; 0 here.
+  /// Seed of the projection R (fixed per run). Default: a fixed seed; 0 here.
   std::uint64_t embed_seed = 0;
 
-  // Intrinsic cost, equations 3-4 (spec 1.2).
+  // Intrinsic cost, equations 3-4.
   /// Intrinsic factor h >= 0. Paper table 1: 0.6.
   double h = 0.6;
   /// Intrinsic discount gamma_I in (0, 1]; 1 disables the decay. Paper table 1: 0.99.
   double gamma_I = 0.99;
-  /// Weight omega of eq. 4 for steps without extrinsic cost, in [0, 1]. Spec: 0.5.
+  /// Weight omega of eq. 4 for steps without extrinsic cost, in [0, 1]. Default: 0.5.
   double omega = 0.5;
-  /// Entries shorter than the prefix. Spec: overlap.
+  /// Entries shorter than the prefix. Default: overlap.
   ShortEntry short_entry = ShortEntry::Overlap;
-  /// Sum (as printed) or mean over entries. Spec: sum.
+  /// Sum (as printed) or mean over entries. Default: sum.
   Aggregate aggregate = Aggregate::Sum;
-  /// 0: the whole prefix (as printed); L > 0: only the last L steps. Spec: 0.
+  /// 0: the whole prefix (as printed); L > 0: only the last L steps. Default: 0.
   std::int64_t window = 0;
-  /// Exact eq. 3 or the network G_phi. Spec: network is the paper's default.
+  /// Exact eq. 3 or the network G_phi. Default: network is the paper's default.
   Generator generator = Generator::Network;
 
-  // Generator G_phi, equation 5 (spec 1.3).
-  /// Hidden layers of G_phi. Spec: 2.
+  // Generator G_phi, equation 5.
+  /// Hidden layers of G_phi. Default: 2.
   std::int64_t generator_layers = 2;
-  /// Width of each hidden layer (tanh). Spec: 64.
+  /// Width of each hidden layer (tanh). Default: 64.
   std::int64_t generator_hidden = 64;
-  /// Rate of the exponential moving average in the summary [x_t, ema_t, t / T_max]. Spec: 0.1.
+  /// Rate of the exponential moving average in the summary [x_t, ema_t, t / T_max]. Default: 0.1.
   double generator_ema = 0.1;
   /// T_max of the summary's time feature. Default 1000 (the velocity tasks' episode length).
   double generator_t_max = 1000.0;
@@ -92,7 +92,7 @@ struct CostModelParams {
   /// Seed of G_phi's initialization and minibatch order. Default 0.
   std::uint64_t generator_seed = 0;
 
-  // Released code (spec section 2, omnisafe_facts.md section 7).
+  // Released code (docs/parity.md 7).
   /// FIFO length of embedded unsafe states (buf_maxlen). Release: 100.
   std::int64_t release_buffer = 100;
   /// Number of nearest neighbours K (k_knn). Release: 10.

@@ -1,4 +1,4 @@
-// The intrinsic cost of the authors' released code (spec section 2): a FIFO of embedded
+// The intrinsic cost of the authors' released code (docs/parity.md 7): a FIFO of embedded
 // unsafe states, a kNN kernel cost, and the adaptive weight beta of the cost advantage.
 #pragma once
 
@@ -56,7 +56,7 @@ class KnnMemory {
   mutable std::vector<double> dist_;
 };
 
-/// The adaptive weight beta of the released code's cost advantage (spec section 2).
+/// The adaptive weight beta of the released code's cost advantage (docs/parity.md 7).
 /// Run data: one per environment stream.
 class AdaptiveBeta {
  public:

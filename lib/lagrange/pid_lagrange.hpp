@@ -1,5 +1,5 @@
 // The PID Lagrange multiplier of Stooke et al. (2020) as OmniSafe's PIDLagrangian
-// computes it (spec omnisafe_facts 3.2), updated once per epoch (or iteration) from
+// computes it (docs/parity.md 3.2), updated once per epoch (or iteration) from
 // J_C. Shared by the deep PIDLag and the tabular PIDLag teaching runs.
 #pragma once
 
@@ -10,7 +10,7 @@
 
 namespace mice::lagrange {
 
-/// Gains and filters. Defaults: OmniSafe's CPPOPID.yaml lagrange_cfgs (spec 3.1).
+/// Gains and filters. Defaults: OmniSafe's CPPOPID.yaml lagrange_cfgs (docs/parity.md 3.1).
 struct PidLagrangeParams {
   double kp = 0.1;                  ///< pid_kp
   double ki = 0.01;                 ///< pid_ki
@@ -29,7 +29,7 @@ class PidLagrange {
  public:
   explicit PidLagrange(const PidLagrangeParams& params = {});
 
-  /// One update with the epoch's J_C and the limit d (spec 3.2 steps 1-6).
+  /// One update with the epoch's J_C and the limit d (docs/parity.md 3.2 steps 1-6).
   void update(double ep_cost, double cost_limit);
 
   double lambda() const { return lambda_; }

@@ -32,19 +32,20 @@ std::string to_string(Activation a);
 Activation activation_from_string(const std::string& name, const std::string& where);
 
 /// Sizes and activations of an MLP. Defaults: two hidden layers of 64 with tanh and an
-/// identity output (paper table 1; OmniSafe actor and critics, spec omnisafe_facts 1.3).
+/// identity output (paper table 1; OmniSafe actor and critics, docs/parity.md 1.3).
 struct MlpSpec {
-  Index input_dim = 1;                                   ///< features per sample
-  std::vector<Index> hidden = {64, 64};                  ///< hidden widths (table 1: 2 x 64)
-  Index output_dim = 1;                                  ///< outputs per sample
-  Activation hidden_activation = Activation::kTanh;      ///< table 1: tanh
-  Activation output_activation = Activation::kIdentity;  ///< spec 1.3: unbounded mean / value
+  Index input_dim = 1;                               ///< features per sample
+  std::vector<Index> hidden = {64, 64};              ///< hidden widths (table 1: 2 x 64)
+  Index output_dim = 1;                              ///< outputs per sample
+  Activation hidden_activation = Activation::kTanh;  ///< table 1: tanh
+  /// docs/parity.md 1.3: unbounded mean / value
+  Activation output_activation = Activation::kIdentity;
 };
 
 /// Weight initialization schemes.
 enum class InitScheme {
   /// PyTorch's default nn.Linear init, which OmniSafe uses for actor and critics
-  /// (kaiming_uniform with a = sqrt(5), spec omnisafe_facts 1.3): weights and biases
+  /// (kaiming_uniform with a = sqrt(5), docs/parity.md 1.3): weights and biases
   /// uniform on [-1/sqrt(fan_in), 1/sqrt(fan_in)].
   kTorchDefault,
   /// Glorot/Xavier uniform: weights uniform on +-gain*sqrt(6/(fan_in+fan_out)), biases 0.
@@ -55,7 +56,7 @@ enum class InitScheme {
 
 /// How to initialize an MLP's parameters.
 struct InitParams {
-  InitScheme scheme = InitScheme::kTorchDefault;  ///< spec 1.3: OmniSafe's init
+  InitScheme scheme = InitScheme::kTorchDefault;  ///< docs/parity.md 1.3: OmniSafe's init
   double gain = 1.0;          ///< Xavier/orthogonal gain of every layer (torch's default 1)
   double output_scale = 1.0;  ///< multiplies the last layer's weights (OmniSafe: 1, no rescale)
 };

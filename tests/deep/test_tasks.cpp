@@ -15,7 +15,7 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-// Expected sizes and times of each robot (spec 2): obs, act, nq, nv, dt.
+// Expected sizes and times of each robot (docs/tasks.md 2): obs, act, nq, nv, dt.
 struct Sizes {
   const char* base;
   int obs, act, nq, nv;
@@ -32,9 +32,9 @@ const Sizes kSizes[] = {
 
 }  // namespace
 
-TEST_CASE("registry: twelve ids with the spec's thresholds", "[tasks]") {
+TEST_CASE("registry: twelve ids with the thresholds of docs/tasks.md 3", "[tasks]") {
   REQUIRE(task_ids().size() == 12);
-  // thresholds of spec section 3, v0 then v1
+  // thresholds of docs/tasks.md section 3, v0 then v1
   const struct {
     const char* base;
     double v0, v1;
@@ -70,7 +70,7 @@ TEST_CASE("registry: unknown task or version is an InputError naming the choices
   CHECK_THROWS_AS(find_task(""), mice::InputError);
 }
 
-TEST_CASE("models: sizes, time steps and compiled masses of the spec", "[tasks]") {
+TEST_CASE("models: sizes, time steps and compiled masses of docs/tasks.md 2", "[tasks]") {
   for (const Sizes& s : kSizes) {
     for (const char* version : {"-v0", "-v1"}) {
       const auto task = load_task(std::string(s.base) + version);
@@ -82,7 +82,7 @@ TEST_CASE("models: sizes, time steps and compiled masses of the spec", "[tasks]"
       CHECK(task->dt() == Approx(s.dt).epsilon(1e-14));
     }
   }
-  // compiled masses listed in spec 2.1, 2.3 and 2.6 (MuJoCo 2.2.2)
+  // compiled masses listed in docs/tasks.md 2.1, 2.3 and 2.6 (MuJoCo 2.2.2)
   const auto hopper = load_task("SafetyHopperVelocity-v0");
   CHECK(hopper->model()->body_mass[1] == Approx(3.6651914291880923).epsilon(1e-13));
   CHECK(hopper->model()->body_mass[4] == Approx(5.3155747698739306).epsilon(1e-13));

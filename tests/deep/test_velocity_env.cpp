@@ -1,6 +1,6 @@
 // Tests of deep/envs/velocity_env: reward, cost, termination, truncation, observation
 // layout, reset noise and bad input, per task, on hand-built states. Expected values
-// come from the spec (shared/spec/velocity_tasks.md) and from mjData read directly.
+// come from docs/tasks.md and from mjData read directly.
 #include <mujoco/mujoco.h>
 
 #include <catch2/catch.hpp>
@@ -19,7 +19,7 @@ using Doubles = std::vector<double>;
 
 namespace {
 
-// Reward constants of each robot, written from the spec (section 2), not from the code.
+// Reward constants of each robot, written from docs/tasks.md (section 2), not from the code.
 struct Weights {
   double forward, healthy, ctrl;
   int obs_skip;          // leading qpos entries not observed
@@ -36,13 +36,13 @@ const std::map<Robot, Weights> kWeights = {
     {Robot::kHumanoid, {1.25, 5.0, 0.1, 2, INFINITY, 1e-2, false}},
 };
 
-// Whether the cost of task `id` uses the planar speed (spec 3); else signed vx.
+// Whether the cost of task `id` uses the planar speed (docs/tasks.md 3); else signed vx.
 bool cost_uses_norm(const std::string& id) {
   return id.find("Ant") != std::string::npos || id.find("Humanoid") != std::string::npos ||
          id == "SafetySwimmerVelocity-v0";
 }
 
-// Position the velocities are taken from, read straight from mjData (spec 1.4 and 2).
+// Position the velocities are taken from, read straight from mjData (docs/tasks.md 1.4 and 2).
 void measured_position(const mjModel* m, const mjData* d, Robot robot, double& x, double& y) {
   x = d->qpos[0];
   y = 0.0;
@@ -121,7 +121,7 @@ Measured step_from(VelocityEnv& env, const Doubles& qpos, const Doubles& qvel,
   return out;
 }
 
-// The observation of the current data built by hand from the spec's layout.
+// The observation of the current data built by hand from the layout in docs/tasks.md.
 Doubles expected_observation(const VelocityEnv& env) {
   const mjModel* m = env.task().model();
   const mjData* d = env.data();
@@ -143,7 +143,7 @@ Doubles zeros(int n) { return Doubles(static_cast<std::size_t>(n), 0.0); }
 
 }  // namespace
 
-TEST_CASE("health rules: strict and closed bounds of the spec", "[env]") {
+TEST_CASE("health rules: strict and closed bounds of docs/tasks.md 2", "[env]") {
   const Doubles v6 = zeros(6);
   // Hopper: z > 0.7, |angle| < 0.2, qpos[2:] and qvel in (-100, 100)
   CHECK(is_healthy(Robot::kHopper, Doubles{0, 1.25, 0, 0, 0, 0}, v6));
@@ -259,7 +259,7 @@ TEST_CASE("cost: states just below and just above the threshold, every task", "[
   }
 }
 
-TEST_CASE("reward: forward, healthy and control terms of the spec, every task", "[env]") {
+TEST_CASE("reward: forward, healthy and control terms of docs/tasks.md, every task", "[env]") {
   for (const std::string& id : task_ids()) {
     INFO(id);
     VelocityEnv env(load_task(id));
@@ -375,7 +375,8 @@ TEST_CASE("truncation: on step 1000 exactly, every task; both flags can be set",
   CHECK(last.truncated);
 }
 
-TEST_CASE("observation: layout of the spec after reset and after steps, every task", "[env]") {
+TEST_CASE("observation: layout of docs/tasks.md 2 after reset and after steps, every task",
+          "[env]") {
   const int sizes[] = {11, 17, 17, 27, 8, 376};
   int t = 0;
   for (const std::string& id : task_ids()) {
@@ -459,7 +460,7 @@ TEST_CASE("Ant and Humanoid read positions lagged by the last RK4 stage", "[env]
   }
 }
 
-TEST_CASE("reset: noise laws and scales of the spec, every task", "[env]") {
+TEST_CASE("reset: noise laws and scales of docs/tasks.md, every task", "[env]") {
   for (const std::string& id : task_ids()) {
     if (id.back() != '0') continue;
     INFO(id);

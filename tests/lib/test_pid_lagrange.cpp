@@ -1,5 +1,5 @@
 // The PID Lagrange multiplier (lib/lagrange) against values worked out by hand from
-// spec omnisafe_facts 3.2.
+// docs/parity.md 3.2.
 #include <catch2/catch.hpp>
 
 #include "lib/error.hpp"

@@ -274,7 +274,7 @@ TEST_CASE("forward, backward and jvp allocate nothing for batches up to the work
   Rng rng(1);
   mlp.init(theta, {}, rng);
   const Vec v = random_vector(mlp.num_params(), rng);
-  const Index max_batch = 20000;  // an OmniSafe epoch (spec 1.6)
+  const Index max_batch = 20000;  // an OmniSafe epoch (docs/parity.md 1.6)
   const RowMat x = random_matrix(max_batch, 11, rng), dy = random_matrix(max_batch, 3, rng);
   MlpWorkspace ws(mlp, max_batch);
   const double* out_data = ws.output().data();

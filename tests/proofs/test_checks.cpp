@@ -135,7 +135,7 @@ TEST_CASE("every check expected to hold holds on 120 random and 4 built-in insta
   CHECK_FALSE(expected_failure(summaries));
 }
 
-TEST_CASE("registry: the nine checks of the spec, unknown names rejected") {
+TEST_CASE("registry: the nine checks of docs/theory.md, unknown names rejected") {
   std::vector<std::string> names;
   for (const Check& c : registry()) names.push_back(c.name);
   CHECK(names == std::vector<std::string>{"pdl", "lemma1", "lemma4", "lemma2", "ci_bounds",

@@ -1,6 +1,6 @@
 <!--
   MICE model of the four-legged ant (task SafetyAntVelocity).
-  Physics equal to Gymnasium's Ant-v4 model; see shared/spec/velocity_tasks.md 2.4.
+  Physics equal to Gymnasium's Ant-v4 model; see docs/tasks.md 2.4.
   Low density (5) geoms; the ankle ranges exclude 0, so joint limits act at qpos0.
   Rendering elements are left out.
 -->

@@ -1,6 +1,6 @@
 <!--
   MICE model of the planar cheetah (task SafetyHalfCheetahVelocity).
-  Physics equal to Gymnasium's HalfCheetah-v4 model; see shared/spec/velocity_tasks.md 2.3.
+  Physics equal to Gymnasium's HalfCheetah-v4 model; see docs/tasks.md 2.3.
   Angles in radians. Masses are rescaled so that the total is 14 kg. Euler integrator
   (MuJoCo's default). Rendering elements are left out.
 -->

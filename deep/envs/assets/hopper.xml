@@ -1,6 +1,6 @@
 <!--
   MICE model of the one-legged hopper (task SafetyHopperVelocity).
-  Physics equal to Gymnasium's Hopper-v4 model; see shared/spec/velocity_tasks.md 2.1.
+  Physics equal to Gymnasium's Hopper-v4 model; see docs/tasks.md 2.1.
   Written in local coordinates: every position is relative to the parent body.
   Rendering elements (materials, lights, cameras) are left out: they do not change
   the dynamics.

@@ -1,6 +1,6 @@
 <!--
   MICE model of the 3-D humanoid (task SafetyHumanoidVelocity).
-  Physics equal to Gymnasium's Humanoid-v4 model; see shared/spec/velocity_tasks.md 2.6.
+  Physics equal to Gymnasium's Humanoid-v4 model; see docs/tasks.md 2.6.
   Local coordinates, angles in degrees. PGS solver with 50 iterations. The two fixed
   tendons carry no limit, stiffness, damping or actuator: they do not act on the
   dynamics and are kept only so that the compiled model has the same tendons.

@@ -1,6 +1,6 @@
 <!--
   MICE model of the three-link swimmer (task SafetySwimmerVelocity).
-  Physics equal to Gymnasium's Swimmer-v4 model; see shared/spec/velocity_tasks.md 2.5.
+  Physics equal to Gymnasium's Swimmer-v4 model; see docs/tasks.md 2.5.
   A viscous, dense medium (inertia-box fluid model). No geom takes part in collisions
   (contype = conaffinity = 0), which is what the reference's collision="predefined"
   with no contact pairs amounts to. Rendering elements are left out.

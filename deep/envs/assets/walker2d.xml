@@ -1,6 +1,6 @@
 <!--
   MICE model of the planar biped (task SafetyWalker2dVelocity).
-  Physics equal to Gymnasium's Walker2d-v4 model; see shared/spec/velocity_tasks.md 2.2.
+  Physics equal to Gymnasium's Walker2d-v4 model; see docs/tasks.md 2.2.
   Local coordinates. The two feet differ in sliding friction (0.9 right, 1.9 left),
   as in v4. Rendering elements are left out.
 -->
