@@ -44,7 +44,7 @@ struct TrainArgs {
 // The configuration: algorithm defaults, then the config file, then the flags, then
 // key=value in the order given.
 TrainConfig resolve(const TrainArgs& a) {
-  if (a.algo.empty()) throw InputError("--algo", "required (known: cpo, pidlag)");
+  if (a.algo.empty()) throw InputError("--algo", "required (known: " + algorithm_list() + ")");
   TrainConfig c = TrainConfig::for_algorithm(a.algo);
   if (!a.config_file.empty()) apply_json(c, read_json_file(a.config_file), a.config_file);
   if (!a.env.empty()) set_key(c, "env", a.env, "--env");
@@ -104,7 +104,7 @@ void add_train(CLI::App& root, Action& action) {
   auto a = std::make_shared<TrainArgs>();
   CLI::App* cmd = root.add_subcommand(
       "train", "train CPO or PIDLag on a velocity task (run directory, progress.csv, checkpoints)");
-  cmd->add_option("--algo", a->algo, "cpo or pidlag");
+  cmd->add_option("--algo", a->algo, algorithm_list());
   cmd->add_option("--env", a->env, "task id (default SafetyHopperVelocity-v1)");
   add_integer(cmd, "--steps", a->steps, std::int64_t{1}, kMaxSteps,
               "total environment steps (default 1e7)");

@@ -43,7 +43,7 @@ void add_train_bench(CLI::App& root, Action& action) {
     bool json = false;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("--algo", a->algo, "algorithm (cpo, pidlag)")->capture_default_str();
+  cmd->add_option("--algo", a->algo, "algorithm (" + algorithm_list() + ")")->capture_default_str();
   cmd->add_option("--env", a->env, "task id")->capture_default_str();
   constexpr Index kMax = Index{1} << 53;
   add_integer(cmd, "--steps", a->steps, Index{1}, kMax,

@@ -3,6 +3,10 @@
 
 #include <cstdint>
 #include <random>
+#include <sstream>
+#include <string>
+
+#include "lib/error.hpp"
 
 namespace mice {
 
@@ -16,6 +20,22 @@ inline std::uint64_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
   return z ^ (z >> 31);
+}
+
+/// The engine's complete state as text (the standard's stream format), for checkpoints.
+inline std::string rng_to_string(const Rng& rng) {
+  std::ostringstream out;
+  out << rng;
+  return out.str();
+}
+
+/// Restores what rng_to_string wrote; throws InputError naming `where` otherwise.
+inline Rng rng_from_string(const std::string& text, const std::string& where) {
+  std::istringstream in(text);
+  Rng r;
+  in >> r;
+  if (in.fail()) throw InputError(where, "not a random-engine state");
+  return r;
 }
 
 }  // namespace mice

@@ -13,7 +13,8 @@ RolloutBuffer::RolloutBuffer(Index num_envs, Index steps_per_env, Index obs_dim,
   const Index n = size();
   obs_.resize(n, obs_dim);
   act_.resize(n, act_dim);
-  for (Vec* v : {&logp_, &rew_, &cost_, &val_r_, &val_c_, &adv_r_, &adv_c_, &ret_r_, &ret_c_})
+  for (Vec* v : {&logp_, &rew_, &cost_, &val_r_, &val_c_, &adv_r_, &adv_c_, &ret_r_, &ret_c_,
+                 &intr_, &cost_ei_})
     v->setZero(n);
   path_start_.assign(static_cast<std::size_t>(num_envs), 0);
 }
@@ -53,7 +54,14 @@ void RolloutBuffer::finish_path(Index e, Index t_end, double last_value_r, doubl
   const auto ue = static_cast<std::size_t>(e);
   const Index begin = row(e, path_start_[ue]), end = row(e, t_end) + 1;
   gae(rew_, val_r_, begin, end, last_value_r, params.gamma, params.lam, adv_r_, ret_r_);
-  gae(cost_, val_c_, begin, end, last_value_c, params.gamma, params.lam_c, adv_c_, ret_c_);
+  if (use_intrinsic_) {
+    // Eq. 19: the cost GAE on c^E + c^I.
+    cost_ei_.segment(begin, end - begin) =
+        cost_.segment(begin, end - begin) + intr_.segment(begin, end - begin);
+    gae(cost_ei_, val_c_, begin, end, last_value_c, params.gamma, params.lam_c, adv_c_, ret_c_);
+  } else {
+    gae(cost_, val_c_, begin, end, last_value_c, params.gamma, params.lam_c, adv_c_, ret_c_);
+  }
   path_start_[ue] = t_end + 1;
 }
 

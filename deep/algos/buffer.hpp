@@ -56,9 +56,17 @@ class RolloutBuffer {
   Vec& values_r() { return val_r_; }
   Vec& values_c() { return val_c_; }
 
+  /// Whether the cost GAE adds intrinsic() to the extrinsic cost (MICE, eq. 19). Off by
+  /// default: the cost GAE runs on costs() alone.
+  void use_intrinsic(bool on) { use_intrinsic_ = on; }
+  /// The per-row intrinsic term of the cost GAE (size() rows, zero until written):
+  /// delta^EI_t = c^E_t + intrinsic_t + gamma V_C(s_{t+1}) - V_C(s_t).
+  Vec& intrinsic() { return intr_; }
+  const Vec& intrinsic() const { return intr_; }
+
   /// Ends the open path of environment e after step `t_end` (inclusive): computes the
   /// GAE advantages and the TD(lambda) targets A + V over the path, bootstrapping with
-  /// last_value_r / last_value_c.
+  /// last_value_r / last_value_c (the cost series is c^E + intrinsic with use_intrinsic).
   void finish_path(Index e, Index t_end, double last_value_r, double last_value_c,
                    const GaeParams& params);
 
@@ -88,6 +96,8 @@ class RolloutBuffer {
   Index num_envs_ = 0, steps_ = 0;
   RowMat obs_, act_;
   Vec logp_, rew_, cost_, val_r_, val_c_, adv_r_, adv_c_, ret_r_, ret_c_;
+  Vec intr_, cost_ei_;  // intrinsic term and c^E + intrinsic (MICE)
+  bool use_intrinsic_ = false;
   std::vector<Index> path_start_;  // first step of the open path of each environment
 };
 

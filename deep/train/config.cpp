@@ -12,21 +12,11 @@
 
 namespace mice::deep {
 
-const std::vector<std::string>& algorithm_names() {
-  static const std::vector<std::string> names = {"cpo", "pidlag"};
-  return names;
-}
-
 TrainConfig TrainConfig::for_algorithm(const std::string& algo) {
   TrainConfig c;
-  if (algo == "cpo") {
-    c.critic_lr = 1e-3;  // CPO.yaml model_cfgs.critic.lr (docs/parity.md 2.1)
-  } else if (algo == "pidlag") {
-    c.critic_lr = 3e-4;  // CPPOPID.yaml model_cfgs.critic.lr (docs/parity.md 3.1)
-  } else {
-    throw InputError("--algo", "unknown algorithm '" + algo + "' (known: cpo, pidlag)");
-  }
-  c.algo = algo;
+  const AlgorithmInfo& info = find_algorithm(algo);
+  c.critic_lr = info.critic_lr;
+  c.algo = info.name;
   return c;
 }
 
@@ -35,10 +25,13 @@ namespace {
 // ---- The key table: name, type, which algorithm, meaning, and where the value lives.
 enum class Type { kInt, kDouble, kBool, kString };
 
+// Which algorithms a key belongs to.
+enum class Group { kAll, kCpo, kPidLag, kMice };
+
 struct Key {
-  const char* name;
+  std::string name;
   Type type;
-  const char* algo;  // nullptr: every algorithm
+  Group group;
   const char* doc;
   std::function<Json(const TrainConfig&)> get;
   std::function<void(TrainConfig&, const Json&, const std::string&)> set;
@@ -78,10 +71,10 @@ constexpr Type type_of() {
 
 // A key stored directly in a field of the config.
 template <typename T>
-Key field(const char* name, const char* algo, const char* doc, T& (*ref)(TrainConfig&)) {
+Key field(const char* name, Group group, const char* doc, T& (*ref)(TrainConfig&)) {
   return Key{name,
              type_of<T>(),
-             algo,
+             group,
              doc,
              [ref](const TrainConfig& c) { return Json(ref(const_cast<TrainConfig&>(c))); },
              [ref](TrainConfig& c, const Json& v, const std::string& where) {
@@ -94,71 +87,77 @@ Key field(const char* name, const char* algo, const char* doc, T& (*ref)(TrainCo
 const std::vector<Key>& keys() {
   static const std::vector<Key> table = {
       // Run and environment.
-      field("env", nullptr, "task id, e.g. SafetyHopperVelocity-v1", MICE_REF(std::string, c.env)),
-      Key{"seed", Type::kInt, nullptr, "run seed",
+      field("env", Group::kAll, "task id, e.g. SafetyHopperVelocity-v1",
+            MICE_REF(std::string, c.env)),
+      Key{"seed", Type::kInt, Group::kAll, "run seed",
           [](const TrainConfig& c) { return Json(c.seed); },
           [](TrainConfig& c, const Json& v, const std::string& w) {
             const auto s = json_value<std::int64_t>(v, w);
             if (s < 0) throw InputError(w, "must be >= 0");
             c.seed = static_cast<std::uint64_t>(s);
           }},
-      field("total_steps", nullptr, "environment steps of the run (docs/parity.md 1.6: 1e7)",
+      field("total_steps", Group::kAll, "environment steps of the run (docs/parity.md 1.6: 1e7)",
             MICE_REF(std::int64_t, c.total_steps)),
-      field("steps_per_epoch", nullptr,
+      field("steps_per_epoch", Group::kAll,
             "steps per epoch, all envs together (docs/parity.md 1.6: 20000)",
             MICE_REF(std::int64_t, c.steps_per_epoch)),
-      field("num_envs", nullptr, "environments stepped together (vector_env_nums: 1)",
+      field("num_envs", Group::kAll, "environments stepped together (vector_env_nums: 1)",
             MICE_REF(std::int64_t, c.num_envs)),
-      field("threads", nullptr, "threads stepping them; results do not depend on it",
+      field("threads", Group::kAll, "threads stepping them; results do not depend on it",
             MICE_REF(std::int64_t, c.threads)),
-      field("cost_limit", nullptr, "the constraint threshold d (25)",
+      field("cost_limit", Group::kAll, "the constraint threshold d (25)",
             MICE_REF(double, c.cost_limit)),
-      field("gamma", nullptr, "discount of reward and cost (0.99)", MICE_REF(double, c.gae.gamma)),
-      field("lam", nullptr, "GAE lambda, reward (0.95)", MICE_REF(double, c.gae.lam)),
-      field("lam_c", nullptr, "GAE lambda, cost (0.95)", MICE_REF(double, c.gae.lam_c)),
-      field("standardized_rew_adv", nullptr, "standardize the reward advantage (true)",
+      field("gamma", Group::kAll, "discount of reward and cost (0.99)",
+            MICE_REF(double, c.gae.gamma)),
+      field("lam", Group::kAll, "GAE lambda, reward (0.95)", MICE_REF(double, c.gae.lam)),
+      field("lam_c", Group::kAll, "GAE lambda, cost (0.95)", MICE_REF(double, c.gae.lam_c)),
+      field("standardized_rew_adv", Group::kAll, "standardize the reward advantage (true)",
             MICE_REF(bool, c.gae.standardize_reward_adv)),
-      field("standardized_cost_adv", nullptr, "centre the cost advantage (true)",
+      field("standardized_cost_adv", Group::kAll, "centre the cost advantage (true)",
             MICE_REF(bool, c.gae.center_cost_adv)),
-      field("obs_normalize", nullptr, "running observation normalization (true)",
+      field("obs_normalize", Group::kAll, "running observation normalization (true)",
             MICE_REF(bool, c.obs_normalize)),
-      field("critic_lr", nullptr, "Adam lr of the critics (CPO 1e-3, CPPOPID 3e-4)",
+      field("critic_lr", Group::kAll, "Adam lr of the critics (CPO 1e-3, CPPOPID 3e-4)",
             MICE_REF(double, c.critic_lr)),
-      field("critic_norm_coef", nullptr, "L2 coefficient of the critic loss (1e-3)",
+      field("critic_norm_coef", Group::kAll, "L2 coefficient of the critic loss (1e-3)",
             MICE_REF(double, c.critic_norm_coef)),
-      field("window_lens", nullptr, "episodes in the EpRet/EpCost window (100)",
+      field("window_lens", Group::kAll, "episodes in the EpRet/EpCost window (100)",
             MICE_REF(std::int64_t, c.window_lens)),
-      field("checkpoint_every", nullptr, "keep checkpoints/epoch_N.json every N epochs (0: never)",
+      field("checkpoint_every", Group::kAll,
+            "keep checkpoints/epoch_N.json every N epochs (0: never)",
             MICE_REF(std::int64_t, c.checkpoint_every)),
       // CPO (docs/parity.md 2.1).
-      field("target_kl", "cpo", "trust region delta (0.01)", MICE_REF(double, c.cpo.target_kl)),
-      field("cg_iters", "cpo", "conjugate-gradient iterations (15)", MICE_REF(int, c.cpo.cg_iters)),
-      field("cg_damping", "cpo", "damping of the Fisher matrix (0.1)",
+      field("target_kl", Group::kCpo, "trust region delta (0.01)",
+            MICE_REF(double, c.cpo.target_kl)),
+      field("cg_iters", Group::kCpo, "conjugate-gradient iterations (15)",
+            MICE_REF(int, c.cpo.cg_iters)),
+      field("cg_damping", Group::kCpo, "damping of the Fisher matrix (0.1)",
             MICE_REF(double, c.cpo.cg_damping)),
-      field("line_search_steps", "cpo", "backtracking trials (20)",
+      field("line_search_steps", Group::kCpo, "backtracking trials (20)",
             MICE_REF(int, c.cpo.line_search_steps)),
-      field("line_search_decay", "cpo", "step shrink per trial (0.8)",
+      field("line_search_decay", Group::kCpo, "step shrink per trial (0.8)",
             MICE_REF(double, c.cpo.line_search_decay)),
-      field("update_iters", "cpo", "critic passes per epoch (10)",
+      field("update_iters", Group::kCpo, "critic passes per epoch (10)",
             MICE_REF(int, c.cpo.critic_iters)),
-      field("batch_size", "cpo", "critic minibatch (128)", MICE_REF(Index, c.cpo.critic_batch)),
-      field("max_grad_norm", "cpo", "critic gradient clip (40)",
+      field("batch_size", Group::kCpo, "critic minibatch (128)",
+            MICE_REF(Index, c.cpo.critic_batch)),
+      field("max_grad_norm", Group::kCpo, "critic gradient clip (40)",
             MICE_REF(double, c.cpo.max_grad_norm)),
-      Key{"cpo_projection", Type::kString, "cpo",
+      Key{"cpo_projection", Type::kString, Group::kCpo,
           "empty clamp interval: exclude_empty (default, correct), torch_clamp (OmniSafe), "
           "lower_end (safety-starter-agents)",
           [](const TrainConfig& c) { return Json(to_string(c.cpo.projection)); },
           [](TrainConfig& c, const Json& v, const std::string& w) {
             c.cpo.projection = cpo_projection_from_string(json_value<std::string>(v, w), w);
           }},
-      Key{"cpo_dual", Type::kString, "cpo",
+      Key{"cpo_dual", Type::kString, Group::kCpo,
           "sign of r in the dual: exact (default, the dual of the linearized problem) or "
           "omnisafe (OmniSafe's r, see docs/deep.md)",
           [](const TrainConfig& c) { return Json(to_string(c.cpo.dual)); },
           [](TrainConfig& c, const Json& v, const std::string& w) {
             c.cpo.dual = cpo_dual_form_from_string(json_value<std::string>(v, w), w);
           }},
-      Key{"cpo_cost_scale", Type::kString, "cpo",
+      Key{"cpo_cost_scale", Type::kString, Group::kCpo,
           "constraint value c: episode (J_C - d, OmniSafe, default) or per_step "
           "((J_C - d) / EpLen, safety-starter-agents)",
           [](const TrainConfig& c) { return Json(to_string(c.cpo.cost_scale)); },
@@ -166,50 +165,125 @@ const std::vector<Key>& keys() {
             c.cpo.cost_scale = cpo_cost_scale_from_string(json_value<std::string>(v, w), w);
           }},
       // CPPOPID (docs/parity.md 3.1).
-      field("update_iters", "pidlag", "PPO passes per epoch (40)",
+      field("update_iters", Group::kPidLag, "PPO passes per epoch (40)",
             MICE_REF(int, c.pidlag.update_iters)),
-      field("batch_size", "pidlag", "minibatch (64)", MICE_REF(Index, c.pidlag.batch_size)),
-      field("clip", "pidlag", "PPO ratio clip (0.2)", MICE_REF(double, c.pidlag.clip)),
-      field("target_kl", "pidlag", "KL early-stop threshold (0.02)",
+      field("batch_size", Group::kPidLag, "minibatch (64)", MICE_REF(Index, c.pidlag.batch_size)),
+      field("clip", Group::kPidLag, "PPO ratio clip (0.2)", MICE_REF(double, c.pidlag.clip)),
+      field("target_kl", Group::kPidLag, "KL early-stop threshold (0.02)",
             MICE_REF(double, c.pidlag.target_kl)),
-      field("kl_early_stop", "pidlag", "stop the epoch's passes when KL > target_kl (true)",
+      field("kl_early_stop", Group::kPidLag, "stop the epoch's passes when KL > target_kl (true)",
             MICE_REF(bool, c.pidlag.kl_early_stop)),
-      field("entropy_coef", "pidlag", "entropy bonus (0)", MICE_REF(double, c.pidlag.entropy_coef)),
-      field("max_grad_norm", "pidlag", "actor and critic gradient clip (40)",
+      field("entropy_coef", Group::kPidLag, "entropy bonus (0)",
+            MICE_REF(double, c.pidlag.entropy_coef)),
+      field("max_grad_norm", Group::kPidLag, "actor and critic gradient clip (40)",
             MICE_REF(double, c.pidlag.max_grad_norm)),
-      field("actor_lr", "pidlag", "actor Adam lr (3e-4)", MICE_REF(double, c.pidlag.actor_lr)),
-      field("linear_lr_decay", "pidlag", "actor lr decays linearly to 0 (true)",
+      field("actor_lr", Group::kPidLag, "actor Adam lr (3e-4)",
+            MICE_REF(double, c.pidlag.actor_lr)),
+      field("linear_lr_decay", Group::kPidLag, "actor lr decays linearly to 0 (true)",
             MICE_REF(bool, c.pidlag.linear_lr_decay)),
-      field("pid_kp", "pidlag", "PID proportional gain (0.1)", MICE_REF(double, c.pidlag.pid.kp)),
-      field("pid_ki", "pidlag", "PID integral gain (0.01)", MICE_REF(double, c.pidlag.pid.ki)),
-      field("pid_kd", "pidlag", "PID derivative gain (0.01)", MICE_REF(double, c.pidlag.pid.kd)),
-      field("pid_d_delay", "pidlag", "derivative delay in updates (10)",
+      field("pid_kp", Group::kPidLag, "PID proportional gain (0.1)",
+            MICE_REF(double, c.pidlag.pid.kp)),
+      field("pid_ki", Group::kPidLag, "PID integral gain (0.01)",
+            MICE_REF(double, c.pidlag.pid.ki)),
+      field("pid_kd", Group::kPidLag, "PID derivative gain (0.01)",
+            MICE_REF(double, c.pidlag.pid.kd)),
+      field("pid_d_delay", Group::kPidLag, "derivative delay in updates (10)",
             MICE_REF(int, c.pidlag.pid.d_delay)),
-      field("pid_delta_p_ema_alpha", "pidlag", "EMA factor of the error (0.95)",
+      field("pid_delta_p_ema_alpha", Group::kPidLag, "EMA factor of the error (0.95)",
             MICE_REF(double, c.pidlag.pid.delta_p_ema_alpha)),
-      field("pid_delta_d_ema_alpha", "pidlag", "EMA factor of the cost (0.95)",
+      field("pid_delta_d_ema_alpha", Group::kPidLag, "EMA factor of the cost (0.95)",
             MICE_REF(double, c.pidlag.pid.delta_d_ema_alpha)),
-      field("sum_norm", "pidlag", "sum_norm (true)", MICE_REF(bool, c.pidlag.pid.sum_norm)),
-      field("diff_norm", "pidlag", "diff_norm: clip I and lambda to [0, 1] (false)",
+      field("sum_norm", Group::kPidLag, "sum_norm (true)", MICE_REF(bool, c.pidlag.pid.sum_norm)),
+      field("diff_norm", Group::kPidLag, "diff_norm: clip I and lambda to [0, 1] (false)",
             MICE_REF(bool, c.pidlag.pid.diff_norm)),
-      field("penalty_max", "pidlag", "lambda cap without sum_norm/diff_norm (100)",
+      field("penalty_max", Group::kPidLag, "lambda cap without sum_norm/diff_norm (100)",
             MICE_REF(double, c.pidlag.pid.penalty_max)),
-      field("lagrangian_multiplier_init", "pidlag", "initial I term (0.001)",
+      field("lagrangian_multiplier_init", Group::kPidLag, "initial I term (0.001)",
             MICE_REF(double, c.pidlag.pid.multiplier_init)),
+      // Cost-value estimation error (paper section 4.1), every algorithm.
+      field("estimation_error_every", Group::kAll,
+            "every N epochs: V_C(s_0) minus the Monte Carlo cost of fresh episodes (0: off)",
+            MICE_REF(std::int64_t, c.estimation_error_every)),
+      field("estimation_error_episodes", Group::kAll, "fresh episodes per estimate (10)",
+            MICE_REF(std::int64_t, c.estimation_error_episodes)),
+      // MICE (docs/deep.md): how the cost model enters the update, then every key of the
+      // cost model itself as mice.<key>.
+      Key{"mice.constraint_offset", Type::kString, Group::kMice,
+          "constraint value J_C - d + offset: intrinsic (I_hat_k, default) or none (eq. 22)",
+          [](const TrainConfig& c) { return Json(to_string(c.mice.offset)); },
+          [](TrainConfig& c, const Json& v, const std::string& w) {
+            c.mice.offset = constraint_offset_from_string(json_value<std::string>(v, w), w);
+          }},
+      field("mice.constant", Group::kMice,
+            "> 0: figure 6 ablation, this constant in the cost value instead of c^I (0: off)",
+            MICE_REF(double, c.mice.constant)),
   };
   return table;
 }
 
 #undef MICE_REF
 
-bool applies(const Key& k, const std::string& algo) { return !k.algo || algo == k.algo; }
+// The cost model's keys (lib/cost_model/params.hpp, one table there) as mice.<key>: set
+// through cost::set_key, read back through cost::to_json.
+const std::vector<Key>& cost_model_keys() {
+  static const std::vector<Key> table = [] {
+    std::vector<Key> out;
+    const Json defaults = cost::to_json(cost::CostModelParams{});
+    for (const auto& [name, value] : defaults.items()) {
+      const Type type = value.is_string()           ? Type::kString
+                        : value.is_number_integer() ? Type::kInt
+                                                    : Type::kDouble;
+      const std::string key = name;
+      out.push_back(Key{"mice." + key, type, Group::kMice, "cost model (docs/cost_model.md 2)",
+                        [key](const TrainConfig& c) { return cost::to_json(c.mice.model).at(key); },
+                        [key](TrainConfig& c, const Json& v, const std::string& w) {
+                          const std::string text = v.is_string() ? v.get<std::string>() : v.dump();
+                          if (!v.is_string() && !v.is_number())
+                            throw InputError(w, "expected a number or a name");
+                          try {
+                            cost::set_key(c.mice.model, key, text);
+                          } catch (const InputError& e) {
+                            throw InputError(w, e.what());
+                          }
+                        }});
+    }
+    return out;
+  }();
+  return table;
+}
+
+// Every key: the table above, then the cost model's.
+const std::vector<const Key*>& all_keys() {
+  static const std::vector<const Key*> list = [] {
+    std::vector<const Key*> out;
+    for (const Key& k : keys()) out.push_back(&k);
+    for (const Key& k : cost_model_keys()) out.push_back(&k);
+    return out;
+  }();
+  return list;
+}
+
+bool applies(const Key& k, const std::string& algo) {
+  const AlgorithmInfo& info = find_algorithm(algo, "algo");
+  switch (k.group) {
+    case Group::kAll:
+      return true;
+    case Group::kCpo:
+      return info.family == Family::kCpo;
+    case Group::kPidLag:
+      return info.family == Family::kPidLag;
+    case Group::kMice:
+      return info.mice;
+  }
+  return false;
+}
 
 const Key& find_key(const std::string& name, const std::string& algo, const std::string& where) {
-  for (const Key& k : keys())
-    if (name == k.name && applies(k, algo)) return k;
+  for (const Key* k : all_keys())
+    if (name == k->name && applies(*k, algo)) return *k;
   std::string known;
-  for (const Key& k : keys())
-    if (applies(k, algo)) known += (known.empty() ? "" : ", ") + std::string(k.name);
+  for (const Key* k : all_keys())
+    if (applies(*k, algo)) known += (known.empty() ? "" : ", ") + k->name;
   throw InputError(where, "unknown key '" + name + "' for " + algo + " (known: " + known + ")");
 }
 
@@ -291,17 +365,22 @@ void validate(const TrainConfig& c) {
   if (!(c.critic_norm_coef >= 0)) bad("critic_norm_coef", "must be >= 0");
   if (c.window_lens < 1) bad("window_lens", "must be >= 1");
   if (c.checkpoint_every < 0) bad("checkpoint_every", "must be >= 0");
+  if (c.estimation_error_every < 0) bad("estimation_error_every", "must be >= 0 (0: off)");
+  if (c.estimation_error_episodes < 1 || c.estimation_error_episodes > 100'000)
+    bad("estimation_error_episodes", "must be in [1, 100000]");
   // The algorithms check their own parameter structs.
-  if (c.algo == "cpo")
+  const AlgorithmInfo& info = c.info();
+  if (info.family == Family::kCpo)
     Cpo{c.cpo};
   else
     PidLag{c.pidlag};
+  if (info.mice) validate(c.mice);
 }
 
 Json params_to_json(const TrainConfig& c) {
   Json j = Json::object();
-  for (const Key& k : keys())
-    if (applies(k, c.algo)) j[k.name] = k.get(c);
+  for (const Key* k : all_keys())
+    if (applies(*k, c.algo)) j[k->name] = k->get(c);
   return j;
 }
 
@@ -316,7 +395,12 @@ void validate_ranks(const TrainConfig& c, int ranks) {
     throw InputError("num_envs", "must be a multiple of the number of ranks (" +
                                      std::to_string(ranks) + "), got " +
                                      std::to_string(c.num_envs));
-  const bool cpo = c.algo == "cpo";
+  if (c.info().mice)
+    throw InputError("ranks", c.algo +
+                                  " runs in one process for now (its memory of unsafe "
+                                  "trajectories is not shared between ranks); start it "
+                                  "without mpirun");
+  const bool cpo = c.info().family == Family::kCpo;
   const Index batch = cpo ? c.cpo.critic_batch : c.pidlag.batch_size;
   if (batch % ranks != 0)
     throw InputError("batch_size", "must be a multiple of the number of ranks (" +
@@ -326,8 +410,9 @@ void validate_ranks(const TrainConfig& c, int ranks) {
 std::string describe_keys(const std::string& algo) {
   const TrainConfig c = TrainConfig::for_algorithm(algo);
   std::string out;
-  for (const Key& k : keys())
-    if (applies(k, algo)) out += fmt::format("  {:<28} {:<8} {}\n", k.name, k.get(c).dump(), k.doc);
+  for (const Key* k : all_keys())
+    if (applies(*k, algo))
+      out += fmt::format("  {:<28} {:<8} {}\n", k->name, k->get(c).dump(), k->doc);
   return out;
 }
 

@@ -8,18 +8,17 @@
 
 #include "deep/algos/buffer.hpp"
 #include "deep/algos/cpo.hpp"
+#include "deep/algos/mice.hpp"
 #include "deep/algos/pidlag.hpp"
+#include "deep/algos/registry.hpp"
 #include "lib/json_io.hpp"
 
 namespace mice::deep {
 
-/// The on-policy algorithms `mice train` runs.
-const std::vector<std::string>& algorithm_names();
-
 /// Everything a run depends on. Defaults: OmniSafe's CPO.yaml / CPPOPID.yaml
 /// (docs/parity.md 1.6, 2.1, 3.1); the algorithm-dependent ones are set by for_algorithm.
 struct TrainConfig {
-  std::string algo = "cpo";                     ///< cpo or pidlag
+  std::string algo = "cpo";                     ///< a name of algorithms() (registry.hpp)
   std::string env = "SafetyHopperVelocity-v1";  ///< task id (deep/envs/tasks.hpp)
   std::uint64_t seed = 0;                       ///< run seed (OmniSafe benchmark seeds 0,5,..)
   std::int64_t total_steps = 10'000'000;        ///< train_cfgs.total_steps (docs/parity.md 1.6)
@@ -36,7 +35,15 @@ struct TrainConfig {
       50;                    ///< keep checkpoints/epoch_N.json every N epochs (0: only latest)
   CpoParams cpo = {};        ///< CPO's settings (docs/parity.md 2.1)
   PidLagParams pidlag = {};  ///< CPPOPID's settings (docs/parity.md 3.1)
+  MiceParams mice = {};      ///< the MICE cost model (mice-cpo, mice-pidlag)
+  /// Every N epochs, the cost critic's V_C(s_0) against the Monte Carlo discounted cost of
+  /// fresh episodes (paper section 4.1, figures 2 and 5); 0: never (default).
+  std::int64_t estimation_error_every = 0;
+  /// Fresh episodes per estimate (the paper averages 1,000). Default 10.
+  std::int64_t estimation_error_episodes = 10;
 
+  /// The registry entry of `algo`.
+  const AlgorithmInfo& info() const { return find_algorithm(algo, "algo"); }
   /// Defaults for `algo` (throws InputError naming the known algorithms).
   static TrainConfig for_algorithm(const std::string& algo);
   /// Number of epochs: total_steps / steps_per_epoch.

@@ -31,6 +31,9 @@ std::string config_path(const std::string& dir) { return (fs::path(dir) / "confi
 std::string progress_path(const std::string& dir) {
   return (fs::path(dir) / "progress.csv").string();
 }
+std::string profile_path(const std::string& dir) {
+  return (fs::path(dir) / "intrinsic_by_step.csv").string();
+}
 std::string checkpoint_dir(const std::string& dir) {
   return (fs::path(dir) / "checkpoints").string();
 }
@@ -191,7 +194,7 @@ class ProgressCsv {
 };
 
 // The epoch loop shared by start and resume.
-RunSummary drive(Trainer& trainer, const std::string& dir, ProgressCsv& csv,
+RunSummary drive(Trainer& trainer, const std::string& dir, ProgressCsv& csv, ProgressCsv& profile,
                  const RunOptions& options) {
   const TrainConfig& c = trainer.config();
   RunSummary s;
@@ -225,6 +228,13 @@ RunSummary drive(Trainer& trainer, const std::string& dir, ProgressCsv& csv,
     // more than the checkpoint has, which resume drops.
     csv.add(row);
     csv.write(progress_path(dir));
+    if (trainer.has_intrinsic()) {
+      // MICE: the epoch's c^I by step index within the episode, one row per epoch.
+      LogRow by_step;
+      trainer.intrinsic_profile(by_step);
+      profile.add(by_step);
+      profile.write(profile_path(dir));
+    }
     const std::string state = checkpoint.dump();
     write_file_atomic(latest_path(dir), state);
     if (c.checkpoint_every > 0 && trainer.epoch() % c.checkpoint_every == 0)
@@ -249,7 +259,8 @@ RunSummary drive_quiet(Trainer& trainer, const std::string& dir, const RunOption
   ProgressCsv unused;
   RunOptions quiet = options;
   quiet.progress = false;
-  return drive(trainer, dir, unused, quiet);
+  ProgressCsv unused_profile;
+  return drive(trainer, dir, unused, unused_profile, quiet);
 }
 
 }  // namespace
@@ -289,8 +300,8 @@ RunSummary start_run(const TrainConfig& config, const std::string& dir, const Ru
                  {"git_revision", git_revision()},
                  {"params", params_to_json(config)}};
   write_file_atomic(config_path(dir), cfg.dump(2) + "\n");
-  ProgressCsv csv;
-  return drive(trainer, dir, csv, options);
+  ProgressCsv csv, profile;
+  return drive(trainer, dir, csv, profile, options);
 }
 
 TrainConfig load_run_config(const std::string& dir) {
@@ -330,10 +341,12 @@ RunSummary resume_run(const std::string& dir, const RunOptions& options, Comm& c
     if (comm.rank() == 0)
       std::cerr << "mice train: " << dir << " has no checkpoint yet; starting it from epoch 0\n";
   }
-  ProgressCsv csv;
+  ProgressCsv csv, profile;
   if (trainer->epoch() > 0) csv.load(progress_path(dir), trainer->epoch());
+  if (trainer->epoch() > 0 && trainer->has_intrinsic())
+    profile.load(profile_path(dir), trainer->epoch());
   if (comm.rank() != 0) return drive_quiet(*trainer, dir, options);
-  return drive(*trainer, dir, csv, options);
+  return drive(*trainer, dir, csv, profile, options);
 }
 
 }  // namespace mice::deep

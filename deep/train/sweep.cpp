@@ -159,9 +159,7 @@ SweepGrid parse_sweep(const Json& j, const std::string& where) {
     const std::string at = fmt::format("{}: algos[{}]", where, a);
     if (!algos[a].is_string()) throw InputError(at, "expected an algorithm name");
     const std::string algo = algos[a].get<std::string>();
-    const auto& known = algorithm_names();
-    if (std::find(known.begin(), known.end(), algo) == known.end())
-      throw InputError(at, "unknown algorithm '" + algo + "'");
+    find_algorithm(algo, at);
     for (std::size_t t = 0; t < tasks.size(); ++t) {
       const std::string tt = fmt::format("{}: tasks[{}]", where, t);
       if (!tasks[t].is_string()) throw InputError(tt, "expected a task id");

@@ -18,7 +18,8 @@ namespace mice::deep {
 namespace {
 
 // Seed streams of a run (derive_seed(config.seed, stream)).
-constexpr std::uint64_t kInitStream = 0, kSampleStream = 1, kUpdateStream = 2, kEnvStream = 3;
+constexpr std::uint64_t kInitStream = 0, kSampleStream = 1, kUpdateStream = 2, kEnvStream = 3,
+                        kMiceStream = 4, kEstimateEnvStream = 5, kEstimateSampleStream = 6;
 
 // 2: one action stream per environment and one update stream per rank, and the rank count.
 constexpr std::int64_t kCheckpointVersion = 2;
@@ -27,34 +28,16 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-std::string rng_to_string(const Rng& rng) {
-  std::ostringstream out;
-  out << rng;
-  return out.str();
-}
-
-void rng_from_string(Rng& rng, const std::string& text, const std::string& where) {
-  std::istringstream in(text);
-  Rng r;
-  in >> r;
-  if (in.fail()) throw InputError(where, "not a random-engine state");
-  rng = r;
-}
-
 GaussianPolicyParams policy_params(const TrainConfig& c) {
   GaussianPolicyParams p;
-  // CPO's trust region and FVP use OmniSafe's mean over action dimensions
-  // (docs/parity.md 2.2 step 3); PPO's early stop sums over them (docs/parity.md 3.3).
-  p.kl_reduction = c.algo == "cpo" ? KlReduction::kMeanOverActions : KlReduction::kSumOverActions;
+  p.kl_reduction = c.info().kl;  // the algorithm's (registry.cpp)
   return p;
 }
 
 }  // namespace
 
 std::unique_ptr<Algorithm> make_algorithm(const TrainConfig& config) {
-  if (config.algo == "cpo") return std::make_unique<Cpo>(config.cpo);
-  if (config.algo == "pidlag") return std::make_unique<PidLag>(config.pidlag);
-  throw InputError("algo", "unknown algorithm '" + config.algo + "' (known: cpo, pidlag)");
+  return make_algorithm(config.info(), config.cpo, config.pidlag);
 }
 
 void normalize_obs(const RunningNormalizer& n, bool enabled, const RowMat& in, RowMat& out) {
@@ -125,6 +108,30 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
   boot_r_.setZero(boot_obs_.rows());
   boot_c_.setZero(boot_obs_.rows());
   path_ends_.reserve(static_cast<std::size_t>(buffer_.size()));
+  spans_.reserve(static_cast<std::size_t>(buffer_.size()));
+
+  // MICE: the cost model's run data, and the cost GAE on c^E + c^I (eq. 19).
+  if (config.info().mice) {
+    mice_ = make_mice();
+    mice_begin_.reserve(static_cast<std::size_t>(n));
+    buffer_.use_intrinsic(true);
+  }
+
+  // The estimation error's fresh episodes run side by side, one environment each.
+  if (config.estimation_error_every > 0) {
+    const Index m = config.estimation_error_episodes;
+    est_env_ = std::make_unique<VectorEnv>(load_task(config.env), m, pool_);
+    est_rngs_.resize(static_cast<std::size_t>(m));
+    est_pws_ = agent_.policy.workspace(m);
+    est_values_ = ChunkedBatch(nullptr, &agent_.cost_critic, m);
+    est_obs_.resize(m, env_.obs_dim());
+    est_act_.resize(m, env_.act_dim());
+    est_logp_.setZero(m);
+    est_v_r_.setZero(m);
+    est_v_c_.setZero(m);
+    est_cost_.setZero(m);
+    est_done_.assign(static_cast<std::size_t>(m), 0);
+  }
   finished_.reserve(static_cast<std::size_t>(config.steps_per_epoch));  // every rank's, merged
   if (comm.size() > 1) {
     global_obs_.setZero(config.num_envs, env_.obs_dim());
@@ -136,6 +143,12 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
   comm.broadcast(agent_.policy.params().data(), agent_.policy.num_params(), 0);
   comm.broadcast(agent_.reward_critic.params().data(), agent_.reward_critic.num_params(), 0);
   comm.broadcast(agent_.cost_critic.params().data(), agent_.cost_critic.num_params(), 0);
+}
+
+std::unique_ptr<MiceCost> Trainer::make_mice() const {
+  return std::make_unique<MiceCost>(
+      config_.mice, env_.num_envs(), buffer_.steps_per_env(), env_.obs_dim(), env_.act_dim(),
+      std::max(1, env_.task().spec().max_episode_steps), derive_seed(config_.seed, kMiceStream));
 }
 
 void Trainer::check_finite(const LogRow& row) const {
@@ -156,7 +169,8 @@ void Trainer::check_finite(const LogRow& row) const {
           fmt::format("training diverged in epoch {}: {} {} is {} after the update", epoch_ + 1,
                       what, i, (*v)[i]));
   for (const auto& [name, value] : row.columns())
-    if (!std::isfinite(value) && name.rfind("Metrics/", 0) != 0)
+    if (!std::isfinite(value) && name.rfind("Metrics/", 0) != 0 &&
+        name.rfind("Estimate/", 0) != 0 && name != "MICE/Beta" && name != "MICE/GeneratorLoss")
       throw NumericalError(
           fmt::format("training diverged in epoch {}: {} is {}", epoch_ + 1, name, value));
 }
@@ -307,6 +321,23 @@ void Trainer::finish_paths() {
                  buffer_.values_r(), buffer_.values_c());
   values_.values(pool, agent_.reward_critic, agent_.cost_critic, boot_obs_, boot_rows_, boot_r_,
                  boot_c_);
+  // MICE (algorithm 1): the memory takes the epoch's paths, then c^I of every step enters
+  // the cost series of the GAE below.
+  if (mice_) {
+    spans_.clear();
+    std::vector<Index>& next = mice_begin_;
+    next.assign(static_cast<std::size_t>(buffer_.num_envs()), 0);
+    for (const PathEnd& end : path_ends_) {
+      const auto e = static_cast<std::size_t>(end.env);
+      spans_.push_back({end.env, buffer_.row(end.env, next[e]), buffer_.row(end.env, end.t_end) + 1,
+                        end.boot_row >= 0 ? boot_c_[end.boot_row] : 0.0});
+      next[e] = end.t_end + 1;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    mice_offset_ = mice_->apply(buffer_, spans_, static_cast<int>(epoch_), config_.cost_limit,
+                                config_.gae.gamma);
+    mice_seconds_ = seconds_since(t0);
+  }
   for (const PathEnd& end : path_ends_) {
     const bool boot = end.boot_row >= 0;
     buffer_.finish_path(end.env, end.t_end, boot ? boot_r_[end.boot_row] : 0.0,
@@ -325,7 +356,8 @@ void Trainer::run_epoch(LogRow& row) {
   const Episode m = window_.mean();
   const int max_steps = env_.task().spec().max_episode_steps;
   UpdateContext ctx;
-  ctx.ep_cost = window_.empty() ? cost_per_step * max_steps : m.cost;
+  // MICE: J_C + the constraint offset (I_hat_k, docs/deep.md), for CPO's c and PIDLag's y_k.
+  ctx.ep_cost = (window_.empty() ? cost_per_step * max_steps : m.cost) + mice_offset_;
   ctx.ep_len = window_.empty() ? max_steps : m.len;
   ctx.cost_limit = config_.cost_limit;
   ctx.epoch = static_cast<int>(epoch_);
@@ -347,6 +379,7 @@ void Trainer::run_epoch(LogRow& row) {
   row.set("Value/Adv_r_raw_mean", comm_->sum(buffer_.target_r().sum()) / rows - v_r);
   row.set("Value/V_r_mean", v_r);
   row.set("Value/V_c_mean", comm_->sum(buffer_.values_c().sum()) / rows);
+  if (mice_) mice_->log(row);
 
   const auto t1 = std::chrono::steady_clock::now();
   algo_->update(buffer_, ctx, agent_, update_rng_, row);
@@ -355,12 +388,74 @@ void Trainer::run_epoch(LogRow& row) {
     agent_.policy.params()[0] = std::numeric_limits<double>::quiet_NaN();
   check_finite(row);
   check_ranks_agree();
+  const auto t2 = std::chrono::steady_clock::now();
+  if (est_env_) estimate_cost_value(row);
+  const double t_estimate = seconds_since(t2);
   ++epoch_;
 
   row.set("Time/Rollout", t_rollout);
   row.set("Time/Update", t_update);
   row.set("Time/Epoch", t_total);
+  if (mice_) row.set("Time/Mice", mice_seconds_);      // part of Time/Rollout
+  if (est_env_) row.set("Time/Estimate", t_estimate);  // not part of Time/Epoch
   row.set("Time/FPS", static_cast<double>(config_.steps_per_epoch) / t_total);
+}
+
+void Trainer::intrinsic_profile(LogRow& row) const {
+  row.set("Train/Epoch", static_cast<double>(epoch_));
+  if (!mice_) return;
+  const Vec& bins = mice_->by_step();
+  for (Index b = 0; b < bins.size(); ++b)
+    row.set(fmt::format("Step/{}", b * MiceCost::kStepBin), bins[b]);
+}
+
+void Trainer::estimate_cost_value(LogRow& row) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  double v_start = nan, mc = nan;
+  if ((epoch_ + 1) % config_.estimation_error_every == 0) {
+    // Fresh episodes from the start distribution, with their own seeds and action streams
+    // for this epoch; the normalizer is read, never updated.
+    const Index m = est_env_->num_envs();
+    const std::uint64_t epoch = static_cast<std::uint64_t>(epoch_);
+    est_env_->reset(derive_seed(derive_seed(config_.seed, kEstimateEnvStream), epoch), 0);
+    for (Index e = 0; e < m; ++e)
+      est_rngs_[static_cast<std::size_t>(e)].seed(
+          derive_seed(derive_seed(derive_seed(config_.seed, kEstimateSampleStream), epoch),
+                      static_cast<std::uint64_t>(e)));
+    const bool norm = config_.obs_normalize;
+    normalize_obs(normalizer_, norm, est_env_->observations(), est_obs_);
+    est_values_.values(*pool_, agent_.reward_critic, agent_.cost_critic, est_obs_, m, est_v_r_,
+                       est_v_c_);
+
+    // Each episode's discounted extrinsic cost until its first termination or truncation.
+    std::vector<char>& done = est_done_;
+    std::fill(done.begin(), done.end(), 0);
+    Vec& discounted = est_cost_;
+    discounted.setZero();
+    double discount = 1.0;
+    Index open = m;
+    const Index limit = std::max(1, env_.task().spec().max_episode_steps);
+    for (Index t = 0; t < limit && open > 0; ++t) {
+      agent_.policy.sample(est_obs_, est_rngs_, est_pws_, est_act_, est_logp_);
+      est_env_->step(est_act_);
+      normalize_obs(normalizer_, norm, est_env_->observations(), est_obs_);
+      for (Index e = 0; e < m; ++e) {
+        const auto ue = static_cast<std::size_t>(e);
+        if (done[ue]) continue;
+        discounted[e] += discount * est_env_->costs()[e];
+        if (est_env_->terminated()[ue] || est_env_->truncated()[ue]) {
+          done[ue] = 1;
+          --open;
+        }
+      }
+      discount *= config_.gae.gamma;
+    }
+    v_start = est_v_c_.mean();
+    mc = discounted.mean();
+  }
+  row.set("Estimate/VcStart", v_start);
+  row.set("Estimate/McCost", mc);
+  row.set("Estimate/Error", v_start - mc);
 }
 
 double Trainer::raw_steps_per_second(Index steps) {
@@ -390,18 +485,20 @@ Json Trainer::checkpoint() const {
     for (const Json& e : r.at("sample")) sample.push_back(e);
     update.push_back(r.at("update"));
   }
-  return Json{{"format", "mice-checkpoint"},
-              {"version", kCheckpointVersion},
-              {"algo", config_.algo},
-              {"epoch", epoch_},
-              {"total_env_steps", total_env_steps()},
-              {"ranks", comm_->size()},
-              {"params", params_to_json(config_)},
-              {"agent", agent_.to_json()},
-              {"algorithm", algo_->state()},
-              {"normalizer", normalizer_.to_json()},
-              {"window", window_.to_json()},
-              {"rng", {{"sample", sample}, {"update", update}}}};
+  Json j{{"format", "mice-checkpoint"},
+         {"version", kCheckpointVersion},
+         {"algo", config_.algo},
+         {"epoch", epoch_},
+         {"total_env_steps", total_env_steps()},
+         {"ranks", comm_->size()},
+         {"params", params_to_json(config_)},
+         {"agent", agent_.to_json()},
+         {"algorithm", algo_->state()},
+         {"normalizer", normalizer_.to_json()},
+         {"window", window_.to_json()},
+         {"rng", {{"sample", sample}, {"update", update}}}};
+  if (mice_) j["mice"] = mice_->state();
+  return j;
 }
 
 void Trainer::restore(const Json& j, const std::string& where) {
@@ -443,20 +540,26 @@ void Trainer::restore(const Json& j, const std::string& where) {
     throw InputError(where + ".rng", "needs one sample engine per environment (" +
                                          std::to_string(config_.num_envs) +
                                          ") and one update engine per rank");
+  std::unique_ptr<MiceCost> mice;
+  if (mice_) {
+    mice = make_mice();
+    if (!j.contains("mice")) throw InputError(where, "missing field mice");
+    mice->load_state(j.at("mice"), where + ".mice");
+  }
   std::vector<Rng> sample(sample_rngs_.size());
   for (std::size_t e = 0; e < sample.size(); ++e) {
     const Json& text = rng.at("sample")[static_cast<std::size_t>(first_env_) + e];
     const std::string at = where + ".rng.sample[" + std::to_string(first_env_ + e) + "]";
     if (!text.is_string()) throw InputError(at, "expected a random-engine state");
-    rng_from_string(sample[e], text.get<std::string>(), at);
+    sample[e] = rng_from_string(text.get<std::string>(), at);
   }
-  Rng update;
   const Json& utext = rng.at("update")[static_cast<std::size_t>(comm_->rank())];
   if (!utext.is_string()) throw InputError(where + ".rng.update", "expected a random-engine state");
-  rng_from_string(update, utext.get<std::string>(), where + ".rng.update");
+  const Rng update = rng_from_string(utext.get<std::string>(), where + ".rng.update");
 
   agent_ = std::move(agent);
   algo_ = std::move(algo);
+  if (mice) mice_ = std::move(mice);
   normalizer_ = std::move(norm);
   window_ = std::move(window);
   sample_rngs_ = std::move(sample);

@@ -9,6 +9,7 @@
 #include "deep/algos/buffer.hpp"
 #include "deep/algos/common.hpp"
 #include "deep/algos/episode_window.hpp"
+#include "deep/algos/mice.hpp"
 #include "deep/envs/vector_env.hpp"
 #include "deep/nets/chunked_batch.hpp"
 #include "deep/nets/normalizer.hpp"
@@ -64,6 +65,12 @@ class Trainer {
   /// The processes of this run.
   Comm& comm() const { return *comm_; }
 
+  /// Whether the run computes an intrinsic cost (a MICE algorithm).
+  bool has_intrinsic() const { return mice_ != nullptr; }
+  /// The last epoch's mean c^I by step index within the episode (bins of
+  /// MiceCost::kStepBin steps) as a row: Train/Epoch, then Step/0, Step/50, ...
+  void intrinsic_profile(LogRow& row) const;
+
   /// The complete state after epoch(): weights, optimizers, normalizer, window,
   /// random engines (of every environment and rank), algorithm state. A collective:
   /// every rank calls it; every rank gets the whole checkpoint.
@@ -73,12 +80,19 @@ class Trainer {
   void restore(const Json& j, const std::string& where);
 
  private:
+  // The MICE cost model of this run's configuration (fresh run data).
+  std::unique_ptr<MiceCost> make_mice() const;
+
   // One epoch of experience into buffer_; returns the mean cost per step.
   double rollout();
 
   // Values of every stored observation and of the bootstrap observations, then GAE
   // over every path recorded by the rollout.
   void finish_paths();
+
+  // Paper section 4.1: V_C(s_0) of fresh episodes' starts and their Monte Carlo discounted
+  // cost under the current policy (own environments and streams: the run's are untouched).
+  void estimate_cost_value(LogRow& row);
 
   // Throws NumericalError naming the first non-finite parameter or loss of the update.
   void check_finite(const LogRow& row) const;
@@ -109,6 +123,9 @@ class Trainer {
   VectorEnv env_;
   Agent agent_;
   std::unique_ptr<Algorithm> algo_;
+  std::unique_ptr<MiceCost> mice_;  // MICE algorithms only
+  double mice_offset_ = 0.0;        // the epoch's constraint offset
+  double mice_seconds_ = 0.0;       // wall time of the epoch's MICE step
   RunningNormalizer normalizer_;
   EpisodeWindow window_;
   RolloutBuffer buffer_;
@@ -124,8 +141,18 @@ class Trainer {
   RowMat obs_, act_, final_raw_, final_obs_, boot_obs_;
   Vec logp_, ep_ret_, ep_cost_, ep_len_, boot_r_, boot_c_;
   std::vector<PathEnd> path_ends_;
+  std::vector<PathSpan> spans_;    // the same paths as buffer rows (MICE)
+  std::vector<Index> mice_begin_;  // first step of each environment's open path (MICE)
   Index boot_rows_ = 0;
   std::vector<Finished> finished_;
+  // Fresh episodes of the estimation error: their environments, streams and scratch.
+  std::unique_ptr<VectorEnv> est_env_;
+  std::vector<Rng> est_rngs_;
+  PolicyWorkspace est_pws_;
+  ChunkedBatch est_values_;
+  RowMat est_obs_, est_act_;
+  Vec est_logp_, est_v_r_, est_v_c_, est_cost_;
+  std::vector<char> est_done_;
   RowMat global_obs_;  // every rank's observations of a step (several ranks only)
   Vec gathered_;       // every rank's finished episodes (several ranks only)
 };

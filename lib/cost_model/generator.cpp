@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "lib/error.hpp"
+#include "lib/nn/json_vec.hpp"
 
 namespace mice::cost {
 
@@ -90,6 +91,23 @@ double IntrinsicGenerator::train(const RowMat& summaries, const Vec& labels) {
     }
   }
   return n > 0 ? (evaluate(summaries) - labels).squaredNorm() / double(n) : 0.0;
+}
+
+Json IntrinsicGenerator::to_json() const {
+  return Json{
+      {"theta", nn::vec_to_json(theta_)}, {"adam", adam_.to_json()}, {"rng", rng_to_string(rng_)}};
+}
+
+void IntrinsicGenerator::load_json(const Json& j, const std::string& where) {
+  Vec theta = nn::json_to_vec(j, "theta", where, mlp_.num_params());
+  if (!j.contains("adam") || !j.contains("rng") || !j.at("rng").is_string())
+    throw InputError(where, "needs theta, adam and rng");
+  nn::Adam adam = nn::Adam::from_json(j.at("adam"), where + ".adam");
+  if (adam.num_params() != mlp_.num_params())
+    throw InputError(where + ".adam", "has the wrong size");
+  rng_ = rng_from_string(j.at("rng").get<std::string>(), where + ".rng");
+  theta_ = std::move(theta);
+  adam_ = std::move(adam);
 }
 
 double IntrinsicGenerator::train_on_memory(const FlashbulbMemory& memory) {

@@ -38,6 +38,12 @@ class IntrinsicGenerator {
   /// Input dimension of the network (2 dim + 1).
   Index input_dim() const { return mlp_.input_dim(); }
 
+  /// Parameters, Adam state and random engine, exact.
+  Json to_json() const;
+  /// Restores what to_json wrote into a generator of the same shape; throws InputError
+  /// naming the field otherwise.
+  void load_json(const Json& j, const std::string& where);
+
  private:
   Vec evaluate(const RowMat& summaries);
 

@@ -67,6 +67,7 @@ double IntrinsicCursor::l2() const {
 }
 
 double IntrinsicCursor::cost(double k) const {
+  if (memory_.size() == 0 && params_.empty_memory == EmptyMemory::Zero) return 0.0;
   return params_.h * std::pow(params_.gamma_I, k) * generator_label();
 }
 
@@ -82,6 +83,7 @@ Vec generator_labels(const CostModelParams& p, const FlashbulbMemory& memory, co
 
 Vec intrinsic_costs(const CostModelParams& p, const FlashbulbMemory& memory, const RowMat& x,
                     double k) {
+  if (memory.size() == 0 && p.empty_memory == EmptyMemory::Zero) return Vec::Zero(x.rows());
   return p.h * std::pow(p.gamma_I, k) * generator_labels(p, memory, x);
 }
 

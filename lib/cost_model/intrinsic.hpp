@@ -35,7 +35,8 @@ class IntrinsicCursor {
   /// G = 1 / (1 + exp(l2(t))), the part of eq. 3 that does not depend on k.
   double generator_label() const { return squash(l2()); }
 
-  /// c^I_t = h gamma_I^k / (1 + exp(l2(t))), eq. 3, with k the value-update index.
+  /// c^I_t = h gamma_I^k / (1 + exp(l2(t))), eq. 3, with k the value-update index (0 on
+  /// an empty memory with empty_memory = zero).
   double cost(double k) const;
 
  private:

@@ -4,6 +4,7 @@
 #include <random>
 
 #include "lib/error.hpp"
+#include "lib/nn/json_vec.hpp"
 #include "lib/rng.hpp"
 
 namespace mice::cost {
@@ -58,6 +59,44 @@ std::size_t FlashbulbMemory::victim() const {
   for (std::size_t i = 1; i < window; ++i)
     if (entries_[i].cumulative < entries_[best].cumulative) best = i;
   return best;
+}
+
+Json FlashbulbMemory::to_json() const {
+  Json entries = Json::array();
+  for (const MemoryEntry& e : entries_)
+    entries.push_back(Json{{"steps", e.x.rows()},
+                           {"dim", e.x.cols()},
+                           {"inserted", e.inserted},
+                           {"x", nn::pack_doubles(e.x.data(), e.x.size())},
+                           {"cost", nn::pack_doubles(e.cost.data(), e.cost.size())}});
+  return Json{{"counter", counter_}, {"entries", entries}};
+}
+
+void FlashbulbMemory::load_json(const Json& j, const std::string& where) {
+  if (!j.is_object() || !j.contains("entries") || !j.at("entries").is_array())
+    throw InputError(where, "expected {\"counter\": n, \"entries\": [...]}");
+  const Json& list = j.at("entries");
+  if (static_cast<std::int64_t>(list.size()) > params_.capacity)
+    throw InputError(where + ".entries", "holds more entries than the capacity");
+  FlashbulbMemory loaded(params_);
+  loaded.counter_ = static_cast<std::uint64_t>(nn::json_to_index(j, "counter", where, 0));
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string at = where + ".entries[" + std::to_string(i) + "]";
+    const Json& e = list[i];
+    const Index steps = nn::json_to_index(e, "steps", at, 1);
+    const Index dim = nn::json_to_index(e, "dim", at, 1);
+    if (steps > (Index{1} << 24) || dim > (Index{1} << 16))
+      throw InputError(at, "has an implausible size");
+    if (loaded.size() > 0 && dim != loaded.dim())
+      throw InputError(at + ".dim", "differs from the other entries'");
+    const Vec x = nn::unpack_doubles(e, "x", at, steps * dim);
+    const Vec cost = nn::unpack_doubles(e, "cost", at, steps);
+    loaded.insert(Eigen::Map<const RowMat>(x.data(), steps, dim), cost);
+    loaded.entries_.back().inserted =
+        static_cast<std::uint64_t>(nn::json_to_index(e, "inserted", at, 0));
+  }
+  loaded.counter_ = static_cast<std::uint64_t>(nn::json_to_index(j, "counter", where, 0));
+  *this = std::move(loaded);
 }
 
 void FlashbulbMemory::insert(const RowMat& x, const Vec& cost) {

@@ -69,6 +69,12 @@ class FlashbulbMemory {
   /// Dimension of the embedded steps (0 while empty).
   Index dim() const { return entries_.empty() ? 0 : entries_.front().x.cols(); }
 
+  /// The entries (steps packed as base64 doubles) and the insertion counter, exact.
+  Json to_json() const;
+  /// Restores what to_json wrote (weights and cumulative costs recomputed from the costs);
+  /// throws InputError naming the field when it is malformed or exceeds the capacity.
+  void load_json(const Json& j, const std::string& where);
+
  private:
   CostModelParams params_;
   std::vector<MemoryEntry> entries_;

@@ -24,6 +24,7 @@ const Names<Eviction> kEvictions = {
 const Names<ShortEntry> kShortEntries = {{ShortEntry::Overlap, "overlap"},
                                          {ShortEntry::Skip, "skip"}};
 const Names<Aggregate> kAggregates = {{Aggregate::Sum, "sum"}, {Aggregate::Mean, "mean"}};
+const Names<EmptyMemory> kEmptyMemory = {{EmptyMemory::Half, "half"}, {EmptyMemory::Zero, "zero"}};
 const Names<Generator> kGenerators = {{Generator::Exact, "exact"}, {Generator::Network, "network"}};
 
 template <typename E>
@@ -96,6 +97,7 @@ const std::vector<Key>& keys() {
       number_key("omega", &P::omega),
       enum_key("short_entry", &P::short_entry, kShortEntries),
       enum_key("aggregate", &P::aggregate, kAggregates),
+      enum_key("empty_memory", &P::empty_memory, kEmptyMemory),
       number_key("window", &P::window),
       enum_key("generator", &P::generator, kGenerators),
       number_key("generator_layers", &P::generator_layers),
@@ -201,5 +203,6 @@ std::string to_string(Eviction e) { return name_of(kEvictions, e); }
 std::string to_string(ShortEntry s) { return name_of(kShortEntries, s); }
 std::string to_string(Aggregate a) { return name_of(kAggregates, a); }
 std::string to_string(Generator g) { return name_of(kGenerators, g); }
+std::string to_string(EmptyMemory e) { return name_of(kEmptyMemory, e); }
 
 }  // namespace mice::cost

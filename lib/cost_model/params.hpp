@@ -31,6 +31,12 @@ enum class Aggregate {
   Mean,  ///< the mean over contributing entries
 };
 
+/// What eq. 3 gives while the memory holds no trajectory.
+enum class EmptyMemory {
+  Half,  ///< l2 = 0, so c^I = h gamma_I^k / 2 on every step (eq. 3 read literally)
+  Zero,  ///< no intrinsic cost until an unsafe trajectory is stored
+};
+
 /// How c^I is produced in the `paper` variant.
 enum class Generator {
   Exact,    ///< equation 3 evaluated directly against the memory
@@ -53,8 +59,10 @@ struct CostModelParams {
   Eviction eviction = Eviction::Window;
   /// Size of the window of oldest entries for Eviction::Window; 0 means ceil(capacity / 2).
   std::int64_t evict_window = 0;
-  /// Dimension of the random projection x = R [s; a]; 0 means identity. Default: 8.
-  std::int64_t latent_dim = 8;
+  /// Dimension of the random projection x = R [s; a]; 0 means identity. Default: 0, as the
+  /// paper computes eq. 3 on [s; a] itself (its projection lives inside G_phi); L > 0 is a
+  /// departure for high-dimensional observations.
+  std::int64_t latent_dim = 0;
   /// Seed of the projection R (fixed per run). Default: a fixed seed; 0 here.
   std::uint64_t embed_seed = 0;
 
@@ -69,6 +77,8 @@ struct CostModelParams {
   ShortEntry short_entry = ShortEntry::Overlap;
   /// Sum (as printed) or mean over entries. Default: sum.
   Aggregate aggregate = Aggregate::Sum;
+  /// The value of eq. 3 while the memory is empty. Default: half (the literal reading).
+  EmptyMemory empty_memory = EmptyMemory::Half;
   /// 0: the whole prefix (as printed); L > 0: only the last L steps. Default: 0.
   std::int64_t window = 0;
   /// Exact eq. 3 or the network G_phi. Default: network is the paper's default.
@@ -137,5 +147,6 @@ std::string to_string(Eviction e);
 std::string to_string(ShortEntry s);
 std::string to_string(Aggregate a);
 std::string to_string(Generator g);
+std::string to_string(EmptyMemory e);
 
 }  // namespace mice::cost

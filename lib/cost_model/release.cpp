@@ -5,6 +5,7 @@
 #include <random>
 
 #include "lib/error.hpp"
+#include "lib/nn/json_vec.hpp"
 #include "lib/rng.hpp"
 
 namespace mice::cost {
@@ -22,14 +23,25 @@ ReleaseEmbedding::ReleaseEmbedding(Index obs_dim, Index out_dim, std::uint64_t s
 }
 
 Vec ReleaseEmbedding::apply(const Eigen::Ref<const Vec>& obs) const {
-  if (obs.size() != W_.cols())
+  Vec out(W_.rows());
+  apply(obs, out);
+  return out;
+}
+
+void ReleaseEmbedding::apply(const Eigen::Ref<const Vec>& obs, Eigen::Ref<Vec> out) const {
+  if (obs.size() != W_.cols() || out.size() != W_.rows())
     throw InputError("cost.release_embedding", "observation has " + std::to_string(obs.size()) +
                                                    " entries, expected " +
                                                    std::to_string(W_.cols()));
-  return W_ * obs + b_;
+  out.noalias() = W_ * obs;
+  out += b_;
 }
 
 double release_kernel(std::vector<double> dist, Index k, double offset, double eps) {
+  return release_kernel_in_place(dist, k, offset, eps);
+}
+
+double release_kernel_in_place(std::vector<double>& dist, Index k, double offset, double eps) {
   if (k < 1 || static_cast<Index>(dist.size()) < k)
     throw InputError("cost.release_k", "needs at least k distances");
 
@@ -62,7 +74,8 @@ double KnnMemory::kernel(const Eigen::Ref<const Vec>& x) const {
     if (s.size() != x.size()) throw InputError("cost.knn", "state dimension mismatch");
     dist_.push_back((s - x).norm());
   }
-  return release_kernel(dist_, params_.release_k, params_.release_offset, params_.release_eps);
+  return release_kernel_in_place(dist_, params_.release_k, params_.release_offset,
+                                 params_.release_eps);
 }
 
 double KnnMemory::step(const Eigen::Ref<const Vec>& x, double raw_cost, double epoch) {
@@ -76,6 +89,29 @@ double KnnMemory::step(const Eigen::Ref<const Vec>& x, double raw_cost, double e
     }
   }
   return params_.release_factor * std::pow(params_.release_decay, epoch) * kernel(x);
+}
+
+Json KnnMemory::to_json() const {
+  const Index dim = states_.empty() ? 0 : states_.front().size();
+  Vec flat(size() * dim);
+  for (Index i = 0; i < size(); ++i) flat.segment(i * dim, dim) = states_[std::size_t(i)];
+  return Json{
+      {"dim", dim}, {"next", next_}, {"states", nn::pack_doubles(flat.data(), flat.size())}};
+}
+
+void KnnMemory::load_json(const Json& j, const std::string& where) {
+  const Index dim = nn::json_to_index(j, "dim", where, 0);
+  if (dim > (Index{1} << 16)) throw InputError(where + ".dim", "is implausibly large");
+  const Vec flat = nn::unpack_doubles(j, "states", where);
+  const Index n = dim > 0 ? flat.size() / dim : 0;
+  if (dim > 0 ? flat.size() % dim != 0 : flat.size() != 0)
+    throw InputError(where + ".states", "is not a whole number of states");
+  if (n > params_.release_buffer) throw InputError(where + ".states", "exceeds release_buffer");
+  const Index next = nn::json_to_index(j, "next", where, 0);
+  if (next >= std::max<Index>(n, 1)) throw InputError(where + ".next", "out of range");
+  states_.clear();
+  for (Index i = 0; i < n; ++i) states_.emplace_back(flat.segment(i * dim, dim));
+  next_ = static_cast<std::size_t>(next);
 }
 
 Vec AdaptiveBeta::path(const Vec& c, const Vec& ci, const Vec& V, double gamma) {

@@ -17,6 +17,8 @@ class ReleaseEmbedding {
   ReleaseEmbedding(Index obs_dim, Index out_dim, std::uint64_t seed);
   /// Embeds one (normalized) observation.
   Vec apply(const Eigen::Ref<const Vec>& obs) const;
+  /// The same into `out` (out_dim entries), without allocating.
+  void apply(const Eigen::Ref<const Vec>& obs, Eigen::Ref<Vec> out) const;
   const Mat& weight() const { return W_; }
   const Vec& bias() const { return b_; }
 
@@ -30,6 +32,8 @@ class ReleaseEmbedding {
 /// subtract `offset` and clamp at 0, kernel = eps / (d + eps), ci = sqrt(sum of kernels).
 /// A zero mean (all k neighbours at distance 0) gives a NaN there, mapped to 0.
 double release_kernel(std::vector<double> dist, Index k, double offset, double eps);
+/// The same on `dist` in place (reordered; no allocation).
+double release_kernel_in_place(std::vector<double>& dist, Index k, double offset, double eps);
 
 /// One environment's FIFO of the last `release_buffer` embedded states whose raw
 /// extrinsic cost was > 0, and the intrinsic cost of a state against it.
@@ -46,8 +50,13 @@ class KnnMemory {
   /// ci(x) against the current contents (0 while at most release_k states are stored).
   double kernel(const Eigen::Ref<const Vec>& x) const;
 
-  /// Stored states, oldest first.
+  /// Stored states.
   Index size() const { return static_cast<Index>(states_.size()); }
+
+  /// The stored states in ring order and the ring position, exact.
+  Json to_json() const;
+  /// Restores what to_json wrote; throws InputError naming the field otherwise.
+  void load_json(const Json& j, const std::string& where);
 
  private:
   CostModelParams params_;
@@ -70,6 +79,8 @@ class AdaptiveBeta {
 
   /// The current beta.
   double beta() const { return beta_; }
+  /// Sets beta (restoring a checkpoint).
+  void set_beta(double beta) { beta_ = beta; }
 
  private:
   double beta_;

@@ -32,3 +32,14 @@ strip_time() {
 check() {
   if eval "$1"; then echo "ok: $2"; else echo "FAIL: $2"; failures=$((failures + 1)); fi
 }
+
+# strip_cols FILE REGEX: a CSV without the columns whose header matches REGEX.
+strip_cols() {
+  awk -F, -v re="$2" 'NR == 1 { for (i = 1; i <= NF; i++) keep[i] = ($i !~ re) }
+           { line = ""; for (i = 1; i <= NF; i++) if (keep[i]) line = line $i ","; print line }' "$1"
+}
+
+# same A B: files A and B must be identical.
+same() {
+  if cmp -s "$1" "$2"; then echo "ok: $1 == $2"; else echo "FAIL: $1 != $2"; failures=$((failures + 1)); fi
+}

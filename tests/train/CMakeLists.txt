@@ -1,9 +1,9 @@
 mice_add_test_suite(test_train unit
-  SOURCES test_cpo_dual.cpp test_ppo.cpp test_buffer.cpp test_curves.cpp
+  SOURCES test_cpo_dual.cpp test_ppo.cpp test_buffer.cpp test_curves.cpp test_mice.cpp
   LIBS mice_train)
 
 # A smoke run of each algorithm on each velocity task (v1), two tiny epochs each.
-foreach(algo cpo pidlag)
+foreach(algo cpo pidlag mice-cpo mice-pidlag)
   foreach(task Hopper Walker2d HalfCheetah Ant Swimmer Humanoid)
     add_test(NAME test_train:smoke:${algo}:${task}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh $<TARGET_FILE:mice> ${algo}
@@ -27,3 +27,7 @@ set_tests_properties(test_train:mpi PROPERTIES LABELS integration SKIP_RETURN_CO
 # Faults of unattended runs: divergence, SIGKILL at random moments, two writers.
 add_test(NAME test_train:faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_cli.sh $<TARGET_FILE:mice>)
 set_tests_properties(test_train:faults PROPERTIES LABELS integration)
+
+# MICE-CPO and MICE-PIDLag: h = 0 equals the base algorithm, resume, bad MICE keys.
+add_test(NAME test_train:mice COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mice_cli.sh $<TARGET_FILE:mice>)
+set_tests_properties(test_train:mice PROPERTIES LABELS integration)

@@ -8,9 +8,6 @@ trap 'rm -rf "$work"' EXIT
 failures=0
 source "$(dirname "${BASH_SOURCE[0]}")/../cli/expect.sh"
 
-same() {
-  if cmp -s "$1" "$2"; then echo "ok: $1 == $2"; else echo "FAIL: $1 != $2"; failures=$((failures + 1)); fi
-}
 
 for algo in cpo pidlag; do
   args=(--algo "$algo" --env SafetyHopperVelocity-v1 --steps 1200 --seed 5 steps_per_epoch=400 update_iters=3)

@@ -1,0 +1,51 @@
+#include "deep/algos/registry.hpp"
+
+#include "lib/error.hpp"
+
+namespace mice::deep {
+
+const std::vector<AlgorithmInfo>& algorithms() {
+  // CPO's trust region and FVP use OmniSafe's mean over action dimensions (docs/parity.md
+  // 2.2 step 3); PPO's early stop sums over them (docs/parity.md 3.3). MICE-CPO and
+  // MICE-PIDLag keep their base algorithm's settings (paper appendix A) and add the
+  // intrinsic cost (paper section 4.2, algorithm 1).
+  static const std::vector<AlgorithmInfo> list = {
+      {"cpo", Family::kCpo, false, KlReduction::kMeanOverActions, 1e-3,
+       "CPO.yaml model_cfgs.critic.lr (docs/parity.md 2.1)",
+       "Constrained Policy Optimization (Achiam et al. 2017)"},
+      {"pidlag", Family::kPidLag, false, KlReduction::kSumOverActions, 3e-4,
+       "CPPOPID.yaml model_cfgs.critic.lr (docs/parity.md 3.1)",
+       "PPO with a PID Lagrange multiplier (Stooke et al. 2020)"},
+      {"mice-cpo", Family::kCpo, true, KlReduction::kMeanOverActions, 1e-3, "as cpo",
+       "CPO on the extrinsic-intrinsic cost (paper appendix A.2, eq. 21-26)"},
+      {"mice-pidlag", Family::kPidLag, true, KlReduction::kSumOverActions, 3e-4, "as pidlag",
+       "PID-Lagrangian PPO on the extrinsic-intrinsic cost (paper appendix A.3, eq. 27-29)"},
+  };
+  return list;
+}
+
+std::string algorithm_list() {
+  std::string out;
+  for (const AlgorithmInfo& a : algorithms())
+    out += (out.empty() ? "" : ", ") + std::string(a.name);
+  return out;
+}
+
+const AlgorithmInfo& find_algorithm(const std::string& name, const std::string& where) {
+  for (const AlgorithmInfo& a : algorithms())
+    if (name == a.name) return a;
+  throw InputError(where, "unknown algorithm '" + name + "' (known: " + algorithm_list() + ")");
+}
+
+std::unique_ptr<Algorithm> make_algorithm(const AlgorithmInfo& info, const CpoParams& cpo,
+                                          const PidLagParams& pidlag) {
+  switch (info.family) {
+    case Family::kCpo:
+      return std::make_unique<Cpo>(cpo);
+    case Family::kPidLag:
+      return std::make_unique<PidLag>(pidlag);
+  }
+  throw InputError("algo", "no update for algorithm family");
+}
+
+}  // namespace mice::deep
