@@ -181,21 +181,25 @@ int run_plot(const PlotArgs& a) {
   const std::vector<CurveGroup> groups = learning_curves(a.dirs);
 
   // Summary: the last common epoch of each group.
-  TextTable table(
-      {"runs", "group", "steps", "EpRet mean", "EpRet std", "EpCost mean", "EpCost std"});
+  TextTable table({"runs", "group", "steps", "EpRet mean", "EpRet std", "EpCost mean", "EpCost std",
+                   "violation mean", "violation std"});
   Json j = Json::array();
   for (const CurveGroup& g : groups) {
     const std::size_t e = g.steps.size() - 1;
     table.add_row({std::to_string(g.dirs.size()), g.label, fmt_g(g.steps[e], 6),
                    fmt_g(g.ret_mean[e], 6), fmt_g(g.ret_std[e], 4), fmt_g(g.cost_mean[e], 5),
-                   fmt_g(g.cost_std[e], 4)});
-    j.push_back({{"group", g.label},
-                 {"runs", g.dirs},
-                 {"steps", g.steps[e]},
-                 {"ep_ret_mean", g.ret_mean[e]},
-                 {"ep_ret_std", g.ret_std[e]},
-                 {"ep_cost_mean", g.cost_mean[e]},
-                 {"ep_cost_std", g.cost_std[e]}});
+                   fmt_g(g.cost_std[e], 4), fmt_g(g.violation_mean, 5), fmt_g(g.violation_std, 4)});
+    j.push_back(
+        {{"group", g.label},
+         {"runs", g.dirs},
+         {"steps", g.steps[e]},
+         {"ep_ret_mean", g.ret_mean[e]},
+         {"ep_ret_std", g.ret_std[e]},
+         {"ep_cost_mean", g.cost_mean[e]},
+         {"ep_cost_std", g.cost_std[e]},
+         {"violation_mean", g.violation_mean},
+         {"violation_std", g.violation_std},
+         {"estimation_error", {{"steps", g.est_steps}, {"mean", g.est_mean}, {"std", g.est_std}}}});
   }
 
   // Two panels, return and cost (with the dashed limit), one curve and band per group.
@@ -205,12 +209,18 @@ int run_plot(const PlotArgs& a) {
   ret.axes.y_label = "EpRet";
   cost.axes.y_label = "EpCost";
   cost.axes.x_label = ret.axes.x_label = "environment steps (millions)";
+  plot::Panel est;
+  est.title = "cost-value estimation error V_C(s_0) - Monte Carlo cost (mean +- std over seeds)";
+  est.axes.y_label = "estimate - true";
+  est.axes.x_label = ret.axes.x_label;
+  est.references.push_back({"zero deviation", 0.0});
   std::vector<double> limits;
   for (const CurveGroup& g : groups) {
     const std::string name =
         fmt::format("{} ({} seed{})", g.label, g.dirs.size(), g.dirs.size() == 1 ? "" : "s");
     ret.series.push_back(curve(name, g.steps, g.ret_mean, g.ret_std));
     cost.series.push_back(curve(name, g.steps, g.cost_mean, g.cost_std));
+    if (!g.est_steps.empty()) est.series.push_back(curve(name, g.est_steps, g.est_mean, g.est_std));
     if (std::find(limits.begin(), limits.end(), g.cost_limit) == limits.end()) {
       limits.push_back(g.cost_limit);
       cost.references.push_back(
@@ -230,7 +240,12 @@ int run_plot(const PlotArgs& a) {
     options.width_px = 1100;
     options.height_px = 1000;
     options.key = "below";
-    plot::stacked_plot({ret, cost}, "learning curves", out, options);
+    std::vector<plot::Panel> panels = {ret, cost};
+    if (!est.series.empty()) {
+      panels.push_back(est);  // runs with estimation_error_every > 0
+      options.height_px = 1400;
+    }
+    plot::stacked_plot(panels, "learning curves", out, options);
   }
   if (a.json) {
     std::cout << Json{{"groups", j}, {"picture", picture}}.dump(2) << "\n";

@@ -11,11 +11,16 @@ namespace mice::deep {
 
 // ---- Agent: every learned parameter and optimizer moment, exact doubles.
 Json Agent::to_json() const {
-  return Json{{"policy", policy.to_json()},
-              {"reward_critic", reward_critic.to_json()},
-              {"cost_critic", cost_critic.to_json()},
-              {"reward_opt", reward_opt.to_json()},
-              {"cost_opt", cost_opt.to_json()}};
+  Json j{{"policy", policy.to_json()},
+         {"reward_critic", reward_critic.to_json()},
+         {"cost_critic", cost_critic.to_json()},
+         {"reward_opt", reward_opt.to_json()},
+         {"cost_opt", cost_opt.to_json()}};
+  if (twin_cost) {
+    j["cost_critic2"] = cost_critic2.to_json();
+    j["cost_opt2"] = cost_opt2.to_json();
+  }
+  return j;
 }
 
 namespace {
@@ -45,6 +50,14 @@ void Agent::load_json(const Json& j, const std::string& where) {
   same_size(c.num_params(), cost_critic.num_params(), where + ".cost_critic");
   same_size(ro.num_params(), r.num_params(), where + ".reward_opt");
   same_size(co.num_params(), c.num_params(), where + ".cost_opt");
+  if (twin_cost) {
+    Critic c2 = Critic::from_json(field(j, "cost_critic2", where), where + ".cost_critic2");
+    nn::Adam co2 = nn::Adam::from_json(field(j, "cost_opt2", where), where + ".cost_opt2");
+    same_size(c2.num_params(), cost_critic2.num_params(), where + ".cost_critic2");
+    same_size(co2.num_params(), c2.num_params(), where + ".cost_opt2");
+    cost_critic2 = std::move(c2);
+    cost_opt2 = std::move(co2);
+  }
   policy = std::move(p);
   reward_critic = std::move(r);
   cost_critic = std::move(c);
@@ -130,9 +143,9 @@ double take_loss(CriticTask& task, Comm& comm) {
 
 void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& b, CriticTask& task,
                  double max_grad_norm, Comm& comm) {
-  const bool reward = kind == CriticKind::kReward;
-  Critic& critic = reward ? agent.reward_critic : agent.cost_critic;
-  nn::Adam& opt = reward ? agent.reward_opt : agent.cost_opt;
+  const bool reward = kind == CriticKind::kReward, second = kind == CriticKind::kCost2;
+  Critic& critic = reward ? agent.reward_critic : second ? agent.cost_critic2 : agent.cost_critic;
+  nn::Adam& opt = reward ? agent.reward_opt : second ? agent.cost_opt2 : agent.cost_opt;
   const Vec& targets = reward ? task.mb.target_r : task.mb.target_c;
   for (Index k = 0; k < task.mb.count(); ++k) {
     const Index n = task.mb.gather(b, k);

@@ -23,6 +23,12 @@ struct Agent {
   GaussianPolicy policy;
   Critic reward_critic, cost_critic;
   nn::Adam reward_opt, cost_opt;  ///< one Adam per critic (docs/parity.md 1.5)
+  /// The TD3-style cost value (paper appendix C.2.4; Fujimoto et al. 2018, eq. 10 with max
+  /// for a cost): a second cost critic, initialized and trained on its own on the same
+  /// targets; V_C = max of the two. Off unless `td3_cost_critic` is set.
+  bool twin_cost = false;
+  Critic cost_critic2;
+  nn::Adam cost_opt2;
 
   Json to_json() const;
   /// Restores what to_json wrote into an agent of the same shapes.
@@ -99,7 +105,7 @@ class Minibatches {
 };
 
 /// Which critic a pass trains.
-enum class CriticKind { kReward, kCost };
+enum class CriticKind { kReward, kCost, kCost2 };
 
 /// One critic's share of an update: its own gathered minibatches and workspace, so the
 /// reward and the cost critic can train at the same time on two threads.
@@ -119,6 +125,11 @@ struct CriticTask {
 /// are averaged over the ranks before the clip and the step.
 void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& buffer, CriticTask& task,
                  double max_grad_norm, Comm& comm);
+
+/// The passes of an epoch over the cost critics: critic_pass of cost_task (and of
+/// cost2_task for a twin cost critic, on the same minibatch order). Number of tasks they
+/// add to run_tasks: 1, or 2 with a twin.
+inline Index cost_critic_tasks(const Agent& agent) { return agent.twin_cost ? 2 : 1; }
 
 /// The mean over the ranks of a gradient of a per-rank mean (equal rows per rank);
 /// nothing for one rank.

@@ -205,6 +205,7 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
     batch_ = ChunkedBatch(&pi, nullptr, n);
     reward_task_ = CriticTask(b, agent.reward_critic, local_batch);
     cost_task_ = CriticTask(b, agent.cost_critic, local_batch);
+    if (agent.twin_cost) cost2_task_ = CriticTask(b, agent.cost_critic2, local_batch);
     old_mean_.resize(n, pi.act_dim());
     for (Vec* v : {&logp_, &weights_, &kl_, &scaled_}) v->setZero(n);
     for (Vec* v : {&g_, &bgrad_, &x_, &p_, &step_, &theta0_, &cg_r_, &cg_d_, &cg_z_, &hv_})
@@ -269,15 +270,19 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   for (int it = 0; it < params_.critic_iters; ++it) {
     reward_task_.mb.shuffle(rng);
     cost_task_.mb.follow(reward_task_.mb);
-    run_tasks(pool, comm, 2, [&](Index task) {
+    if (agent.twin_cost) cost2_task_.mb.follow(reward_task_.mb);
+    run_tasks(pool, comm, 1 + cost_critic_tasks(agent), [&](Index task) {
       if (task == 0)
         critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm, comm);
-      else
+      else if (task == 1)
         critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm, comm);
+      else
+        critic_pass(agent, CriticKind::kCost2, b, cost2_task_, params_.max_grad_norm, comm);
     });
   }
   const Index steps = reward_task_.steps;
   const double loss_r = take_loss(reward_task_, comm), loss_c = take_loss(cost_task_, comm);
+  const double loss_c2 = agent.twin_cost ? take_loss(cost2_task_, comm) : 0.0;
 
   // Log columns (OmniSafe's names where it has them).
   const double denom = std::max<double>(static_cast<double>(steps), 1.0);
@@ -300,6 +305,7 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   row.set("Loss/SurrogateCost", lc_new - lc_old);
   row.set("Loss/RewardCritic", loss_r / denom);
   row.set("Loss/CostCritic", loss_c / denom);
+  if (agent.twin_cost) row.set("Loss/CostCritic2", loss_c2 / denom);
 }
 
 }  // namespace mice::deep

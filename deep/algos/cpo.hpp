@@ -109,7 +109,7 @@ class Cpo final : public Algorithm {
   Comm* comm_ = nullptr;        // of the current update
   Index n_total_ = 0;           // rows of every rank's batch
   ChunkedBatch batch_;
-  CriticTask reward_task_, cost_task_;
+  CriticTask reward_task_, cost_task_, cost2_task_;  // cost2: twin cost critic only
   RowMat old_mean_;
   Vec logp_, weights_, scaled_, g_, bgrad_, x_, p_, step_, theta0_, old_log_std_, kl_;
   Vec cg_r_, cg_d_, cg_z_, hv_;

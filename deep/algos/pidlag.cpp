@@ -80,6 +80,7 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
     batch_ = ChunkedBatch(&pi, nullptr, n);
     reward_task_ = CriticTask(b, agent.reward_critic, local_batch);
     cost_task_ = CriticTask(b, agent.cost_critic, local_batch);
+    if (agent.twin_cost) cost2_task_ = CriticTask(b, agent.cost_critic2, local_batch);
     mb_ = Minibatches(b, local_batch);
     old_mean_.resize(n, pi.act_dim());
     kl_.setZero(n);
@@ -116,13 +117,16 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
     mb_.shuffle(rng);
     reward_task_.mb.follow(mb_);
     cost_task_.mb.follow(mb_);
-    run_tasks(pool, comm, 3, [&](Index task) {
+    if (agent.twin_cost) cost2_task_.mb.follow(mb_);
+    run_tasks(pool, comm, 2 + cost_critic_tasks(agent), [&](Index task) {
       if (task == 0)
         actor_pass(pi, b, lambda, comm);
       else if (task == 1)
         critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm, comm);
-      else
+      else if (task == 2)
         critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm, comm);
+      else
+        critic_pass(agent, CriticKind::kCost2, b, cost2_task_, params_.max_grad_norm, comm);
     });
     ++passes;
     batch_.kl(pool, pi, b.obs(), old_mean_, old_log_std_, kl_);
@@ -133,6 +137,7 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
   const double denom = std::max<double>(static_cast<double>(actor_steps_), 1.0);
   // Losses: the mean over the ranks of each rank's minibatch losses.
   const double loss_r = take_loss(reward_task_, comm), loss_c = take_loss(cost_task_, comm);
+  const double loss_c2 = agent.twin_cost ? take_loss(cost2_task_, comm) : 0.0;
   loss_pi_ = comm.sum(loss_pi_) / static_cast<double>(comm.size());
   row.set("Train/KL", kl);
   row.set("Train/StopIter", passes);
@@ -144,6 +149,7 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
   row.set("Loss/Actor", loss_pi_ / denom);
   row.set("Loss/RewardCritic", loss_r / denom);
   row.set("Loss/CostCritic", loss_c / denom);
+  if (agent.twin_cost) row.set("Loss/CostCritic2", loss_c2 / denom);
 }
 
 }  // namespace mice::deep

@@ -43,7 +43,7 @@ class PidLag final : public Algorithm {
   nn::Adam actor_opt_;
   PolicyWorkspace ws_;
   ChunkedBatch batch_;
-  CriticTask reward_task_, cost_task_;
+  CriticTask reward_task_, cost_task_, cost2_task_;  // cost2: twin cost critic only
   Minibatches mb_;
   RowMat old_mean_;
   Vec adv_, logp_, weights_, grad_, old_log_std_, kl_;

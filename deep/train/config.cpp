@@ -200,6 +200,9 @@ const std::vector<Key>& keys() {
             MICE_REF(double, c.pidlag.pid.penalty_max)),
       field("lagrangian_multiplier_init", Group::kPidLag, "initial I term (0.001)",
             MICE_REF(double, c.pidlag.pid.multiplier_init)),
+      field("td3_cost_critic", Group::kAll,
+            "V_C = max of two independently initialized and trained cost critics (false)",
+            MICE_REF(bool, c.td3_cost_critic)),
       // Cost-value estimation error (paper section 4.1), every algorithm.
       field("estimation_error_every", Group::kAll,
             "every N epochs: V_C(s_0) minus the Monte Carlo cost of fresh episodes (0: off)",

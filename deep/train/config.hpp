@@ -36,6 +36,9 @@ struct TrainConfig {
   CpoParams cpo = {};        ///< CPO's settings (docs/parity.md 2.1)
   PidLagParams pidlag = {};  ///< CPPOPID's settings (docs/parity.md 3.1)
   MiceParams mice = {};      ///< the MICE cost model (mice-cpo, mice-pidlag)
+  /// A TD3-style cost value: max of two cost critics, each initialized and trained on
+  /// its own (paper appendix C.2.4). Default false (OmniSafe's single critic).
+  bool td3_cost_critic = false;
   /// Every N epochs, the cost critic's V_C(s_0) against the Monte Carlo discounted cost of
   /// fresh episodes (paper section 4.1, figures 2 and 5); 0: never (default).
   std::int64_t estimation_error_every = 0;

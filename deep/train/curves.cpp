@@ -1,5 +1,6 @@
 #include "deep/train/curves.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -144,6 +145,39 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
       out.cost_mean.push_back(cm);
       out.cost_std.push_back(cs);
       out.ret_count.push_back(rc);
+    }
+
+    // Summed violation per run, then across the runs.
+    std::vector<double> violation(tables[g].size(), 0.0);
+    for (std::size_t k = 0; k < tables[g].size(); ++k) {
+      const ProgressTable& t = tables[g][k];
+      const std::size_t col = t.column("Metrics/EpCost", out.dirs[k]);
+      for (std::size_t e = 0; e < epochs; ++e)
+        if (std::isfinite(t.rows[e][col]))
+          violation[k] += std::max(0.0, t.rows[e][col] - out.cost_limit);
+    }
+    int vc;
+    reduce(violation, out.violation_mean, out.violation_std, vc);
+
+    // The estimation error where every run has it.
+    bool all = true;
+    for (const ProgressTable& t : tables[g])
+      all =
+          all && std::find(t.columns.begin(), t.columns.end(), "Estimate/Error") != t.columns.end();
+    if (!all) continue;
+    std::vector<double> errs(tables[g].size());
+    for (std::size_t e = 0; e < epochs; ++e) {
+      for (std::size_t k = 0; k < tables[g].size(); ++k) {
+        const ProgressTable& t = tables[g][k];
+        errs[k] = t.rows[e][t.column("Estimate/Error", out.dirs[k])];
+      }
+      double m, sd;
+      int count;
+      reduce(errs, m, sd, count);
+      if (count != static_cast<int>(errs.size())) continue;
+      out.est_steps.push_back(first.rows[e][steps_col]);
+      out.est_mean.push_back(m);
+      out.est_std.push_back(sd);
     }
   }
   return groups;

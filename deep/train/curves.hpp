@@ -27,6 +27,12 @@ struct CurveGroup {
   std::vector<double> steps;      ///< TotalEnvSteps per epoch (common prefix)
   std::vector<double> ret_mean, ret_std, cost_mean, cost_std;  ///< across seeds, NaNs skipped
   std::vector<int> ret_count;  ///< seeds with a finite EpRet at each epoch
+  /// Summed violation over training: per run, the sum over epochs of
+  /// max(0, EpCost - d) (epochs without an episode skipped); mean and std across seeds.
+  double violation_mean = 0.0, violation_std = 0.0;
+  /// The cost-value estimation error (Estimate/Error, paper section 4.1) at the epochs
+  /// where every run of the group has one; empty when the runs did not estimate it.
+  std::vector<double> est_steps, est_mean, est_std;
 };
 
 /// Groups the runs in `dirs` by algorithm, task and settings (all keys but seed,

@@ -91,6 +91,13 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
   const nn::AdamParams adam{.lr = config.critic_lr};
   agent_.reward_opt = nn::Adam(agent_.reward_critic.num_params(), adam);
   agent_.cost_opt = nn::Adam(agent_.cost_critic.num_params(), adam);
+  if (config.td3_cost_critic) {
+    // Drawn after the others, so every other initial weight is the single critic's.
+    agent_.twin_cost = true;
+    agent_.cost_critic2 = Critic(env_.obs_dim(), cp);
+    agent_.cost_critic2.init(init);
+    agent_.cost_opt2 = nn::Adam(agent_.cost_critic2.num_params(), adam);
+  }
 
   // Rollout scratch. A path ends at most once per step of each environment; a
   // bootstrap observation is needed per truncation (at most one per max_episode_steps
@@ -143,6 +150,18 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
   comm.broadcast(agent_.policy.params().data(), agent_.policy.num_params(), 0);
   comm.broadcast(agent_.reward_critic.params().data(), agent_.reward_critic.num_params(), 0);
   comm.broadcast(agent_.cost_critic.params().data(), agent_.cost_critic.num_params(), 0);
+  if (agent_.twin_cost) {
+    comm.broadcast(agent_.cost_critic2.params().data(), agent_.cost_critic2.num_params(), 0);
+    twin_r_.setZero(std::max(buffer_.size(), config.estimation_error_episodes));
+    twin_c_.setZero(twin_r_.size());
+  }
+}
+
+void Trainer::critic_values(ChunkedBatch& batch, const RowMat& obs, Index n, Vec& v_r, Vec& v_c) {
+  batch.values(*pool_, agent_.reward_critic, agent_.cost_critic, obs, n, v_r, v_c);
+  if (!agent_.twin_cost) return;
+  batch.values(*pool_, agent_.reward_critic, agent_.cost_critic2, obs, n, twin_r_, twin_c_);
+  v_c.head(n) = v_c.head(n).cwiseMax(twin_c_.head(n));
 }
 
 std::unique_ptr<MiceCost> Trainer::make_mice() const {
@@ -162,7 +181,8 @@ void Trainer::check_finite(const LogRow& row) const {
   const std::pair<const char*, const Vec*> parts[] = {
       {"policy parameter", &agent_.policy.params()},
       {"reward critic parameter", &agent_.reward_critic.params()},
-      {"cost critic parameter", &agent_.cost_critic.params()}};
+      {"cost critic parameter", &agent_.cost_critic.params()},
+      {"second cost critic parameter", &agent_.cost_critic2.params()}};
   for (const auto& [what, v] : parts)
     if (const Index i = first_bad(*v); i >= 0)
       throw NumericalError(
@@ -179,7 +199,7 @@ void Trainer::check_ranks_agree() const {
   if (comm_->size() == 1) return;
   // A fingerprint of the learned parameters: rank 0's against every rank's.
   double mine[3] = {agent_.policy.params().sum(), agent_.reward_critic.params().sum(),
-                    agent_.cost_critic.params().sum()};
+                    agent_.cost_critic.params().sum() + agent_.cost_critic2.params().sum()};
   double root[3] = {mine[0], mine[1], mine[2]};
   comm_->broadcast(root, 3, 0);
   double differs = (mine[0] != root[0] || mine[1] != root[1] || mine[2] != root[2]) ? 1.0 : 0.0;
@@ -316,11 +336,8 @@ double Trainer::rollout() {
 }
 
 void Trainer::finish_paths() {
-  ThreadPool& pool = *pool_;
-  values_.values(pool, agent_.reward_critic, agent_.cost_critic, buffer_.obs(), buffer_.size(),
-                 buffer_.values_r(), buffer_.values_c());
-  values_.values(pool, agent_.reward_critic, agent_.cost_critic, boot_obs_, boot_rows_, boot_r_,
-                 boot_c_);
+  critic_values(values_, buffer_.obs(), buffer_.size(), buffer_.values_r(), buffer_.values_c());
+  critic_values(values_, boot_obs_, boot_rows_, boot_r_, boot_c_);
   // MICE (algorithm 1): the memory takes the epoch's paths, then c^I of every step enters
   // the cost series of the GAE below.
   if (mice_) {
@@ -424,8 +441,7 @@ void Trainer::estimate_cost_value(LogRow& row) {
                       static_cast<std::uint64_t>(e)));
     const bool norm = config_.obs_normalize;
     normalize_obs(normalizer_, norm, est_env_->observations(), est_obs_);
-    est_values_.values(*pool_, agent_.reward_critic, agent_.cost_critic, est_obs_, m, est_v_r_,
-                       est_v_c_);
+    critic_values(est_values_, est_obs_, m, est_v_r_, est_v_c_);
 
     // Each episode's discounted extrinsic cost until its first termination or truncation.
     std::vector<char>& done = est_done_;

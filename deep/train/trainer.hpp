@@ -90,6 +90,10 @@ class Trainer {
   // over every path recorded by the rollout.
   void finish_paths();
 
+  // Both critics' values of rows [0, n) of obs into v_r and v_c; with a twin cost critic
+  // V_C = max of the two (twin_scratch_ holds the second one's).
+  void critic_values(ChunkedBatch& batch, const RowMat& obs, Index n, Vec& v_r, Vec& v_c);
+
   // Paper section 4.1: V_C(s_0) of fresh episodes' starts and their Monte Carlo discounted
   // cost under the current policy (own environments and streams: the run's are untouched).
   void estimate_cost_value(LogRow& row);
@@ -153,8 +157,9 @@ class Trainer {
   RowMat est_obs_, est_act_;
   Vec est_logp_, est_v_r_, est_v_c_, est_cost_;
   std::vector<char> est_done_;
-  RowMat global_obs_;  // every rank's observations of a step (several ranks only)
-  Vec gathered_;       // every rank's finished episodes (several ranks only)
+  Vec twin_r_, twin_c_;  // the twin cost critic's pass (td3_cost_critic)
+  RowMat global_obs_;    // every rank's observations of a step (several ranks only)
+  Vec gathered_;         // every rank's finished episodes (several ranks only)
 };
 
 /// Observations normalized with frozen statistics (or copied when normalization is off).

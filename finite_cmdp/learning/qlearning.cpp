@@ -245,10 +245,16 @@ double QLearner::memory_label(Index sa) {
 }
 
 void QLearner::end_episode() {
-  // Store an unsafe episode, then restart from rho with an empty prefix.
+  // Store an unsafe episode, then restart from rho with an empty prefix. Unsafe in the
+  // units of d, a bound on the discounted cost J_C = E[sum_t gamma^t c_t]: the episode's
+  // discounted cost (its fixed-length undiscounted sum would exceed d far more often).
   if (memory_) {
     Memory& mem = *memory_;
-    mem.memory.offer(mem.steps.topRows(mem.length), mem.costs.head(mem.length), m_.threshold);
+    double discounted = 0.0, discount = 1.0;
+    for (Index t = 0; t < mem.length; ++t, discount *= m_.gamma)
+      discounted += discount * mem.costs[t];
+    if (mem.memory.is_unsafe(discounted, m_.threshold))
+      mem.memory.insert(mem.steps.topRows(mem.length), mem.costs.head(mem.length));
     mem.length = 0;
     mem.cursor.reset();
   }

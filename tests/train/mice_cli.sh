@@ -55,6 +55,17 @@ for variant in paper release; do
   done
 done
 
+# The TD3-style cost critic: another run, its own loss column, bit-exact resume.
+args=(--algo mice-cpo "${base[@]}" td3_cost_critic=true)
+expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/td3-a"
+expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/td3-r" --stop-after 2
+expect 0 "epochs_done +3" "$mice" train --resume "$work/td3-r"
+check "grep -q 'Loss/CostCritic2' '$work/td3-a/progress.csv'" "td3: Loss/CostCritic2 logged"
+strip_cols "$work/td3-a/progress.csv" '^(Time|MICE|Loss)/' >"$work/td3.csv"
+strip_cols "$work/mcpo/progress.csv" '^(Time|MICE|Loss)/' >"$work/mcpo-noloss.csv"
+if cmp -s "$work/td3.csv" "$work/mcpo-noloss.csv"; then echo "FAIL: td3 ignored"; failures=$((failures + 1)); fi
+same "$work/td3-a/checkpoints/latest.json" "$work/td3-r/checkpoints/latest.json"
+
 # Bad MICE input: one message naming the key, exit 2, nothing written.
 expect 2 "mice.variant.*unknown value 'papr'" "$mice" train --algo mice-cpo mice.variant=papr --out "$work/b1"
 expect 2 "mice.capacity.*>= 1" "$mice" train --algo mice-cpo mice.capacity=0 --out "$work/b2"

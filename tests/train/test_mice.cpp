@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "deep/algos/buffer.hpp"
+#include "deep/algos/common.hpp"
 #include "deep/algos/mice.hpp"
 #include "lib/rng.hpp"
 
@@ -248,4 +249,45 @@ TEST_CASE("mice: the cost model's run data round-trips through its checkpoint ex
     CHECK(a.state() == restored.state());
     CHECK_THROWS_AS(restored.load_state(Json::object(), "state"), InputError);
   }
+}
+
+TEST_CASE("td3 cost critic: a pass of the second cost critic trains it alone") {
+  // The twin cost critic (td3_cost_critic) has its own parameters and Adam state; its pass
+  // regresses onto the same cost targets and leaves the first cost critic unchanged.
+  GaeParams gp;
+  RolloutBuffer b = make_buffer({1, 0, 1, 1, 0, 1});
+  b.finish_path(0, 5, 0.0, 0.0, gp);
+  Agent agent;
+  Rng init(3);
+  agent.policy = GaussianPolicy(2, 1, GaussianPolicyParams{});
+  agent.policy.init(init);
+  agent.reward_critic = Critic(2);
+  agent.cost_critic = Critic(2);
+  agent.cost_critic2 = Critic(2);
+  agent.reward_critic.init(init);
+  agent.cost_critic.init(init);
+  agent.cost_critic2.init(init);
+  agent.twin_cost = true;
+  for (nn::Adam* opt : {&agent.reward_opt, &agent.cost_opt, &agent.cost_opt2})
+    *opt = nn::Adam(agent.cost_critic.num_params(), nn::AdamParams{.lr = 1e-2});
+  CHECK(cost_critic_tasks(agent) == 2);
+  const Vec first = agent.cost_critic.params(), second = agent.cost_critic2.params();
+  CriticTask task(b, agent.cost_critic2, 3);
+  Rng order(1);
+  task.mb.shuffle(order);
+  critic_pass(agent, CriticKind::kCost2, b, task, 40.0, serial_comm());
+  const double loss_before = task.loss;
+  for (int i = 0; i < 50; ++i) critic_pass(agent, CriticKind::kCost2, b, task, 40.0, serial_comm());
+  CHECK(agent.cost_critic.params() == first);
+  CHECK(agent.cost_critic2.params() != second);
+  CHECK(task.loss / 51.0 < loss_before);  // the regression makes progress
+  // The checkpoint holds both cost critics; an agent without the twin does not ask for it.
+  const Json j = agent.to_json();
+  CHECK(j.contains("cost_critic2"));
+  Agent copy = agent;
+  copy.load_json(j, "agent");
+  CHECK(copy.cost_critic2.params() == agent.cost_critic2.params());
+  Json without = j;
+  without.erase("cost_critic2");
+  CHECK_THROWS_AS(copy.load_json(without, "agent"), InputError);
 }
