@@ -108,17 +108,23 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
   }
 
   // Labels: "algo env", plus key=value for the keys in which groups of the same
-  // algorithm and task differ.
+  // algorithm and task differ and whose value is not the algorithm's default; a group
+  // that differs from the others only by defaults is marked "(defaults)".
   for (std::size_t g = 0; g < groups.size(); ++g) {
     groups[g].label = base[g];
+    const Json defaults = params_to_json(TrainConfig::for_algorithm(settings[g].at("algo")));
+    bool any = false, shown = false;
     for (const auto& [key, value] : settings[g].items()) {
       bool differs = false;
       for (std::size_t h = 0; h < groups.size(); ++h)
         if (h != g && base[h] == base[g] && settings[h].value(key, Json()) != value) differs = true;
-      if (differs)
-        groups[g].label +=
-            " " + key + "=" + (value.is_string() ? value.get<std::string>() : value.dump());
+      any = any || differs;
+      if (!differs || defaults.value(key, Json()) == value) continue;
+      groups[g].label +=
+          " " + key + "=" + (value.is_string() ? value.get<std::string>() : value.dump());
+      shown = true;
     }
+    if (any && !shown) groups[g].label += " (defaults)";
   }
 
   // Per group: the epochs all its runs have, reduced across the runs.

@@ -64,11 +64,17 @@ TEST_CASE("learning curves: mean and population std across seeds, common epochs 
   CHECK(g[1].label == "pidlag SafetyHopperVelocity-v1");
   CHECK(g[1].cost_limit == 25);
 
-  // Runs that differ in a setting are separate groups, labelled with that key.
+  // Summed violation over the two common epochs, sum_e max(0, EpCost - 25) per run:
+  // a: 5 + 0 = 5, b: 25 + 5 = 30; mean 17.5, population std 12.5.
+  CHECK(g[0].violation_mean == 17.5);
+  CHECK(g[0].violation_std == 12.5);
+
+  // Runs that differ in a setting are separate groups, labelled with that key where it
+  // is not the algorithm's default (the default group is marked "(defaults)").
   const std::string q = fake_run(root, "q", "cpo", 0, "1,20000,5,5\n", "cpo_cost_scale=per_step");
   const std::vector<CurveGroup> h = learning_curves({a, q});
   REQUIRE(h.size() == 2);
-  CHECK(h[0].label == "cpo SafetyHopperVelocity-v1 cpo_cost_scale=episode");
+  CHECK(h[0].label == "cpo SafetyHopperVelocity-v1 (defaults)");
   CHECK(h[1].label == "cpo SafetyHopperVelocity-v1 cpo_cost_scale=per_step");
   CHECK(h[1].ret_mean[0] == 5);
 
