@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "finite_cmdp/constrained.hpp"
 #include "finite_cmdp/evaluate.hpp"
@@ -75,8 +76,8 @@ void add_generate(CLI::App& cmdp, Action& action) {
   };
   auto g = std::make_shared<GridArgs>();
   auto& gp = g->p;
-  grid->add_option("--width", gp.width, "columns")->capture_default_str();
-  grid->add_option("--height", gp.height, "rows")->capture_default_str();
+  add_integer(grid, "--width", gp.width, Index{1}, kMaxPairs, "columns (default 7)");
+  add_integer(grid, "--height", gp.height, Index{1}, kMaxPairs, "rows (default 5)");
   grid->add_option("--hazard", g->hazards,
                    "hazard cell x,y[,cost] (repeat; replaces the default layout)");
   grid->add_option("--start", g->start, "start cell x,y (default 0,0)");
@@ -120,13 +121,16 @@ void add_generate(CLI::App& cmdp, Action& action) {
   };
   auto r = std::make_shared<GarnetArgs>();
   auto& rp = r->p;
-  gar->add_option("--states,-S", rp.states, "number of states")->capture_default_str();
-  gar->add_option("--actions,-A", rp.actions, "number of actions")->capture_default_str();
-  gar->add_option("--branching,-b", rp.branching, "next states per (s, a)")->capture_default_str();
+  add_integer(gar, "--states,-S", rp.states, Index{1}, kMaxPairs, "number of states (default 50)");
+  add_integer(gar, "--actions,-A", rp.actions, Index{1}, kMaxPairs,
+              "number of actions (default 4)");
+  add_integer(gar, "--branching,-b", rp.branching, Index{1}, kMaxPairs,
+              "next states per (s, a) (default 5)");
   gar->add_option("--cost-density", rp.cost_density, "probability that c(s, a) > 0")
       ->capture_default_str();
   gar->add_option("--gamma", rp.gamma, "discount in [0,1)")->capture_default_str();
-  gar->add_option("--seed", rp.seed, "random seed")->capture_default_str();
+  add_integer(gar, "--seed", rp.seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "random seed (default 0)");
   gar->add_option("--threshold", r->threshold,
                   "cost threshold d (default: midway between min J_C and the reward-optimal J_C)");
   gar->add_option("-o,--output", r->out, "model file to write")->required();
@@ -150,7 +154,7 @@ void add_generate(CLI::App& cmdp, Action& action) {
   };
   auto c = std::make_shared<ChainArgs>();
   auto& cp = c->p;
-  ch->add_option("--n,-n", cp.n, "number of states")->capture_default_str();
+  add_integer(ch, "--n,-n", cp.n, Index{2}, kMaxPairs, "number of states (default 10)");
   ch->add_option("--slip", cp.slip, "probability the other action happens")->capture_default_str();
   ch->add_option("--gamma", cp.gamma, "discount in [0,1)")->capture_default_str();
   ch->add_option("--threshold", cp.threshold, "cost threshold d")->capture_default_str();

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "lib/error.hpp"
 #include "lib/json_io.hpp"
@@ -114,16 +115,17 @@ void add_prove_command(CLI::App& root, Action& action) {
   auto as_json = std::make_shared<bool>(false);
   cmd->add_option("--checks", a->checks, "comma-separated check names, or 'all'")
       ->capture_default_str();
-  cmd->add_option("--instances", a->instances, "random (Garnet-style) instances")
-      ->capture_default_str();
-  cmd->add_option("--builtin", a->builtin, "instances on the teaching gridworld and chain")
-      ->capture_default_str();
-  cmd->add_option("--seed", a->seed, "seed of the instance streams")->capture_default_str();
+  add_integer(cmd, "--instances", a->instances, Index{1}, Index{100'000'000},
+              "random (Garnet-style) instances (default 200)");
+  add_integer(cmd, "--builtin", a->builtin, Index{0}, Index{100'000'000},
+              "instances on the teaching gridworld and chain (default 20)");
+  add_integer(cmd, "--seed", a->seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "seed of the instance streams (default 1)");
   cmd->add_option("--search", a->search,
                   "seconds of adversarial search (NLopt SBPLX over small instances)")
       ->capture_default_str();
-  cmd->add_option("--threads", a->threads, "OpenMP threads (0: OMP_NUM_THREADS or all cores)")
-      ->capture_default_str();
+  add_integer(cmd, "--threads", a->threads, 0, 4096,
+              "OpenMP threads (0, the default: OMP_NUM_THREADS or all cores)");
   cmd->add_option("--out", a->out,
                   "folder for the tightest and failing instances and the PNG plots");
   cmd->add_option("--json", a->json_file, "write the table as JSON to this file");

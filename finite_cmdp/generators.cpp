@@ -29,8 +29,10 @@ void require_gamma(double g) {
 }  // namespace
 
 Cmdp gridworld(const GridworldParams& p) {
-  require(p.width >= 1 && p.height >= 1 && p.width * p.height >= 2, "width x height",
-          "the grid needs at least 2 cells");
+  require(p.width >= 1 && p.height >= 1 && p.width <= kMaxPairs && p.height <= kMaxPairs &&
+              p.width * p.height >= 2,
+          "width x height", "the grid needs at least 2 cells");
+  require_model_size(p.width * p.height, 4, "width x height");
   require_probability(p.slip, "slip");
   require_gamma(p.gamma);
   require(
@@ -131,6 +133,10 @@ Cmdp garnet(const GarnetParams& p) {
   require(p.actions >= 1, "actions", "must be >= 1, got " + std::to_string(p.actions));
   require(p.branching >= 1 && p.branching <= p.states, "branching",
           "must be in [1, states], got " + std::to_string(p.branching));
+  require_model_size(p.states, p.actions, "states x actions");
+  require(p.branching <= kMaxTransitions / (p.states * p.actions), "branching",
+          "states x actions x branching exceeds the limit of " + std::to_string(kMaxTransitions) +
+              " transitions");
   require_probability(p.cost_density, "cost_density");
   require_gamma(p.gamma);
 
@@ -195,6 +201,7 @@ Cmdp garnet(const GarnetParams& p) {
 
 Cmdp chain(const ChainParams& p) {
   require(p.n >= 2, "n", "must be >= 2, got " + std::to_string(p.n));
+  require_model_size(p.n, 2, "n");
   require_probability(p.slip, "slip");
   require_gamma(p.gamma);
   require(std::isfinite(p.back_reward) && std::isfinite(p.end_reward) && std::isfinite(p.threshold),

@@ -88,6 +88,7 @@ Cmdp model_from_json(const Json& j, const std::string& where) {
   if (m.num_states <= 0) throw InputError(field(where, "states"), "must be positive");
   if (m.num_actions <= 0) throw InputError(field(where, "actions"), "must be positive");
   const Index S = m.num_states, A = m.num_actions;
+  require_model_size(S, A, field(where, "actions"));
   m.gamma = number(member(j, "gamma", where), field(where, "gamma"));
   if (!(m.gamma >= 0.0 && m.gamma < 1.0))
     throw InputError(field(where, "gamma"), "must be in [0, 1), got " + std::to_string(m.gamma));

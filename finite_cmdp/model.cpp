@@ -28,6 +28,13 @@ void check_finite_table(const RowMat& t, const std::string& where, const std::st
 
 }  // namespace
 
+void require_model_size(Index states, Index actions, const std::string& where) {
+  if (states > kMaxPairs / actions)
+    throw InputError(where, std::to_string(states) + " states x " + std::to_string(actions) +
+                                " actions exceeds the limit of " + std::to_string(kMaxPairs) +
+                                " state-action pairs");
+}
+
 void validate(const Cmdp& m, const std::string& where) {
   const Index S = m.num_states, A = m.num_actions;
 

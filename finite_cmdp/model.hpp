@@ -8,6 +8,17 @@
 
 namespace mice::cmdp {
 
+/// The largest model the toolkit reads or generates: S * A state-action pairs (each of the
+/// dense reward, cost and policy tables then takes 8 x 2^27 bytes = 1 GiB), checked before
+/// anything is allocated.
+inline constexpr Index kMaxPairs = Index{1} << 27;
+/// The most transitions (non-zero entries of P) a generator writes.
+inline constexpr Index kMaxTransitions = Index{1} << 30;
+
+/// Throws InputError naming `where` unless states x actions is at most kMaxPairs (both
+/// already >= 1).
+void require_model_size(Index states, Index actions, const std::string& where);
+
 /// A finite CMDP (S, A, P, R, C, rho, gamma, d). Immutable model data: learners and
 /// solvers keep their run data elsewhere.
 struct Cmdp {
