@@ -134,7 +134,6 @@ void add_prove_command(CLI::App& root, Action& action) {
   cmd->callback([&action, a, as_json] {
     action = [a, as_json] {
       if (!a->replay.empty()) return run_replay(*a, *as_json);
-      if (a->instances <= 0) throw InputError("--instances", "must be a positive number");
       if (a->builtin < 0) throw InputError("--builtin", "must not be negative");
       if (!(a->search >= 0)) throw InputError("--search", "must not be negative");
       if (a->threads < 0) throw InputError("--threads", "must not be negative");

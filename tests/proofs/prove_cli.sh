@@ -27,8 +27,8 @@ if command -v gnuplot >/dev/null; then
 fi
 expect 2 "--search: must not be negative" "$mice" prove --search -1
 expect 2 "unknown check 'nope'" "$mice" prove --checks pdl,nope
-expect 2 "--instances: must be a positive" "$mice" prove --instances 0
-expect 2 "--instances: must be a positive" "$mice" prove --instances -3
+expect 2 "--instances: -?[0-9]+ is out of range \[1, " "$mice" prove --instances 0
+expect 2 "--instances: -?[0-9]+ is out of range \[1, " "$mice" prove --instances -3
 echo '{"format": "mice-proof-instance", ' > "$work/bad.json"
 expect 2 "bad.json" "$mice" prove --replay "$work/bad.json"
 expect 2 "missing.json" "$mice" prove --replay "$work/missing.json"
