@@ -32,7 +32,7 @@ struct Key {
   std::string name;
   Type type;
   Group group;
-  const char* doc;
+  std::string doc;
   std::function<Json(const TrainConfig&)> get;
   std::function<void(TrainConfig&, const Json&, const std::string&)> set;
 };
@@ -237,7 +237,7 @@ const std::vector<Key>& cost_model_keys() {
                         : value.is_number_integer() ? Type::kInt
                                                     : Type::kDouble;
       const std::string key = name;
-      out.push_back(Key{"mice." + key, type, Group::kMice, "cost model (docs/cost_model.md 2)",
+      out.push_back(Key{"mice." + key, type, Group::kMice, cost::key_doc(key),
                         [key](const TrainConfig& c) { return cost::to_json(c.mice.model).at(key); },
                         [key](TrainConfig& c, const Json& v, const std::string& w) {
                           const std::string text = v.is_string() ? v.get<std::string>() : v.dump();

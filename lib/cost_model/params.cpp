@@ -62,62 +62,75 @@ struct Key {
   const char* name;
   std::function<void(CostModelParams&, const std::string&)> set;
   std::function<Json(const CostModelParams&)> get;
+  const char* doc;
 };
 
 template <typename T>
-Key number_key(const char* name, T CostModelParams::*member) {
+Key number_key(const char* name, T CostModelParams::*member, const char* doc) {
   return {name,
           [name, member](CostModelParams& p, const std::string& v) {
             p.*member = parse_number<T>(name, v);
           },
-          [member](const CostModelParams& p) { return Json(p.*member); }};
+          [member](const CostModelParams& p) { return Json(p.*member); }, doc};
 }
 
 template <typename E>
-Key enum_key(const char* name, E CostModelParams::*member, const Names<E>& names) {
+Key enum_key(const char* name, E CostModelParams::*member, const Names<E>& names, const char* doc) {
   return {name,
           [name, member, &names](CostModelParams& p, const std::string& v) {
             p.*member = parse_enum(names, name, v);
           },
-          [member, &names](const CostModelParams& p) { return Json(name_of(names, p.*member)); }};
+          [member, &names](const CostModelParams& p) { return Json(name_of(names, p.*member)); },
+          doc};
 }
 
 const std::vector<Key>& keys() {
   using P = CostModelParams;
   static const std::vector<Key> table = {
-      enum_key("variant", &P::variant, kVariants),
-      number_key("capacity", &P::capacity),
-      number_key("store_fraction", &P::store_fraction),
-      enum_key("eviction", &P::eviction, kEvictions),
-      number_key("evict_window", &P::evict_window),
-      number_key("latent_dim", &P::latent_dim),
-      number_key("embed_seed", &P::embed_seed),
-      number_key("h", &P::h),
-      number_key("gamma_I", &P::gamma_I),
-      number_key("omega", &P::omega),
-      enum_key("short_entry", &P::short_entry, kShortEntries),
-      enum_key("aggregate", &P::aggregate, kAggregates),
-      enum_key("empty_memory", &P::empty_memory, kEmptyMemory),
-      number_key("window", &P::window),
-      enum_key("generator", &P::generator, kGenerators),
-      number_key("generator_layers", &P::generator_layers),
-      number_key("generator_hidden", &P::generator_hidden),
-      number_key("generator_ema", &P::generator_ema),
-      number_key("generator_t_max", &P::generator_t_max),
-      number_key("generator_lr", &P::generator_lr),
-      number_key("generator_epochs", &P::generator_epochs),
-      number_key("generator_batch", &P::generator_batch),
-      number_key("generator_seed", &P::generator_seed),
-      number_key("release_buffer", &P::release_buffer),
-      number_key("release_k", &P::release_k),
-      number_key("release_dim", &P::release_dim),
-      number_key("release_factor", &P::release_factor),
-      number_key("release_decay", &P::release_decay),
-      number_key("release_offset", &P::release_offset),
-      number_key("release_eps", &P::release_eps),
-      number_key("beta_init", &P::beta_init),
-      number_key("beta_lr", &P::beta_lr),
-      number_key("beta_momentum", &P::beta_momentum),
+      enum_key("variant", &P::variant, kVariants, "paper (eq. 3-5) or release (the authors' code)"),
+      number_key("capacity", &P::capacity, "flashbulb memory capacity n (64, appendix C.2)"),
+      number_key("store_fraction", &P::store_fraction,
+                 "store a trajectory when its cost > store_fraction * d (1.0)"),
+      enum_key("eviction", &P::eviction, kEvictions,
+               "window, fifo or min_cost (window: the paper's rule)"),
+      number_key("evict_window", &P::evict_window,
+                 "oldest entries the window rule looks at (0: half the capacity)"),
+      number_key("latent_dim", &P::latent_dim,
+                 "random projection of [s; a] before eq. 3 (0: none, as the paper)"),
+      number_key("embed_seed", &P::embed_seed, "seed of the projection / release embedding (0)"),
+      number_key("h", &P::h, "intrinsic factor h of eq. 3 (0.6, table 1)"),
+      number_key("gamma_I", &P::gamma_I, "intrinsic decay gamma_I^k of eq. 3 (0.99, table 1)"),
+      number_key("omega", &P::omega, "eq. 4 weight of steps without cost (0.5)"),
+      enum_key("short_entry", &P::short_entry, kShortEntries,
+               "entries shorter than the prefix: overlap or skip"),
+      enum_key("aggregate", &P::aggregate, kAggregates,
+               "distances over entries: sum (as printed) or mean"),
+      enum_key("empty_memory", &P::empty_memory, kEmptyMemory,
+               "eq. 3 on an empty memory: half (literal) or zero"),
+      number_key("window", &P::window, "last L steps of the prefix only (0: whole prefix)"),
+      enum_key("generator", &P::generator, kGenerators,
+               "network (G_phi, eq. 5) or exact (eq. 3 directly)"),
+      number_key("generator_layers", &P::generator_layers, "hidden layers of G_phi (2)"),
+      number_key("generator_hidden", &P::generator_hidden, "width of G_phi's layers (64)"),
+      number_key("generator_ema", &P::generator_ema, "EMA rate of G_phi's prefix summary (0.1)"),
+      number_key("generator_t_max", &P::generator_t_max,
+                 "time scale t / T_max of the summary (1000)"),
+      number_key("generator_lr", &P::generator_lr, "Adam step of eq. 5 (1e-3)"),
+      number_key("generator_epochs", &P::generator_epochs, "passes of eq. 5 per training call"),
+      number_key("generator_batch", &P::generator_batch, "minibatch of eq. 5 (64)"),
+      number_key("generator_seed", &P::generator_seed, "seed of G_phi (0)"),
+      number_key("release_buffer", &P::release_buffer,
+                 "release: FIFO length of unsafe states (100)"),
+      number_key("release_k", &P::release_k, "release: nearest neighbours K (10)"),
+      number_key("release_dim", &P::release_dim, "release: embedding dimension (8)"),
+      number_key("release_factor", &P::release_factor, "release: intrinsic factor (5.0)"),
+      number_key("release_decay", &P::release_decay, "release: per-epoch decay (0.99)"),
+      number_key("release_offset", &P::release_offset,
+                 "release: offset subtracted from distances (0.008)"),
+      number_key("release_eps", &P::release_eps, "release: kernel constant (1e-4)"),
+      number_key("beta_init", &P::beta_init, "release: initial adaptive weight beta (1.0)"),
+      number_key("beta_lr", &P::beta_lr, "release: step of the beta update (0.001)"),
+      number_key("beta_momentum", &P::beta_momentum, "release: momentum of beta per path (0.9)"),
   };
   return table;
 }
@@ -196,6 +209,12 @@ Json to_json(const CostModelParams& p) {
   Json j = Json::object();
   for (const Key& k : keys()) j[k.name] = k.get(p);
   return j;
+}
+
+std::string key_doc(const std::string& key) {
+  for (const Key& k : keys())
+    if (key == k.name) return k.doc;
+  throw InputError("cost." + key, "unknown cost-model key");
 }
 
 std::string to_string(Variant v) { return name_of(kVariants, v); }

@@ -138,6 +138,9 @@ void set_key(CostModelParams& p, const std::string& key, const std::string& valu
 /// Applies "key=value" text (one assignment) with set_key.
 void apply_assignment(CostModelParams& p, const std::string& assignment);
 
+/// One line on what `key` means, with its default's source (for --list-keys).
+std::string key_doc(const std::string& key);
+
 /// All keys and their current values, as JSON (names as accepted by set_key).
 Json to_json(const CostModelParams& p);
 
