@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "finite_cmdp/evaluate.hpp"
 #include "finite_cmdp/generators.hpp"
@@ -59,7 +60,8 @@ void add_cmdp_eval(CLI::App& bench, Action& action) {
     bool json = false;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("--grid", a->grid, "side N of the grid (N*N states)")->capture_default_str();
+  add_integer(cmd, "--grid", a->grid, Index{2}, Index{5'000},
+              "side N of the grid (N*N states) (default " + std::to_string(a->grid) + ")");
   cmd->add_option("--solver", a->solver, "auto, lu or krylov")->capture_default_str();
   cmd->add_option(
       "--export", a->export_prefix,

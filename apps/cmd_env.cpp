@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "deep/envs/vector_env.hpp"
 #include "lib/error.hpp"
@@ -100,11 +101,14 @@ void add_env_bench(CLI::App& bench, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("--task", a->task, "task id, e.g. SafetyHopperVelocity-v1")
       ->capture_default_str();
-  cmd->add_option("--steps", a->steps, "environment steps in total (all envs)")
-      ->capture_default_str();
-  cmd->add_option("--threads", a->threads, "worker threads")->capture_default_str();
-  cmd->add_option("--envs", a->envs, "environments (default: one per thread)");
-  cmd->add_option("--seed", a->seed, "seed of the resets and the actions")->capture_default_str();
+  add_integer(cmd, "--steps", a->steps, Index{1}, Index{1'000'000'000'000},
+              "environment steps in total (all envs) (default " + std::to_string(a->steps) + ")");
+  add_integer(cmd, "--threads", a->threads, 1, 1024,
+              "worker threads (default " + std::to_string(a->threads) + ")");
+  add_integer(cmd, "--envs", a->envs, Index{0}, Index{100'000},
+              "environments (default: one per thread)");
+  add_integer(cmd, "--seed", a->seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "seed of the resets and the actions (default " + std::to_string(a->seed) + ")");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "deep/nets/gaussian_policy.hpp"
 #include "lib/error.hpp"
@@ -36,11 +37,16 @@ void add_mlp_bench(CLI::App& root, Action& action) {
     bool json = false;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("--batch", a->batch, "samples per call")->capture_default_str();
-  cmd->add_option("--iters", a->iters, "timed calls of each kind")->capture_default_str();
-  cmd->add_option("--obs-dim", a->obs_dim, "input features (Hopper: 11)")->capture_default_str();
-  cmd->add_option("--act-dim", a->act_dim, "outputs (Hopper: 3)")->capture_default_str();
-  cmd->add_option("--seed", a->seed, "seed of weights and inputs")->capture_default_str();
+  add_integer(cmd, "--batch", a->batch, Index{1}, Index{1'000'000},
+              "samples per call (default " + std::to_string(a->batch) + ")");
+  add_integer(cmd, "--iters", a->iters, Index{1}, Index{1'000'000'000},
+              "timed calls of each kind (default " + std::to_string(a->iters) + ")");
+  add_integer(cmd, "--obs-dim", a->obs_dim, Index{1}, Index{100'000},
+              "input features (Hopper: 11) (default " + std::to_string(a->obs_dim) + ")");
+  add_integer(cmd, "--act-dim", a->act_dim, Index{1}, Index{100'000},
+              "outputs (Hopper: 3) (default " + std::to_string(a->act_dim) + ")");
+  add_integer(cmd, "--seed", a->seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "seed of weights and inputs (default " + std::to_string(a->seed) + ")");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {

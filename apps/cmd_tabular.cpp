@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "finite_cmdp/generators.hpp"
 #include "finite_cmdp/io.hpp"
@@ -60,13 +61,15 @@ void add_lemma2(CLI::App& cmdp, Action& action) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "model file")->required();
-  cmd->add_option("--updates", a->p.updates, "updates of the whole table")->capture_default_str();
+  add_integer(cmd, "--updates", a->p.updates, Index{1}, Index{1'000'000'000'000},
+              "updates of the whole table (default " + std::to_string(a->p.updates) + ")");
   cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
-  cmd->add_option("--records", a->p.max_records, "recorded updates per pair")
-      ->capture_default_str();
+  add_integer(cmd, "--records", a->p.max_records, Index{0}, Index{1'000'000'000},
+              "recorded updates per pair (default " + std::to_string(a->p.max_records) + ")");
   cmd->add_option("--h", a->p.h, "intrinsic factor h (c^I = h gamma_I^k g)")->capture_default_str();
   cmd->add_option("--gamma-I", a->p.gamma_I, "intrinsic discount in (0, 1]")->capture_default_str();
-  cmd->add_option("--seed", a->p.seed, "seed of the learner and of g")->capture_default_str();
+  add_integer(cmd, "--seed", a->p.seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "seed of the learner and of g (default " + std::to_string(a->p.seed) + ")");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {
@@ -113,16 +116,19 @@ void add_converge(CLI::App& cmdp, Action& action) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "model file")->required();
-  cmd->add_option("--updates", a->p.updates, "total updates per run")->capture_default_str();
+  add_integer(cmd, "--updates", a->p.updates, Index{1}, Index{1'000'000'000'000},
+              "total updates per run (default " + std::to_string(a->p.updates) + ")");
   cmd->add_option("--power", a->p.power, "step size 1/(1+n(s,a))^p, p in (0.5, 1]")
       ->capture_default_str();
   cmd->add_option("--h", a->p.h, "intrinsic factor h")->capture_default_str();
   cmd->add_option("--gamma-I", a->p.gamma_I, "intrinsic discount in (0, 1)")->capture_default_str();
   cmd->add_option("--clock", a->clock, "k of gamma_I^k: pair or global")->capture_default_str();
-  cmd->add_option("--samples", a->p.samples, "log-spaced error samples")->capture_default_str();
+  add_integer(cmd, "--samples", a->p.samples, Index{1}, Index{1'000'000},
+              "log-spaced error samples (default " + std::to_string(a->p.samples) + ")");
   cmd->add_option("--tail", a->p.tail_fraction, "fraction of samples used for the rate fit")
       ->capture_default_str();
-  cmd->add_option("--seed", a->p.seed, "seed of the learners and of g")->capture_default_str();
+  add_integer(cmd, "--seed", a->p.seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "seed of the learners and of g (default " + std::to_string(a->p.seed) + ")");
   cmd->add_option("--plot", a->plot, "PNG of the error curves on log-log axes");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
@@ -183,19 +189,22 @@ void add_underestimation(CLI::App& cmdp, Action& action) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "model file")->required();
-  cmd->add_option("--seeds", a->p.seeds, "independent seeds")->capture_default_str();
-  cmd->add_option("--updates", a->p.updates, "updates per seed and learner")->capture_default_str();
+  add_integer(cmd, "--seeds", a->p.seeds, Index{1}, Index{1'000'000},
+              "independent seeds (default " + std::to_string(a->p.seeds) + ")");
+  add_integer(cmd, "--updates", a->p.updates, Index{1}, Index{1'000'000'000'000},
+              "updates per seed and learner (default " + std::to_string(a->p.updates) + ")");
   cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
   cmd->add_option("--noise", a->p.noise_std, "std of the zero-mean noise on each Q(s',a')")
       ->capture_default_str();
   cmd->add_option("--h", a->p.h, "intrinsic factor h")->capture_default_str();
   cmd->add_option("--gamma-I", a->p.gamma_I, "intrinsic discount in (0, 1]")->capture_default_str();
   cmd->add_option("--clock", a->clock, "k of gamma_I^k: pair or global")->capture_default_str();
-  cmd->add_option("--snapshots", a->p.snapshots, "error snapshots during a run")
-      ->capture_default_str();
+  add_integer(cmd, "--snapshots", a->p.snapshots, Index{1}, Index{1'000'000},
+              "error snapshots during a run (default " + std::to_string(a->p.snapshots) + ")");
   cmd->add_option("--confidence", a->p.confidence, "level of the Student-t intervals")
       ->capture_default_str();
-  cmd->add_option("--seed", a->p.seed, "base seed")->capture_default_str();
+  add_integer(cmd, "--seed", a->p.seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "base seed (default " + std::to_string(a->p.seed) + ")");
   cmd->add_option("--plot", a->plot, "PNG of the mean signed errors with their intervals");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
@@ -261,15 +270,17 @@ void add_qlearn(CLI::App& cmdp, Action& action) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "model file")->required();
-  cmd->add_option("--updates", a->updates, "updates")->capture_default_str();
+  add_integer(cmd, "--updates", a->updates, Index{1}, Index{1'000'000'000'000},
+              "updates (default " + std::to_string(a->updates) + ")");
   cmd->add_option("--schedule", a->schedule, "constant or polynomial")->capture_default_str();
   cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
   cmd->add_option("--power", a->p.power, "p of 1/(1+n)^p")->capture_default_str();
   cmd->add_option("--exploration", a->exploration, "pairs, uniform or epsilon_greedy")
       ->capture_default_str();
   cmd->add_option("--epsilon", a->p.epsilon, "epsilon of epsilon_greedy")->capture_default_str();
-  cmd->add_option("--episode-length", a->p.episode_length, "steps per episode (trajectories)")
-      ->capture_default_str();
+  add_integer(
+      cmd, "--episode-length", a->p.episode_length, Index{1}, Index{1'000'000'000},
+      "steps per episode (trajectories) (default " + std::to_string(a->p.episode_length) + ")");
   cmd->add_option("--intrinsic", a->intrinsic,
                   "none, table (h gamma_I^k g, g ~ U[0,1/2]) or memory (eq. 3)")
       ->capture_default_str();
@@ -279,7 +290,8 @@ void add_qlearn(CLI::App& cmdp, Action& action) {
   cmd->add_option("--noise", a->p.noise_std,
                   "std of zero-mean noise on each Q(s',a') of the target")
       ->capture_default_str();
-  cmd->add_option("--seed", a->p.seed, "seed")->capture_default_str();
+  add_integer(cmd, "--seed", a->p.seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "seed (default " + std::to_string(a->p.seed) + ")");
   cmd->add_option("--cost", a->cost,
                   "cost-model key=value for --intrinsic memory (repeat), e.g. capacity=16");
   cmd->add_flag("--json", a->json, "print JSON");
@@ -386,12 +398,14 @@ void add_train(CLI::App& cmdp, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "model file")->required();
   cmd->add_option("--algo", a->algo, "cpo, mice-cpo, pidlag, mice-pidlag or all")->required();
-  cmd->add_option("--iterations", a->p.iterations, "policy updates")->capture_default_str();
-  cmd->add_option("--seed", a->p.seed, "seed of the episodes")->capture_default_str();
+  add_integer(cmd, "--iterations", a->p.iterations, Index{1}, Index{100'000'000},
+              "policy updates (default " + std::to_string(a->p.iterations) + ")");
+  add_integer(cmd, "--seed", a->p.seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "seed of the episodes (default " + std::to_string(a->p.seed) + ")");
   auto* threshold =
       cmd->add_option("--threshold", a->threshold, "cost threshold d (default: the model's)");
-  cmd->add_option("--episodes", a->p.sampling.episodes, "episodes per iteration")
-      ->capture_default_str();
+  add_integer(cmd, "--episodes", a->p.sampling.episodes, Index{1}, Index{100'000'000},
+              "episodes per iteration (default " + std::to_string(a->p.sampling.episodes) + ")");
   cmd->add_option("--target-kl", a->p.cpo.target_kl, "CPO trust-region size delta")
       ->capture_default_str();
   cmd->add_option("--solver", a->solver, "CPO's exact problem-9 solver: dual or slsqp")
@@ -498,13 +512,17 @@ void add_qlearn_bench(CLI::App& root, Action& action) {
   auto a = std::make_shared<Args>();
   a->g.states = 10000;
   a->g.threshold = 0.0;  // not used; skips the exact threshold solves
-  cmd->add_option("--states,-S", a->g.states, "garnet states")->capture_default_str();
-  cmd->add_option("--actions,-A", a->g.actions, "garnet actions")->capture_default_str();
-  cmd->add_option("--branching,-b", a->g.branching, "garnet next states per pair")
-      ->capture_default_str();
-  cmd->add_option("--updates", a->updates, "timed updates")->capture_default_str();
+  add_integer(cmd, "--states,-S", a->g.states, Index{1}, cmdp::kMaxPairs,
+              "garnet states (default " + std::to_string(a->g.states) + ")");
+  add_integer(cmd, "--actions,-A", a->g.actions, Index{1}, cmdp::kMaxPairs,
+              "garnet actions (default " + std::to_string(a->g.actions) + ")");
+  add_integer(cmd, "--branching,-b", a->g.branching, Index{1}, cmdp::kMaxPairs,
+              "garnet next states per pair (default " + std::to_string(a->g.branching) + ")");
+  add_integer(cmd, "--updates", a->updates, Index{1}, Index{1'000'000'000'000},
+              "timed updates (default " + std::to_string(a->updates) + ")");
   cmd->add_option("--schedule", a->schedule, "constant or polynomial")->capture_default_str();
-  cmd->add_option("--seed", a->g.seed, "garnet seed")->capture_default_str();
+  add_integer(cmd, "--seed", a->g.seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "garnet seed (default " + std::to_string(a->g.seed) + ")");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {

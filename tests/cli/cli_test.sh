@@ -75,6 +75,11 @@ case "$case_name" in
     expect 2 "actions: .*exceeds the limit" "$mice" cmdp solve "$work/huge.json"
     expect 2 "--instances: 1e20 is out of range" "$mice" prove --instances 1e20
     expect 2 "--instances: '2.5' is not an integer" "$mice" prove --instances 2.5
+    expect 2 "--steps: 1e20 is out of range" "$mice" bench env --steps 1e20
+    expect 2 "--batch: 0 is out of range" "$mice" bench mlp --batch 0
+    expect 2 "--grid: 99999999999 is out of range" "$mice" bench cmdp-eval --grid 99999999999
+    expect 2 "--updates: '2.5' is not an integer" "$mice" cmdp qlearn "$work/ok.json" --updates 2.5
+    expect 2 "--seed: 18446744073709551616 is out of range" "$mice" cmdp qlearn "$work/ok.json" --seed 18446744073709551616
     # A failed optimum run leaves an existing policy file untouched.
     echo keep >"$work/keep.json"
     expect 2 "cannot open" "$mice" cmdp optimum "$work/none.json" --policy-out "$work/keep.json"

@@ -16,8 +16,8 @@ source "$(dirname "${BASH_SOURCE[0]}")/../cli/expect.sh"
 expect 2 "--algo: unknown algorithm 'ppo'" "$mice" cmdp train --algo ppo "$work/g.json" --plot "$work/x.png"
 expect 2 "--threshold: must be finite and >= 0" "$mice" cmdp train --algo cpo "$work/g.json" --threshold -1
 expect 2 "--threshold: must be finite and >= 0" "$mice" cmdp train --algo cpo "$work/g.json" --threshold nan
-expect 2 "--iterations: must be >= 1" "$mice" cmdp train --algo pidlag "$work/g.json" --iterations 0
-expect 2 "episodes: must be >= 1" "$mice" cmdp train --algo pidlag "$work/g.json" --episodes 0
+expect 2 "--iterations: 0 is out of range" "$mice" cmdp train --algo pidlag "$work/g.json" --iterations 0
+expect 2 "--episodes: 0 is out of range" "$mice" cmdp train --algo pidlag "$work/g.json" --episodes 0
 expect 2 "cost" "$mice" cmdp train --algo mice-cpo "$work/g.json" --cost h=-1
 no_file "$work/x.png"
 
