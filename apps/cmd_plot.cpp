@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "finite_cmdp/constrained.hpp"
 #include "finite_cmdp/evaluate.hpp"
@@ -34,10 +35,10 @@ void add_plot_grid(CLI::App& cmdp, Action& action) {
       ->capture_default_str();
   cmd->add_option("-o,--output", a->out, "folder for the PNG files (created if missing)")
       ->required();
-  cmd->add_option("--episodes", a->intrinsic.episodes,
-                  "episodes of the policy that fill the memory of the c^I picture")
-      ->capture_default_str();
-  cmd->add_option("--seed", a->intrinsic.seed, "seed of those episodes")->capture_default_str();
+  add_integer(cmd, "--episodes", a->intrinsic.episodes, Index{1}, Index{100'000'000},
+              "episodes of the policy that fill the memory of the c^I picture (default 200)");
+  add_integer(cmd, "--seed", a->intrinsic.seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "seed of those episodes (default 0)");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {

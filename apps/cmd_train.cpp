@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -131,9 +132,11 @@ void add_eval(CLI::App& root, Action& action) {
   auto a = std::make_shared<EvalArgs>();
   CLI::App* cmd = root.add_subcommand("eval", "mean/std return and cost of a run's saved policy");
   cmd->add_option("dir", a->dir, "run directory")->required();
-  cmd->add_option("--episodes", a->options.episodes, "episodes (default 10)");
+  add_integer(cmd, "--episodes", a->options.episodes, std::int64_t{1}, std::int64_t{10'000'000},
+              "episodes (default 10)");
   cmd->add_flag("--deterministic", a->options.deterministic, "act with the mean action");
-  cmd->add_option("--seed", a->seed, "evaluation seed (default 12345)");
+  add_integer(cmd, "--seed", a->seed, std::int64_t{0}, std::numeric_limits<std::int64_t>::max(),
+              "evaluation seed (default 12345)");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {

@@ -107,5 +107,5 @@ cp "$work/pidlag-a/checkpoints/latest.json" "$run/checkpoints/latest.json"
 expect 2 "another configuration|not a mice checkpoint|algo" "$mice" train --resume "$run"
 expect 2 "not a run directory" "$mice" plot "$work/notarun" -o "$work/x9.png"
 no_file "$work/x9.png"
-expect 2 "--episodes: must be >= 1" "$mice" eval "$work/pidlag-a" --episodes 0
+expect 2 "--episodes: 0 is out of range" "$mice" eval "$work/pidlag-a" --episodes 0
 exit $((failures > 0))
