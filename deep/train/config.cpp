@@ -355,18 +355,21 @@ void validate(const TrainConfig& c) {
     throw InputError(std::string("key ") + key, why);
   };
   find_task(c.env);
-  if (c.steps_per_epoch < 1) bad("steps_per_epoch", "must be >= 1");
-  if (c.num_envs < 1) bad("num_envs", "must be >= 1");
+  // Sizes are capped before anything is allocated (docs/reliability.md).
+  if (c.steps_per_epoch < 1 || c.steps_per_epoch > 10'000'000)
+    bad("steps_per_epoch", "must be in [1, 10000000]");
+  if (c.num_envs < 1 || c.num_envs > 4096) bad("num_envs", "must be in [1, 4096]");
   if (c.steps_per_epoch % c.num_envs != 0) bad("steps_per_epoch", "must be a multiple of num_envs");
   if (c.total_steps < c.steps_per_epoch) bad("total_steps", "must be >= steps_per_epoch");
-  if (c.threads < 1) bad("threads", "must be >= 1");
+  if (c.threads < 1 || c.threads > 1024) bad("threads", "must be in [1, 1024]");
   if (!(c.cost_limit >= 0)) bad("cost_limit", "must be >= 0");
   if (!(c.gae.gamma >= 0 && c.gae.gamma < 1)) bad("gamma", "must be in [0, 1)");
   if (!(c.gae.lam >= 0 && c.gae.lam <= 1)) bad("lam", "must be in [0, 1]");
   if (!(c.gae.lam_c >= 0 && c.gae.lam_c <= 1)) bad("lam_c", "must be in [0, 1]");
   if (!(c.critic_lr > 0)) bad("critic_lr", "must be > 0");
   if (!(c.critic_norm_coef >= 0)) bad("critic_norm_coef", "must be >= 0");
-  if (c.window_lens < 1) bad("window_lens", "must be >= 1");
+  if (c.window_lens < 1 || c.window_lens > 10'000'000)
+    bad("window_lens", "must be in [1, 10000000]");
   if (c.checkpoint_every < 0) bad("checkpoint_every", "must be >= 0");
   if (c.estimation_error_every < 0) bad("estimation_error_every", "must be >= 0 (0: off)");
   if (c.estimation_error_episodes < 1 || c.estimation_error_episodes > 100'000)

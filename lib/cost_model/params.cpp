@@ -147,12 +147,14 @@ std::int64_t effective_evict_window(const CostModelParams& p) {
 
 void validate(const CostModelParams& p) {
   // Memory.
-  require(p.capacity >= 1, "capacity", "must be >= 1, got " + std::to_string(p.capacity));
+  require(p.capacity >= 1 && p.capacity <= 1'000'000, "capacity",
+          "must be in [1, 1000000], got " + std::to_string(p.capacity));
   require(std::isfinite(p.store_fraction) && p.store_fraction >= 0.0, "store_fraction",
           "must be a finite number >= 0");
   require(p.evict_window >= 0 && p.evict_window <= p.capacity, "evict_window",
           "must be in [0, capacity] (0: half the capacity)");
-  require(p.latent_dim >= 0, "latent_dim", "must be >= 0 (0: no projection)");
+  require(p.latent_dim >= 0 && p.latent_dim <= 100'000, "latent_dim",
+          "must be in [0, 100000] (0: no projection)");
 
   // Equations 3-4.
   require(std::isfinite(p.h) && p.h >= 0.0, "h",
@@ -163,20 +165,25 @@ void validate(const CostModelParams& p) {
   require(p.window >= 0, "window", "must be >= 0 (0: whole prefix)");
 
   // Generator.
-  require(p.generator_layers >= 1, "generator_layers", "must be >= 1");
-  require(p.generator_hidden >= 1, "generator_hidden", "must be >= 1");
+  require(p.generator_layers >= 1 && p.generator_layers <= 100, "generator_layers",
+          "must be in [1, 100]");
+  require(p.generator_hidden >= 1 && p.generator_hidden <= 100'000, "generator_hidden",
+          "must be in [1, 100000]");
   require(p.generator_ema > 0.0 && p.generator_ema <= 1.0, "generator_ema", "must be in (0, 1]");
   require(std::isfinite(p.generator_t_max) && p.generator_t_max > 0.0, "generator_t_max",
           "must be > 0");
   require(std::isfinite(p.generator_lr) && p.generator_lr > 0.0, "generator_lr", "must be > 0");
-  require(p.generator_epochs >= 1, "generator_epochs", "must be >= 1");
-  require(p.generator_batch >= 1, "generator_batch", "must be >= 1");
+  require(p.generator_epochs >= 1 && p.generator_epochs <= 1'000'000, "generator_epochs",
+          "must be in [1, 1000000]");
+  require(p.generator_batch >= 1 && p.generator_batch <= 1'000'000, "generator_batch",
+          "must be in [1, 1000000]");
 
   // Released code.
-  require(p.release_buffer >= 1, "release_buffer", "must be >= 1");
+  require(p.release_buffer >= 1 && p.release_buffer <= 10'000'000, "release_buffer",
+          "must be in [1, 10000000]");
   require(p.release_k >= 1 && p.release_k <= p.release_buffer, "release_k",
           "must be in [1, release_buffer]");
-  require(p.release_dim >= 1, "release_dim", "must be >= 1");
+  require(p.release_dim >= 1 && p.release_dim <= 100'000, "release_dim", "must be in [1, 100000]");
   require(std::isfinite(p.release_factor) && p.release_factor >= 0.0, "release_factor",
           "must be >= 0");
   require(p.release_decay > 0.0 && p.release_decay <= 1.0, "release_decay", "must be in (0, 1]");

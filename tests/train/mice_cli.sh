@@ -68,7 +68,7 @@ same "$work/td3-a/checkpoints/latest.json" "$work/td3-r/checkpoints/latest.json"
 
 # Bad MICE input: one message naming the key, exit 2, nothing written.
 expect 2 "mice.variant.*unknown value 'papr'" "$mice" train --algo mice-cpo mice.variant=papr --out "$work/b1"
-expect 2 "mice.capacity.*>= 1" "$mice" train --algo mice-cpo mice.capacity=0 --out "$work/b2"
+expect 2 "mice.capacity.*\[1, 1000000\], got 0" "$mice" train --algo mice-cpo mice.capacity=0 --out "$work/b2"
 expect 2 "mice.h.*>= 0" "$mice" train --algo mice-pidlag mice.h=-0.1 --out "$work/b3"
 expect 2 "unknown key 'mice.h' for cpo" "$mice" train --algo cpo mice.h=0.5 --out "$work/b4"
 expect 2 "unknown key 'mice.constant' for pidlag" "$mice" train --algo pidlag mice.constant=5 --out "$work/b5"
@@ -76,5 +76,10 @@ expect 2 "mice.constant.*>= 0" "$mice" train --algo mice-cpo mice.constant=-5 --
 expect 2 "mice.constraint_offset.*unknown value" "$mice" train --algo mice-cpo mice.constraint_offset=half --out "$work/b7"
 expect 2 "mice.h.*finite" "$mice" train --algo mice-cpo mice.h=nan --out "$work/b8"
 expect 2 "estimation_error_episodes" "$mice" train --algo cpo estimation_error_episodes=0 --out "$work/b9"
-for b in b1 b2 b3 b4 b5 b6 b7 b8 b9; do no_file "$work/$b"; done
+# Sizes beyond the stated limits are refused before anything is allocated.
+expect 2 "mice.capacity.*\[1, 1000000\]" "$mice" train --algo mice-cpo mice.capacity=1e12 --out "$work/b10"
+expect 2 "window_lens.*\[1, 10000000\]" "$mice" train --algo cpo window_lens=1e12 --out "$work/b11"
+expect 2 "num_envs.*\[1, 4096\]" "$mice" train --algo pidlag num_envs=1e9 --out "$work/b12"
+expect 2 "steps_per_epoch.*\[1, 10000000\]" "$mice" train --algo cpo steps_per_epoch=1e12 --out "$work/b13"
+for b in b1 b2 b3 b4 b5 b6 b7 b8 b9 b10 b11 b12 b13; do no_file "$work/$b"; done
 exit $((failures > 0))
