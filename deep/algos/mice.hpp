@@ -29,8 +29,9 @@ std::string to_string(ConstraintOffset o);
 ConstraintOffset constraint_offset_from_string(const std::string& name, const std::string& where);
 
 /// The cost model's defaults in the deep module: the cost model's own (docs/cost_model.md 2),
-/// except generator_epochs = 1 (one pass of eq. 5 per epoch over the memory's steps, up
-/// to 64 x 1000 rows; measured in docs/benchmarks.md to keep MICE under 10% of an epoch).
+/// except generator_epochs = 1: one pass of eq. 5 per epoch over the memory's steps (up to
+/// 64 x 1000 rows). With it MICE takes 7.9% of an epoch over a 1e7 Hopper run
+/// (docs/benchmarks.md); the tabular default of 20 passes was not measured here.
 cost::CostModelParams deep_cost_model_defaults();
 
 /// MICE's keys in the deep module (`mice.<key>` on the command line).
