@@ -96,6 +96,13 @@ int run_train(const TrainArgs& a) {
       .add("EpCost", s.last.get("Metrics/EpCost"))
       .add("progress", s.dir + "/progress.csv")
       .add("checkpoint", s.dir + "/checkpoints/latest.json");
+  if (s.eval)
+    r.add("eval_epoch", s.eval->epoch)
+        .add("eval_EpRet_mean_action", s.eval->mean_action.ret_mean)
+        .add("eval_EpCost_mean_action", s.eval->mean_action.cost_mean)
+        .add("eval_EpRet_sampled", s.eval->sampled.ret_mean)
+        .add("eval_EpCost_sampled", s.eval->sampled.cost_mean)
+        .add("eval", s.dir + "/eval.json");
   if (s.epochs_done < s.epochs) r.add("resume_with", "mice train --resume " + s.dir);
   r.print(a.json);
   return 0;
@@ -124,7 +131,6 @@ void add_train(CLI::App& root, Action& action) {
 struct EvalArgs {
   std::string dir;
   EvalOptions options;
-  std::int64_t seed = 12345;
   bool json = false;
 };
 
@@ -135,13 +141,11 @@ void add_eval(CLI::App& root, Action& action) {
   add_integer(cmd, "--episodes", a->options.episodes, std::int64_t{1}, std::int64_t{10'000'000},
               "episodes (default 10)");
   cmd->add_flag("--deterministic", a->options.deterministic, "act with the mean action");
-  add_integer(cmd, "--seed", a->seed, std::int64_t{0}, std::numeric_limits<std::int64_t>::max(),
-              "evaluation seed (default 12345)");
+  add_integer(cmd, "--seed", a->options.seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "evaluation seed (default 12345; a run's own is in its eval.json)");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {
-      if (a->seed < 0) throw InputError("--seed", "must be >= 0");
-      a->options.seed = static_cast<std::uint64_t>(a->seed);
       const EvalResult e = evaluate_run(a->dir, a->options);
       Report r;
       r.add("run_dir", a->dir)
@@ -183,15 +187,34 @@ plot::Series curve(const std::string& name, const std::vector<double>& x,
 int run_plot(const PlotArgs& a) {
   const std::vector<CurveGroup> groups = learning_curves(a.dirs);
 
-  // Summary: the last common epoch of each group.
+  // Summary: the last common epoch of each group, and its last common evaluation.
   TextTable table({"runs", "group", "steps", "EpRet mean", "EpRet std", "EpCost mean", "EpCost std",
-                   "violation mean", "violation std"});
+                   "violation mean", "violation std", "eval steps", "eval EpRet", "eval EpCost"});
   Json j = Json::array();
   for (const CurveGroup& g : groups) {
     const std::size_t e = g.steps.size() - 1;
+    const bool evaluated = !g.eval_steps.empty();
+    const std::size_t v = evaluated ? g.eval_steps.size() - 1 : 0;
+    const auto pm = [](double m, double sd) { return fmt_g(m, 6) + " +- " + fmt_g(sd, 4); };
     table.add_row({std::to_string(g.dirs.size()), g.label, fmt_g(g.steps[e], 6),
                    fmt_g(g.ret_mean[e], 6), fmt_g(g.ret_std[e], 4), fmt_g(g.cost_mean[e], 5),
-                   fmt_g(g.cost_std[e], 4), fmt_g(g.violation_mean, 5), fmt_g(g.violation_std, 4)});
+                   fmt_g(g.cost_std[e], 4), fmt_g(g.violation_mean, 5), fmt_g(g.violation_std, 4),
+                   evaluated ? fmt_g(g.eval_steps[v], 6) : "-",
+                   evaluated ? pm(g.eval_ret_mean[v], g.eval_ret_std[v]) : "-",
+                   evaluated ? pm(g.eval_cost_mean[v], g.eval_cost_std[v]) : "-"});
+    Json eval = nullptr;
+    if (evaluated)
+      eval = {{"steps", g.eval_steps[v]},
+              {"mean_action",
+               {{"ep_ret_mean", g.eval_ret_mean[v]},
+                {"ep_ret_std", g.eval_ret_std[v]},
+                {"ep_cost_mean", g.eval_cost_mean[v]},
+                {"ep_cost_std", g.eval_cost_std[v]},
+                {"ep_ret_per_run", g.eval_final_ret},
+                {"ep_cost_per_run", g.eval_final_cost}}},
+              {"sampled",
+               {{"ep_ret_mean", g.eval_sampled_ret_mean[v]},
+                {"ep_cost_mean", g.eval_sampled_cost_mean[v]}}}};
     j.push_back(
         {{"group", g.label},
          {"runs", g.dirs},
@@ -202,7 +225,8 @@ int run_plot(const PlotArgs& a) {
          {"ep_cost_std", g.cost_std[e]},
          {"violation_mean", g.violation_mean},
          {"violation_std", g.violation_std},
-         {"estimation_error", {{"steps", g.est_steps}, {"mean", g.est_mean}, {"std", g.est_std}}}});
+         {"estimation_error", {{"steps", g.est_steps}, {"mean", g.est_mean}, {"std", g.est_std}}},
+         {"eval", eval}});
   }
 
   // Two panels, return and cost (with the dashed limit), one curve and band per group.
@@ -223,6 +247,13 @@ int run_plot(const PlotArgs& a) {
         fmt::format("{} ({} seed{})", g.label, g.dirs.size(), g.dirs.size() == 1 ? "" : "s");
     ret.series.push_back(curve(name, g.steps, g.ret_mean, g.ret_std));
     cost.series.push_back(curve(name, g.steps, g.cost_mean, g.cost_std));
+    if (!g.eval_steps.empty()) {
+      // The evaluation protocol (mean action), beside the training-window curve.
+      ret.series.push_back(
+          curve(name + ", eval (mean action)", g.eval_steps, g.eval_ret_mean, g.eval_ret_std));
+      cost.series.push_back(
+          curve(name + ", eval (mean action)", g.eval_steps, g.eval_cost_mean, g.eval_cost_std));
+    }
     if (!g.est_steps.empty()) est.series.push_back(curve(name, g.est_steps, g.est_mean, g.est_std));
     if (std::find(limits.begin(), limits.end(), g.cost_limit) == limits.end()) {
       limits.push_back(g.cost_limit);

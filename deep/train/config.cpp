@@ -121,7 +121,8 @@ const std::vector<Key>& keys() {
             MICE_REF(double, c.critic_lr)),
       field("critic_norm_coef", Group::kAll, "L2 coefficient of the critic loss (1e-3)",
             MICE_REF(double, c.critic_norm_coef)),
-      field("window_lens", Group::kAll, "episodes in the EpRet/EpCost window (100)",
+      field("window_lens", Group::kAll,
+            "episodes in the EpRet/EpCost window (100; OmniSafe's benchmark-era code: 50)",
             MICE_REF(std::int64_t, c.window_lens)),
       field("checkpoint_every", Group::kAll,
             "keep checkpoints/epoch_N.json every N epochs (0: never)",
@@ -209,6 +210,13 @@ const std::vector<Key>& keys() {
             MICE_REF(std::int64_t, c.estimation_error_every)),
       field("estimation_error_episodes", Group::kAll, "fresh episodes per estimate (10)",
             MICE_REF(std::int64_t, c.estimation_error_episodes)),
+      // Evaluation protocol (docs/deep.md "Evaluation"), every algorithm.
+      field("eval_every", Group::kAll,
+            "evaluate every N epochs as well as after the last (0: only after the last)",
+            MICE_REF(std::int64_t, c.eval_every)),
+      field("eval_episodes", Group::kAll,
+            "episodes per evaluation, mean action and sampled each (10; 0: no evaluation)",
+            MICE_REF(std::int64_t, c.eval_episodes)),
       // MICE (docs/deep.md): how the cost model enters the update, then every key of the
       // cost model itself as mice.<key>.
       Key{"mice.constraint_offset", Type::kString, Group::kMice,
@@ -374,6 +382,9 @@ void validate(const TrainConfig& c) {
   if (c.estimation_error_every < 0) bad("estimation_error_every", "must be >= 0 (0: off)");
   if (c.estimation_error_episodes < 1 || c.estimation_error_episodes > 100'000)
     bad("estimation_error_episodes", "must be in [1, 100000]");
+  if (c.eval_every < 0) bad("eval_every", "must be >= 0 (0: only after the last epoch)");
+  if (c.eval_episodes < 0 || c.eval_episodes > 100'000)
+    bad("eval_episodes", "must be in [0, 100000] (0: no evaluation)");
   // The algorithms check their own parameter structs.
   const AlgorithmInfo& info = c.info();
   if (info.family == Family::kCpo)

@@ -30,7 +30,9 @@ struct TrainConfig {
   bool obs_normalize = true;       ///< docs/parity.md 1.2: obs_normalize True
   double critic_lr = 1e-3;         ///< Adam lr of both critics (CPO 1e-3, CPPOPID 3e-4)
   double critic_norm_coef = 1e-3;  ///< docs/parity.md 1.5: L2 coefficient of the critic loss
-  std::int64_t window_lens = 100;  ///< episodes averaged for EpRet/EpCost (docs/parity.md 1.1)
+  /// Episodes averaged for EpRet/EpCost: 100, OmniSafe's default today (docs/parity.md
+  /// 1.1); the code that made OmniSafe's benchmark table used 50.
+  std::int64_t window_lens = 100;
   std::int64_t checkpoint_every =
       50;                    ///< keep checkpoints/epoch_N.json every N epochs (0: only latest)
   CpoParams cpo = {};        ///< CPO's settings (docs/parity.md 2.1)
@@ -44,6 +46,12 @@ struct TrainConfig {
   std::int64_t estimation_error_every = 0;
   /// Fresh episodes per estimate (the paper averages 1,000). Default 10.
   std::int64_t estimation_error_episodes = 10;
+  /// Evaluation protocol (docs/deep.md "Evaluation"): eval_episodes fresh episodes with
+  /// the mean action and as many with sampled actions, normalizer frozen, after the last
+  /// epoch and every eval_every epochs (0: only after the last). OmniSafe's benchmark
+  /// table evaluates after training with the mean action over 10 episodes.
+  std::int64_t eval_every = 0;
+  std::int64_t eval_episodes = 10;  ///< 10 (OmniSafe's evaluator); 0 turns evaluation off
 
   /// The registry entry of `algo`.
   const AlgorithmInfo& info() const { return find_algorithm(algo, "algo"); }

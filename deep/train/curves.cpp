@@ -75,12 +75,62 @@ void reduce(const std::vector<double>& v, double& mean, double& sd, int& count) 
   sd = std::sqrt(q / count);
 }
 
+// The eval.csv rows of a group's runs at the epochs (<= `epochs`) that all of them have,
+// reduced across the runs; nothing when a run has no evaluation.
+void reduce_evals(const std::vector<ProgressTable>& evals, CurveGroup& out, std::size_t epochs) {
+  for (const ProgressTable& t : evals)
+    if (t.rows.empty()) return;
+  const auto at = [&](std::size_t run, std::size_t row, const char* name) {
+    const ProgressTable& t = evals[run];
+    return t.rows[row][t.column(name, out.dirs[run] + "/eval.csv")];
+  };
+  // Walk the first run's evaluations; find the same epoch in the others.
+  std::vector<std::size_t> rows(evals.size());
+  const std::size_t n = evals.size();
+  std::vector<double> ret(n), cost(n), sret(n), scost(n);
+  for (std::size_t r0 = 0; r0 < evals[0].rows.size(); ++r0) {
+    const double epoch = at(0, r0, "Train/Epoch");
+    if (epoch > static_cast<double>(epochs)) break;
+    bool all = true;
+    for (std::size_t k = 0; k < n && all; ++k) {
+      const ProgressTable& t = evals[k];
+      const std::size_t col = t.column("Train/Epoch", out.dirs[k] + "/eval.csv");
+      std::size_t r = 0;
+      while (r < t.rows.size() && t.rows[r][col] != epoch) ++r;
+      all = r < t.rows.size();
+      rows[k] = r;
+    }
+    if (!all) continue;
+    for (std::size_t k = 0; k < n; ++k) {
+      ret[k] = at(k, rows[k], "Eval/MeanAction/EpRet");
+      cost[k] = at(k, rows[k], "Eval/MeanAction/EpCost");
+      sret[k] = at(k, rows[k], "Eval/Sampled/EpRet");
+      scost[k] = at(k, rows[k], "Eval/Sampled/EpCost");
+    }
+    double m, sd, unused;
+    int count;
+    out.eval_steps.push_back(at(0, r0, "TotalEnvSteps"));
+    reduce(ret, m, sd, count);
+    out.eval_ret_mean.push_back(m);
+    out.eval_ret_std.push_back(sd);
+    reduce(cost, m, sd, count);
+    out.eval_cost_mean.push_back(m);
+    out.eval_cost_std.push_back(sd);
+    reduce(sret, m, unused, count);
+    out.eval_sampled_ret_mean.push_back(m);
+    reduce(scost, m, unused, count);
+    out.eval_sampled_cost_mean.push_back(m);
+    out.eval_final_ret = ret;
+    out.eval_final_cost = cost;
+  }
+}
+
 }  // namespace
 
 std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
   if (dirs.empty()) throw InputError("plot", "no run directory given");
   std::vector<CurveGroup> groups;
-  std::vector<std::vector<ProgressTable>> tables;
+  std::vector<std::vector<ProgressTable>> tables, evals;
 
   // Read every run and put it in its group: same algorithm, task and settings (the
   // seed and the keys that do not change results aside).
@@ -92,7 +142,10 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
     ProgressTable t = read_progress(path);
     if (t.rows.empty()) throw InputError(path, "has no finished epoch yet");
     Json key = params_to_json(c);
-    for (const char* ignored : {"seed", "threads", "checkpoint_every"}) key.erase(ignored);
+    for (const char* ignored :
+         {"seed", "threads", "checkpoint_every", "eval_every", "eval_episodes",
+          "estimation_error_every", "estimation_error_episodes"})
+      key.erase(ignored);
     key["algo"] = c.algo;
     std::size_t g = 0;
     while (g < groups.size() && settings[g] != key) ++g;
@@ -105,6 +158,11 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
     }
     groups[g].dirs.push_back(dir);
     tables[g].push_back(std::move(t));
+    const std::string eval_path = (std::filesystem::path(dir) / "eval.csv").string();
+    std::error_code ec;
+    evals.resize(tables.size());
+    evals[g].push_back(std::filesystem::exists(eval_path, ec) ? read_progress(eval_path)
+                                                              : ProgressTable{});
   }
 
   // Labels: "algo env", plus key=value for the keys in which groups of the same
@@ -164,6 +222,9 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
     }
     int vc;
     reduce(violation, out.violation_mean, out.violation_std, vc);
+
+    // The evaluations at the epochs every run evaluated (up to the common epochs).
+    reduce_evals(evals[g], out, epochs);
 
     // The estimation error where every run has it.
     bool all = true;

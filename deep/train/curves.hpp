@@ -33,10 +33,19 @@ struct CurveGroup {
   /// The cost-value estimation error (Estimate/Error, paper section 4.1) at the epochs
   /// where every run of the group has one; empty when the runs did not estimate it.
   std::vector<double> est_steps, est_mean, est_std;
+  /// The evaluation protocol (eval.csv) at the epochs every run of the group evaluated,
+  /// across seeds: mean action and sampled. Empty when a run has no eval.csv.
+  std::vector<double> eval_steps;
+  std::vector<double> eval_ret_mean, eval_ret_std, eval_cost_mean, eval_cost_std;
+  std::vector<double> eval_sampled_ret_mean, eval_sampled_cost_mean;
+  /// Per run (in `dirs` order), the mean-action EpRet and EpCost of its last common
+  /// evaluation (for tests across seeds); empty when eval_steps is.
+  std::vector<double> eval_final_ret, eval_final_cost;
 };
 
-/// Groups the runs in `dirs` by algorithm, task and settings (all keys but seed,
-/// threads and checkpoint_every), in order of first appearance, and reduces each group
+/// Groups the runs in `dirs` by algorithm, task and settings (all keys but seed and
+/// those that do not change training: threads, checkpoint_every, eval_*,
+/// estimation_error_*), in order of first appearance, and reduces each group
 /// over the epochs every run of the group has finished. Groups of the same algorithm
 /// and task are labelled with the keys in which they differ. The standard deviation is
 /// the population one (divide by the number of seeds). Throws InputError for a

@@ -1,5 +1,6 @@
 #include "deep/train/evaluate.hpp"
 
+#include <chrono>
 #include <cmath>
 
 #include "deep/envs/velocity_env.hpp"
@@ -8,11 +9,46 @@
 
 namespace mice::deep {
 
-EvalResult evaluate_run(const std::string& dir, const EvalOptions& options) {
+namespace {
+
+// The evaluation protocol's seed stream of a run (the trainer's streams are 0-6).
+constexpr std::uint64_t kEvalStream = 7;
+
+// Mean and population standard deviation.
+double mean_of(const std::vector<double>& v) {
+  double s = 0;
+  for (const double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+double sd_of(const std::vector<double>& v) {
+  const double m = mean_of(v);
+  double s = 0;
+  for (const double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+
+// The columns of one mode in eval.csv, in order.
+constexpr const char* kFields[] = {"EpRet", "EpRetStd", "EpCost", "EpCostStd", "EpLen"};
+
+void add_mode(LogRow& row, const std::string& prefix, const EvalResult& r) {
+  const double values[] = {r.ret_mean, r.ret_std, r.cost_mean, r.cost_std, r.len_mean};
+  for (std::size_t k = 0; k < 5; ++k) row.set(prefix + kFields[k], values[k]);
+}
+
+Json mode_json(const EvalResult& r) {
+  return {{"return_mean", r.ret_mean},
+          {"return_std", r.ret_std},
+          {"cost_mean", r.cost_mean},
+          {"cost_std", r.cost_std},
+          {"length_mean", r.len_mean}};
+}
+
+}  // namespace
+
+EvalResult evaluate_policy(const Trainer& trainer, const EvalOptions& options) {
   if (options.episodes < 1) throw InputError("--episodes", "must be >= 1");
-  const std::unique_ptr<Trainer> trainer = load_trainer(dir);
-  const TrainConfig& c = trainer->config();
-  const GaussianPolicy& pi = trainer->agent().policy;
+  const TrainConfig& c = trainer.config();
+  const GaussianPolicy& pi = trainer.agent().policy;
 
   // One environment, one observation at a time; buffers sized once.
   VelocityEnv env(load_task(c.env));
@@ -25,7 +61,7 @@ EvalResult evaluate_run(const std::string& dir, const EvalOptions& options) {
               std::span<double>(raw.data(), raw.size()));
     double ret = 0, cost = 0, len = 0;
     for (;;) {
-      normalize_obs(trainer->normalizer(), c.obs_normalize, raw, obs);
+      normalize_obs(trainer.normalizer(), c.obs_normalize, raw, obs);
       if (options.deterministic)
         act = pi.mean(obs, ws);
       else
@@ -43,26 +79,91 @@ EvalResult evaluate_run(const std::string& dir, const EvalOptions& options) {
   }
 
   // Statistics over the episodes.
-  const auto mean = [](const std::vector<double>& v) {
-    double s = 0;
-    for (const double x : v) s += x;
-    return s / static_cast<double>(v.size());
-  };
-  const auto sd = [&](const std::vector<double>& v) {
-    const double m = mean(v);
-    double s = 0;
-    for (const double x : v) s += (x - m) * (x - m);
-    return std::sqrt(s / static_cast<double>(v.size()));
-  };
   EvalResult out;
   out.episodes = options.episodes;
-  out.epoch = trainer->epoch();
-  out.ret_mean = mean(rets);
-  out.ret_std = sd(rets);
-  out.cost_mean = mean(costs);
-  out.cost_std = sd(costs);
-  out.len_mean = mean(lens);
+  out.epoch = trainer.epoch();
+  out.ret_mean = mean_of(rets);
+  out.ret_std = sd_of(rets);
+  out.cost_mean = mean_of(costs);
+  out.cost_std = sd_of(costs);
+  out.len_mean = mean_of(lens);
   return out;
+}
+
+EvalResult evaluate_run(const std::string& dir, const EvalOptions& options) {
+  return evaluate_policy(*load_trainer(dir), options);
+}
+
+std::uint64_t eval_seed(const TrainConfig& config) { return derive_seed(config.seed, kEvalStream); }
+
+bool eval_due(const TrainConfig& config, std::int64_t epoch) {
+  if (config.eval_episodes == 0) return false;
+  return epoch == config.epochs() || (config.eval_every > 0 && epoch % config.eval_every == 0);
+}
+
+EvalPoint evaluate_protocol(const Trainer& trainer) {
+  const TrainConfig& c = trainer.config();
+  const auto t0 = std::chrono::steady_clock::now();
+  EvalPoint p;
+  p.epoch = trainer.epoch();
+  p.steps = trainer.epoch() * c.steps_per_epoch;
+  p.seed = eval_seed(c);
+  EvalOptions o;
+  o.episodes = c.eval_episodes;
+  o.seed = p.seed;
+  o.deterministic = true;
+  p.mean_action = evaluate_policy(trainer, o);
+  o.deterministic = false;
+  p.sampled = evaluate_policy(trainer, o);
+  p.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return p;
+}
+
+LogRow eval_row(const EvalPoint& p) {
+  LogRow row;
+  row.set("Train/Epoch", static_cast<double>(p.epoch));
+  row.set("TotalEnvSteps", static_cast<double>(p.steps));
+  row.set("Eval/Episodes", static_cast<double>(p.mean_action.episodes));
+  add_mode(row, "Eval/MeanAction/", p.mean_action);
+  add_mode(row, "Eval/Sampled/", p.sampled);
+  row.set("Time/Eval", p.seconds);
+  return row;
+}
+
+EvalPoint eval_point(const std::vector<std::string>& columns, const std::vector<double>& values,
+                     const TrainConfig& config, const std::string& where) {
+  const auto get = [&](const std::string& name) {
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      if (columns[k] == name) return values.at(k);
+    throw InputError(where, "has no column '" + name + "'");
+  };
+  const auto mode = [&](const std::string& prefix, EvalResult& r) {
+    double* out[] = {&r.ret_mean, &r.ret_std, &r.cost_mean, &r.cost_std, &r.len_mean};
+    for (std::size_t k = 0; k < 5; ++k) *out[k] = get(prefix + kFields[k]);
+  };
+  EvalPoint p;
+  p.epoch = static_cast<std::int64_t>(get("Train/Epoch"));
+  p.steps = static_cast<std::int64_t>(get("TotalEnvSteps"));
+  p.seed = eval_seed(config);
+  mode("Eval/MeanAction/", p.mean_action);
+  mode("Eval/Sampled/", p.sampled);
+  p.mean_action.episodes = p.sampled.episodes = static_cast<std::int64_t>(get("Eval/Episodes"));
+  p.mean_action.epoch = p.sampled.epoch = p.epoch;
+  p.seconds = get("Time/Eval");
+  return p;
+}
+
+Json eval_json(const EvalPoint& p) {
+  return {{"format", "mice-eval"},
+          {"version", 1},
+          {"epoch", p.epoch},
+          {"steps", p.steps},
+          {"episodes", p.mean_action.episodes},
+          {"seed", p.seed},
+          {"normalizer", "frozen at the epoch"},
+          {"mean_action", mode_json(p.mean_action)},
+          {"sampled", mode_json(p.sampled)},
+          {"seconds", p.seconds}};
 }
 
 }  // namespace mice::deep

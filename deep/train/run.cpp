@@ -34,6 +34,10 @@ std::string progress_path(const std::string& dir) {
 std::string profile_path(const std::string& dir) {
   return (fs::path(dir) / "intrinsic_by_step.csv").string();
 }
+std::string eval_csv_path(const std::string& dir) { return (fs::path(dir) / "eval.csv").string(); }
+std::string eval_json_path(const std::string& dir) {
+  return (fs::path(dir) / "eval.json").string();
+}
 std::string checkpoint_dir(const std::string& dir) {
   return (fs::path(dir) / "checkpoints").string();
 }
@@ -152,18 +156,65 @@ class ProgressCsv {
   // many cells as the header, every cell a number, Train/Epoch counting 1, 2, ...
   // Rows after them (an epoch whose checkpoint was not written, perhaps torn) are dropped.
   void load(const std::string& path, std::int64_t rows) {
+    std::int64_t k = 0;
+    read(path, rows > 0, rows, [&](const std::vector<double>& values, const std::string& at) {
+      if (values.front() != static_cast<double>(k + 1))
+        throw InputError(at, fmt::format("Train/Epoch is {}, expected {} (corrupt progress.csv)",
+                                         values.front(), k + 1));
+      ++k;
+      return true;
+    });
+    if (k < rows)
+      throw InputError(path, fmt::format("has {} rows, the checkpoint is at epoch {}", k, rows));
+  }
+
+  // Reads the rows of eval.csv up to epoch `last` (later ones belong to epochs whose
+  // checkpoint was not written and are dropped), checking that epochs increase; returns
+  // the header's names and the last row kept (empty when none).
+  std::vector<double> load_eval(const std::string& path, std::int64_t last,
+                                std::vector<std::string>& names) {
+    std::vector<double> kept;
+    double previous = 0;
+    read(path, false, -1, [&](const std::vector<double>& values, const std::string& at) {
+      if (values.front() > static_cast<double>(last)) return false;
+      if (!(values.front() > previous))
+        throw InputError(at, fmt::format("Train/Epoch is {} after {} (corrupt eval.csv)",
+                                         values.front(), previous));
+      previous = values.front();
+      kept = values;
+      return true;
+    });
+    names.clear();
+    std::string header = header_.substr(0, header_.size() - (header_.empty() ? 0 : 1));
+    for (std::size_t begin = 0; !header.empty() && begin <= header.size();) {
+      const std::size_t end = std::min(header.find(',', begin), header.size());
+      names.push_back(header.substr(begin, end - begin));
+      begin = end + 1;
+    }
+    return kept;
+  }
+
+ private:
+  // Reads the header (required when `need_header`) and then at most `limit` rows (all
+  // when negative; the rest are not parsed) while `keep` returns true, checking each row
+  // first: as many cells as the header, every cell a number.
+  template <typename Keep>
+  void read(const std::string& path, bool need_header, std::int64_t limit, Keep keep) {
     std::ifstream in(path);
     if (!in)
       throw InputError(path, "missing: not a run directory, or the run never finished an epoch");
     std::string line;
-    if (rows > 0 && !std::getline(in, line)) throw InputError(path, "empty");
-    if (rows > 0) header_ = line + '\n';
+    if (!std::getline(in, line)) {
+      if (need_header) throw InputError(path, "empty");
+      return;
+    }
+    header_ = line + '\n';
     const std::size_t cells =
         static_cast<std::size_t>(std::count(line.begin(), line.end(), ',')) + 1;
-    for (std::int64_t k = 0; k < rows; ++k) {
-      const std::string at = fmt::format("{}:{}", path, k + 2);
-      if (!std::getline(in, line))
-        throw InputError(path, fmt::format("has {} rows, the checkpoint is at epoch {}", k, rows));
+    const std::string name = fs::path(path).filename().string();
+    for (std::int64_t number = 2; (limit < 0 || number - 2 < limit) && std::getline(in, line);
+         ++number) {
+      const std::string at = fmt::format("{}:{}", path, number);
       std::vector<double> values;
       std::size_t begin = 0;
       while (begin <= line.size()) {
@@ -172,30 +223,61 @@ class ProgressCsv {
         char* stop = nullptr;
         const double v = std::strtod(cell.c_str(), &stop);
         if (cell.empty() || *stop != '\0')
-          throw InputError(at, fmt::format("cell {} is '{}', not a number (corrupt progress.csv; "
+          throw InputError(at, fmt::format("cell {} is '{}', not a number (corrupt {}; "
                                            "restore it or start the run again)",
-                                           values.size() + 1, cell));
+                                           values.size() + 1, cell, name));
         values.push_back(v);
         begin = end + 1;
       }
       if (values.size() != cells)
-        throw InputError(at, fmt::format("has {} cells, the header {} (corrupt progress.csv)",
-                                         values.size(), cells));
-      if (values.front() != static_cast<double>(k + 1))
-        throw InputError(at, fmt::format("Train/Epoch is {}, expected {} (corrupt progress.csv)",
-                                         values.front(), k + 1));
+        throw InputError(at, fmt::format("has {} cells, the header {} (corrupt {})", values.size(),
+                                         cells, name));
+      if (!keep(values, at)) break;
       rows_.push_back(line + '\n');
     }
   }
 
- private:
   std::string header_;
   std::vector<std::string> rows_;
 };
 
+// eval.csv (every evaluation of the protocol) and eval.json (the last one), kept in
+// memory and rewritten atomically after each evaluation.
+class EvalLog {
+ public:
+  void add(const EvalPoint& p) {
+    csv_.add(eval_row(p));
+    last_ = eval_json(p);
+  }
+  void write(const std::string& dir) const {
+    csv_.write(eval_csv_path(dir));
+    write_file_atomic(eval_json_path(dir), last_.dump(2) + "\n");
+  }
+  // On resume: the rows up to the checkpoint's epoch, and eval.json rewritten from the
+  // last one kept (both removed when none is), so the files describe saved policies only.
+  void load(const std::string& dir, const TrainConfig& config, std::int64_t epoch) {
+    std::error_code ec;
+    const std::string path = eval_csv_path(dir);
+    std::vector<double> last;
+    std::vector<std::string> names;
+    if (fs::exists(path, ec)) last = csv_.load_eval(path, epoch, names);
+    if (last.empty()) {
+      fs::remove(path, ec);
+      fs::remove(eval_json_path(dir), ec);
+      return;
+    }
+    last_ = eval_json(eval_point(names, last, config, path));
+    write(dir);
+  }
+
+ private:
+  ProgressCsv csv_;
+  Json last_;
+};
+
 // The epoch loop shared by start and resume.
 RunSummary drive(Trainer& trainer, const std::string& dir, ProgressCsv& csv, ProgressCsv& profile,
-                 const RunOptions& options) {
+                 EvalLog& evals, const RunOptions& options) {
   const TrainConfig& c = trainer.config();
   RunSummary s;
   s.dir = dir;
@@ -235,6 +317,12 @@ RunSummary drive(Trainer& trainer, const std::string& dir, ProgressCsv& csv, Pro
       profile.add(by_step);
       profile.write(profile_path(dir));
     }
+    if (eval_due(c, trainer.epoch())) {
+      // The evaluation protocol: fresh environments, frozen normalizer, own seeds.
+      s.eval = evaluate_protocol(trainer);
+      evals.add(*s.eval);
+      evals.write(dir);
+    }
     const std::string state = checkpoint.dump();
     write_file_atomic(latest_path(dir), state);
     if (c.checkpoint_every > 0 && trainer.epoch() % c.checkpoint_every == 0)
@@ -260,7 +348,8 @@ RunSummary drive_quiet(Trainer& trainer, const std::string& dir, const RunOption
   RunOptions quiet = options;
   quiet.progress = false;
   ProgressCsv unused_profile;
-  return drive(trainer, dir, unused, unused_profile, quiet);
+  EvalLog unused_evals;
+  return drive(trainer, dir, unused, unused_profile, unused_evals, quiet);
 }
 
 }  // namespace
@@ -301,7 +390,8 @@ RunSummary start_run(const TrainConfig& config, const std::string& dir, const Ru
                  {"params", params_to_json(config)}};
   write_file_atomic(config_path(dir), cfg.dump(2) + "\n");
   ProgressCsv csv, profile;
-  return drive(trainer, dir, csv, profile, options);
+  EvalLog evals;
+  return drive(trainer, dir, csv, profile, evals, options);
 }
 
 TrainConfig load_run_config(const std::string& dir) {
@@ -346,7 +436,9 @@ RunSummary resume_run(const std::string& dir, const RunOptions& options, Comm& c
   if (trainer->epoch() > 0 && trainer->has_intrinsic())
     profile.load(profile_path(dir), trainer->epoch());
   if (comm.rank() != 0) return drive_quiet(*trainer, dir, options);
-  return drive(*trainer, dir, csv, profile, options);
+  EvalLog evals;
+  evals.load(dir, config, trainer->epoch());
+  return drive(*trainer, dir, csv, profile, evals, options);
 }
 
 }  // namespace mice::deep

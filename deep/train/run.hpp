@@ -4,15 +4,18 @@
 //
 //   DIR/config.json              algorithm, resolved parameters, git revision
 //   DIR/progress.csv             one row per epoch, namespaced columns
+//   DIR/eval.csv, eval.json      the evaluation protocol (eval_every, eval_episodes)
 //   DIR/checkpoints/latest.json  the complete state after the last epoch
 //   DIR/checkpoints/epoch_N.json kept every checkpoint_every epochs
 #pragma once
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "deep/train/config.hpp"
+#include "deep/train/evaluate.hpp"
 #include "deep/train/trainer.hpp"
 
 namespace mice::deep {
@@ -26,12 +29,13 @@ struct RunOptions {
 
 /// What a run did.
 struct RunSummary {
-  std::string dir;               ///< the run directory
-  std::int64_t epochs_done = 0;  ///< epochs finished in total
-  std::int64_t epochs = 0;       ///< epochs of the whole run
-  double seconds = 0.0;          ///< wall time of this invocation
-  std::int64_t steps = 0;        ///< environment steps of this invocation
-  LogRow last;                   ///< the last epoch's row (empty when none ran)
+  std::string dir;                ///< the run directory
+  std::int64_t epochs_done = 0;   ///< epochs finished in total
+  std::int64_t epochs = 0;        ///< epochs of the whole run
+  double seconds = 0.0;           ///< wall time of this invocation
+  std::int64_t steps = 0;         ///< environment steps of this invocation
+  LogRow last;                    ///< the last epoch's row (empty when none ran)
+  std::optional<EvalPoint> eval;  ///< the last evaluation of this invocation, if any
 };
 
 /// runs/<UTC date and time>_<algo>_<env>_s<seed>

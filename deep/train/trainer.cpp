@@ -17,7 +17,8 @@ namespace mice::deep {
 
 namespace {
 
-// Seed streams of a run (derive_seed(config.seed, stream)).
+// Seed streams of a run (derive_seed(config.seed, stream)); 7 is the evaluation
+// protocol's (evaluate.cpp).
 constexpr std::uint64_t kInitStream = 0, kSampleStream = 1, kUpdateStream = 2, kEnvStream = 3,
                         kMiceStream = 4, kEstimateEnvStream = 5, kEstimateSampleStream = 6;
 

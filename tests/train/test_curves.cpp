@@ -88,3 +88,38 @@ TEST_CASE("learning curves: mean and population std across seeds, common epochs 
   }
   fs::remove_all(root);
 }
+
+TEST_CASE("learning curves: evaluations at the epochs every run evaluated, across seeds") {
+  const fs::path root = fs::temp_directory_path() / ("mice_evals_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  const std::string rows = "1,20000,10,30\n2,40000,20,20\n3,60000,40,10\n";
+  const std::string a = fake_run(root, "a", "cpo", 0, rows);
+  const std::string b = fake_run(root, "b", "cpo", 5, rows, "eval_every=2");
+  const std::string header =
+      "Train/Epoch,TotalEnvSteps,Eval/Episodes,Eval/MeanAction/EpRet,Eval/MeanAction/EpRetStd,"
+      "Eval/MeanAction/EpCost,Eval/MeanAction/EpCostStd,Eval/MeanAction/EpLen,Eval/Sampled/EpRet,"
+      "Eval/Sampled/EpRetStd,Eval/Sampled/EpCost,Eval/Sampled/EpCostStd,Eval/Sampled/EpLen,"
+      "Time/Eval\n";
+  // Run a evaluated after epochs 1 and 3, run b after 2 and 3: only epoch 3 is common.
+  std::ofstream(fs::path(a) / "eval.csv") << header << "1,20000,10,1,0,1,0,9,1,0,1,0,9,0.1\n"
+                                          << "3,60000,10,100,1,4,0,9,90,1,6,0,9,0.1\n";
+  std::ofstream(fs::path(b) / "eval.csv") << header << "2,40000,10,5,0,5,0,9,5,0,5,0,9,0.1\n"
+                                          << "3,60000,10,300,1,8,0,9,70,1,2,0,9,0.1\n";
+  // eval_every does not change training: one group.
+  const std::vector<CurveGroup> g = learning_curves({a, b});
+  REQUIRE(g.size() == 1);
+  REQUIRE(g[0].eval_steps.size() == 1);
+  CHECK(g[0].eval_steps[0] == 60000);
+  CHECK(g[0].eval_ret_mean[0] == 200);  // (100 + 300) / 2, std 100
+  CHECK(g[0].eval_ret_std[0] == 100);
+  CHECK(g[0].eval_cost_mean[0] == 6);  // (4 + 8) / 2, std 2
+  CHECK(g[0].eval_cost_std[0] == 2);
+  CHECK(g[0].eval_sampled_ret_mean[0] == 80);
+  CHECK(g[0].eval_sampled_cost_mean[0] == 4);
+  CHECK(g[0].eval_final_ret == std::vector<double>{100, 300});
+  CHECK(g[0].eval_final_cost == std::vector<double>{4, 8});
+  // A run without eval.csv: the group has no evaluation curve.
+  const std::string c = fake_run(root, "c", "cpo", 10, rows);
+  CHECK(learning_curves({a, c})[0].eval_steps.empty());
+  fs::remove_all(root);
+}

@@ -33,6 +33,45 @@ for algo in cpo pidlag; do
   expect 0 '"cost_mean"' "$mice" eval "$work/$algo-a" --episodes 1 --deterministic --json
 done
 
+# The evaluation protocol (docs/deep.md "Evaluation"): eval.csv and eval.json after the
+# last epoch by default and every eval_every epochs; it does not change training.
+args=(--algo cpo --env SafetyHopperVelocity-v1 --steps 1200 --seed 5 steps_per_epoch=400 update_iters=3)
+check '[ -s "$work/cpo-a/eval.json" ] && [ "$(wc -l <"$work/cpo-a/eval.csv")" -eq 2 ]' "default: one evaluation, after the last epoch"
+expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/ev-off" eval_episodes=0
+check '[ ! -e "$work/ev-off/eval.csv" ] && [ ! -e "$work/ev-off/eval.json" ]' "eval_episodes=0: no evaluation files"
+strip_time "$work/ev-off/progress.csv" >"$work/ev-off.csv"
+same "$work/cpo-a.csv" "$work/ev-off.csv"
+expect 0 "eval_epoch +3" "$mice" train "${args[@]}" --out "$work/ev-all" eval_every=1
+strip_time "$work/ev-all/progress.csv" >"$work/ev-all.csv"
+same "$work/cpo-a.csv" "$work/ev-all.csv"
+check '[ "$(wc -l <"$work/ev-all/eval.csv")" -eq 4 ]' "eval_every=1: three evaluations"
+# The evaluation after epoch 3 does not depend on the earlier ones.
+tail -n 1 "$work/cpo-a/eval.csv" | cut -d, -f1-13 >"$work/ev-last-a"
+tail -n 1 "$work/ev-all/eval.csv" | cut -d, -f1-13 >"$work/ev-last-all"
+same "$work/ev-last-a" "$work/ev-last-all"
+# The mean-action evaluation equals `mice eval` of the saved checkpoint with the same seed.
+seed=$(grep -o '"seed": [0-9]*' "$work/cpo-a/eval.json" | grep -o '[0-9]*$')
+want=$(grep -o '"return_mean": [-0-9.e+]*' "$work/cpo-a/eval.json" | head -n 1)
+got=$("$mice" eval "$work/cpo-a" --seed "$seed" --episodes 10 --deterministic --json | grep -o '"return_mean": [-0-9.e+]*')
+check '[ -n "$want" ] && [ "$want" = "$got" ]' "in-training evaluation = mice eval of the checkpoint ($want)"
+# Resume: an evaluation row of an epoch past the checkpoint (a kill between the two
+# writes) is dropped and redone; the files end as an unbroken run's.
+expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/ev-r" eval_every=1 --stop-after 2
+tail -n 1 "$work/ev-r/eval.csv" | sed 's/^2,/3,/; s/,[^,]*,/,999,/' >>"$work/ev-r/eval.csv"
+expect 0 "eval_epoch +3" "$mice" train --resume "$work/ev-r"
+strip_time "$work/ev-r/eval.csv" >"$work/ev-r.eval"
+strip_time "$work/ev-all/eval.csv" >"$work/ev-all.eval"
+same "$work/ev-all.eval" "$work/ev-r.eval"
+# A corrupt eval.csv is refused with its line on resume.
+expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/ev-c" eval_every=1 --stop-after 2
+sed -i '2s/^1,/x,/' "$work/ev-c/eval.csv"
+expect 2 "eval.csv:2.*not a number" "$mice" train --resume "$work/ev-c"
+# mice plot reports the groups' last common evaluation.
+expect 0 '"mean_action"' "$mice" plot "$work/cpo-a" "$work/ev-all" --json -o "$work/ev.png"
+expect 2 "key eval_every.*>= 0" "$mice" train --algo cpo eval_every=-1 --out "$work/x41"
+expect 2 "key eval_episodes.*\[0, 100000\]" "$mice" train --algo pidlag eval_episodes=100001 --out "$work/x42"
+no_file "$work/x41"; no_file "$work/x42"
+
 # Threads: 1 and 2 threads give the same run (two environments, epochs of 2,400 rows, so
 # that the whole-batch passes span several blocks and the networks train as tasks).
 for algo in cpo pidlag; do
