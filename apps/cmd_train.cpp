@@ -229,6 +229,32 @@ int run_plot(const PlotArgs& a) {
          {"eval", eval}});
   }
 
+  // Each MICE group against its base algorithm: Welch's test over the seeds.
+  const std::vector<Comparison> comparisons = compare_with_base(groups);
+  TextTable tests({"treatment - base", "metric", "base mean", "treatment mean", "difference",
+                   "95% interval", "Welch p", "df", "seeds"});
+  Json jc = Json::array();
+  for (const Comparison& c : comparisons) {
+    const CurveGroup &b = groups[c.base], &t = groups[c.treatment];
+    const stats::WelchResult& w = c.welch;
+    tests.add_row({t.label + " - " + b.algo, c.metric, fmt_g(stats::mean(c.base_values), 5),
+                   fmt_g(stats::mean(c.treatment_values), 5), fmt_g(w.difference, 4),
+                   "[" + fmt_g(w.interval.low, 4) + ", " + fmt_g(w.interval.high, 4) + "]",
+                   fmt_g(w.p_value, 3), fmt_g(w.df, 3),
+                   fmt::format("{} / {}", c.base_values.size(), c.treatment_values.size())});
+    jc.push_back({{"base", b.label},
+                  {"treatment", t.label},
+                  {"metric", c.metric},
+                  {"base_values", c.base_values},
+                  {"treatment_values", c.treatment_values},
+                  {"difference", w.difference},
+                  {"standard_error", w.standard_error},
+                  {"t", w.t},
+                  {"df", w.df},
+                  {"p_value", w.p_value},
+                  {"interval_95", {w.interval.low, w.interval.high}}});
+  }
+
   // Two panels, return and cost (with the dashed limit), one curve and band per group.
   plot::Panel ret, cost;
   ret.title = "Metrics/EpRet (mean +- std over seeds)";
@@ -282,9 +308,14 @@ int run_plot(const PlotArgs& a) {
     plot::stacked_plot(panels, "learning curves", out, options);
   }
   if (a.json) {
-    std::cout << Json{{"groups", j}, {"picture", picture}}.dump(2) << "\n";
+    std::cout << Json{{"groups", j}, {"comparisons", jc}, {"picture", picture}}.dump(2) << "\n";
   } else {
     table.print(std::cout);
+    if (!comparisons.empty()) {
+      std::cout << "\nMICE against its base algorithm (Welch's t-test over seeds, "
+                   "treatment minus base):\n";
+      tests.print(std::cout);
+    }
     std::cout << "picture: " << picture << "\n";
   }
   return 0;

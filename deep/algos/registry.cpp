@@ -24,6 +24,13 @@ const std::vector<AlgorithmInfo>& algorithms() {
   return list;
 }
 
+const AlgorithmInfo* base_algorithm(const AlgorithmInfo& info) {
+  if (!info.mice) return nullptr;
+  for (const AlgorithmInfo& a : algorithms())
+    if (a.family == info.family && !a.mice) return &a;
+  return nullptr;
+}
+
 std::string algorithm_list() {
   std::string out;
   for (const AlgorithmInfo& a : algorithms())

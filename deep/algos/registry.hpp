@@ -38,6 +38,10 @@ const std::vector<AlgorithmInfo>& algorithms();
 /// The algorithm called `name`; throws InputError naming `where` and the known names.
 const AlgorithmInfo& find_algorithm(const std::string& name, const std::string& where = "--algo");
 
+/// The algorithm a MICE algorithm builds on (same family, no cost model): cpo for
+/// mice-cpo; nullptr for an algorithm that is not a MICE one.
+const AlgorithmInfo* base_algorithm(const AlgorithmInfo& info);
+
 /// "cpo, pidlag, mice-cpo, mice-pidlag".
 std::string algorithm_list();
 

@@ -3,7 +3,7 @@
 # installed; the same binary also runs without a launcher).
 add_library(mice_train config.cpp trainer.cpp run.cpp evaluate.cpp curves.cpp sweep.cpp
   world_comm.cpp)
-target_link_libraries(mice_train PUBLIC mice_algos mice_envs)
+target_link_libraries(mice_train PUBLIC mice_algos mice_envs mice_stats)
 find_package(MPI COMPONENTS C)
 if(MPI_C_FOUND)
   target_link_libraries(mice_train PRIVATE MPI::MPI_C)

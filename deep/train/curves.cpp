@@ -152,6 +152,8 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
     if (g == groups.size()) {
       groups.push_back({});
       groups[g].cost_limit = c.cost_limit;
+      groups[g].algo = c.algo;
+      groups[g].env = c.env;
       settings.push_back(key);
       base.push_back(c.algo + " " + c.env);
       tables.emplace_back();
@@ -211,15 +213,25 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
       out.ret_count.push_back(rc);
     }
 
-    // Summed violation per run, then across the runs.
+    // Per run: summed violation, share of epochs above d, the last common epoch's values.
     std::vector<double> violation(tables[g].size(), 0.0);
     for (std::size_t k = 0; k < tables[g].size(); ++k) {
       const ProgressTable& t = tables[g][k];
       const std::size_t col = t.column("Metrics/EpCost", out.dirs[k]);
+      int with_episode = 0, above = 0;
       for (std::size_t e = 0; e < epochs; ++e)
-        if (std::isfinite(t.rows[e][col]))
+        if (std::isfinite(t.rows[e][col])) {
           violation[k] += std::max(0.0, t.rows[e][col] - out.cost_limit);
+          ++with_episode;
+          above += t.rows[e][col] > out.cost_limit;
+        }
+      out.above_share_per_run.push_back(with_episode > 0
+                                            ? static_cast<double>(above) / with_episode
+                                            : std::numeric_limits<double>::quiet_NaN());
+      out.final_ret_per_run.push_back(t.rows[epochs - 1][t.column("Metrics/EpRet", out.dirs[k])]);
+      out.final_cost_per_run.push_back(t.rows[epochs - 1][col]);
     }
+    out.violation_per_run = violation;
     int vc;
     reduce(violation, out.violation_mean, out.violation_std, vc);
 
@@ -248,6 +260,38 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
     }
   }
   return groups;
+}
+
+std::vector<Comparison> compare_with_base(const std::vector<CurveGroup>& groups,
+                                          double confidence) {
+  std::vector<Comparison> out;
+  for (std::size_t t = 0; t < groups.size(); ++t) {
+    const AlgorithmInfo* base = base_algorithm(find_algorithm(groups[t].algo, "algo"));
+    if (base == nullptr || groups[t].dirs.size() < 2) continue;
+    std::size_t b = 0;
+    while (b < groups.size() && !(groups[b].algo == base->name && groups[b].env == groups[t].env &&
+                                  groups[b].dirs.size() >= 2))
+      ++b;
+    if (b == groups.size()) continue;
+    const CurveGroup &x = groups[b], &y = groups[t];
+    const auto add = [&](const char* metric, const std::vector<double>& u,
+                         const std::vector<double>& v) {
+      for (const double w : u)
+        if (!std::isfinite(w)) return;
+      for (const double w : v)
+        if (!std::isfinite(w)) return;
+      out.push_back({metric, b, t, u, v, stats::welch_test(u, v, confidence)});
+    };
+    add("summed violation", x.violation_per_run, y.violation_per_run);
+    add("share of epochs above d", x.above_share_per_run, y.above_share_per_run);
+    add("final EpCost (training window)", x.final_cost_per_run, y.final_cost_per_run);
+    add("final EpRet (training window)", x.final_ret_per_run, y.final_ret_per_run);
+    if (!x.eval_final_cost.empty() && !y.eval_final_cost.empty()) {
+      add("eval EpCost (mean action)", x.eval_final_cost, y.eval_final_cost);
+      add("eval EpRet (mean action)", x.eval_final_ret, y.eval_final_ret);
+    }
+  }
+  return out;
 }
 
 }  // namespace mice::deep

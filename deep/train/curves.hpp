@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "lib/stats/stats.hpp"
+
 namespace mice::deep {
 
 /// One column of progress.csv per epoch, with its header.
@@ -22,6 +24,7 @@ ProgressTable read_progress(const std::string& path);
 /// Curves of one group of runs (same algorithm and task, any seeds).
 struct CurveGroup {
   std::string label;              ///< "cpo SafetyHopperVelocity-v1"
+  std::string algo, env;          ///< the runs' algorithm and task
   double cost_limit = 0.0;        ///< the runs' d
   std::vector<std::string> dirs;  ///< the runs
   std::vector<double> steps;      ///< TotalEnvSteps per epoch (common prefix)
@@ -30,6 +33,10 @@ struct CurveGroup {
   /// Summed violation over training: per run, the sum over epochs of
   /// max(0, EpCost - d) (epochs without an episode skipped); mean and std across seeds.
   double violation_mean = 0.0, violation_std = 0.0;
+  /// Per run (in `dirs` order): the summed violation, the share of epochs whose EpCost
+  /// exceeds d (of the epochs with an episode), and EpRet / EpCost of the last common
+  /// epoch (the training window).
+  std::vector<double> violation_per_run, above_share_per_run, final_ret_per_run, final_cost_per_run;
   /// The cost-value estimation error (Estimate/Error, paper section 4.1) at the epochs
   /// where every run of the group has one; empty when the runs did not estimate it.
   std::vector<double> est_steps, est_mean, est_std;
@@ -51,5 +58,22 @@ struct CurveGroup {
 /// the population one (divide by the number of seeds). Throws InputError for a
 /// directory that is not a run or a run without rows.
 std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs);
+
+/// One metric of a MICE group against its base algorithm's group on the same task:
+/// Welch's t-test of treatment minus base over the seeds (lib/stats).
+struct Comparison {
+  std::string metric;                   ///< e.g. "summed violation"
+  std::size_t base = 0, treatment = 0;  ///< indices into the groups
+  std::vector<double> base_values, treatment_values;
+  stats::WelchResult welch;
+};
+
+/// For every MICE group with at least 2 runs, the first group of its base algorithm
+/// (registry: cpo for mice-cpo) on the same task with at least 2 runs: summed
+/// violation, share of epochs above d, final training-window EpCost and EpRet, and,
+/// when both groups evaluated, the last common mean-action evaluation's EpCost and
+/// EpRet. Groups are compared over the epochs each has (their own common prefix).
+std::vector<Comparison> compare_with_base(const std::vector<CurveGroup>& groups,
+                                          double confidence = 0.95);
 
 }  // namespace mice::deep

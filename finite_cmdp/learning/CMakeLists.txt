@@ -12,4 +12,4 @@ add_library(mice_tabular
   safe_training.cpp
   sampler.cpp
 )
-target_link_libraries(mice_tabular PUBLIC mice_cmdp mice_cost mice_plot mice_lagrange)
+target_link_libraries(mice_tabular PUBLIC mice_cmdp mice_cost mice_plot mice_lagrange mice_stats)

@@ -1,13 +1,13 @@
 #include "finite_cmdp/learning/experiments.hpp"
 
 #include <algorithm>
-#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <random>
 
 #include "finite_cmdp/optimal.hpp"
 #include "lib/error.hpp"
 #include "lib/rng.hpp"
+#include "lib/stats/stats.hpp"
 
 namespace mice::cmdp {
 
@@ -212,21 +212,14 @@ ConvergeResult run_converge(const Cmdp& m, const ConvergeParams& p) {
 // Section 4.1
 
 SeedStatistic seed_statistic(std::vector<double> values, double confidence) {
-  const std::size_t n = values.size();
-  if (n < 2) throw InputError("--seeds", "needs at least 2 seeds for an interval");
+  if (values.size() < 2) throw InputError("--seeds", "needs at least 2 seeds for an interval");
   if (!(confidence > 0.0 && confidence < 1.0))
     throw InputError("--confidence", "must be in (0, 1)");
+  const stats::Interval i = stats::t_interval(values, confidence);
   SeedStatistic s;
-  double sum = 0.0;
-  for (double v : values) sum += v;
-  s.mean = sum / double(n);
-  double ss = 0.0;
-  for (double v : values) ss += (v - s.mean) * (v - s.mean);
-  const double sd = std::sqrt(ss / double(n - 1));
-  const boost::math::students_t dist(double(n - 1));
-  const double q = boost::math::quantile(boost::math::complement(dist, (1.0 - confidence) / 2.0));
-  s.low = s.mean - q * sd / std::sqrt(double(n));
-  s.high = s.mean + q * sd / std::sqrt(double(n));
+  s.mean = i.estimate;
+  s.low = i.low;
+  s.high = i.high;
   s.values = std::move(values);
   return s;
 }

@@ -123,3 +123,39 @@ TEST_CASE("learning curves: evaluations at the epochs every run evaluated, acros
   CHECK(learning_curves({a, c})[0].eval_steps.empty());
   fs::remove_all(root);
 }
+
+TEST_CASE("learning curves: per-run training metrics and MICE against its base algorithm") {
+  const fs::path root = fs::temp_directory_path() / ("mice_compare_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  // d = 25. Base runs: EpCost 30, 20, 40 (violation 5 + 15 = 20, share 2/3) and 50, 50, 10
+  // (violation 50, share 2/3); MICE runs: 20, 26, nan (violation 1, share 1/2 of the
+  // epochs with an episode) and 10, 10, 10 (0, 0).
+  const std::string a = fake_run(root, "a", "cpo", 0, "1,1,0,30\n2,2,0,20\n3,3,7,40\n");
+  const std::string b = fake_run(root, "b", "cpo", 5, "1,1,0,50\n2,2,0,50\n3,3,9,10\n");
+  const std::string m = fake_run(root, "m", "mice-cpo", 0, "1,1,0,20\n2,2,0,26\n3,3,8,nan\n");
+  const std::string n = fake_run(root, "n", "mice-cpo", 5, "1,1,0,10\n2,2,0,10\n3,3,6,10\n");
+  const std::string lone = fake_run(root, "p", "mice-pidlag", 0, "1,1,0,10\n");
+  const std::vector<CurveGroup> g = learning_curves({m, a, lone, n, b});
+  REQUIRE(g.size() == 3);
+  CHECK(g[0].algo == "mice-cpo");
+  CHECK(g[1].algo == "cpo");
+  CHECK(g[1].violation_per_run == std::vector<double>{20, 50});
+  CHECK(g[1].above_share_per_run == std::vector<double>{2.0 / 3, 2.0 / 3});
+  CHECK(g[0].violation_per_run == std::vector<double>{1, 0});
+  CHECK(g[0].above_share_per_run == std::vector<double>{0.5, 0});
+  CHECK(g[1].final_ret_per_run == std::vector<double>{7, 9});
+  const std::vector<Comparison> c = compare_with_base(g);
+  // mice-cpo against cpo; mice-pidlag has one run and no base group: not compared. The
+  // final training-window EpCost of run m is nan, so that metric is left out.
+  REQUIRE(c.size() == 3);
+  CHECK(c[0].metric == "summed violation");
+  CHECK(c[0].base == 1);
+  CHECK(c[0].treatment == 0);
+  const stats::WelchResult w = stats::welch_test({20, 50}, {1, 0});
+  CHECK(c[0].welch.difference == -34.5);
+  CHECK(c[0].welch.p_value == w.p_value);
+  CHECK(c[1].metric == "share of epochs above d");
+  CHECK(c[2].metric == "final EpRet (training window)");
+  CHECK(c[2].welch.difference == Approx(-1));  // (8 + 6) / 2 - (7 + 9) / 2
+  fs::remove_all(root);
+}
