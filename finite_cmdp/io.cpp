@@ -43,8 +43,9 @@ const Json& array_of(const Json& j, Index expected, const std::string& where) {
   return j;
 }
 
-// An S x A table given as an array of S arrays of A numbers.
-RowMat table(const Json& j, Index S, Index A, const std::string& where) {
+}  // namespace
+
+RowMat table_from_json(const Json& j, Index S, Index A, const std::string& where) {
   array_of(j, S, where);
   RowMat t(S, A);
   for (Index s = 0; s < S; ++s) {
@@ -55,6 +56,8 @@ RowMat table(const Json& j, Index S, Index A, const std::string& where) {
   }
   return t;
 }
+
+namespace {
 
 void check_format(const Json& j, const char* format, const std::string& where) {
   if (!j.is_object()) throw InputError(where, "expected a JSON object at top level");
@@ -99,8 +102,8 @@ Cmdp model_from_json(const Json& j, const std::string& where) {
   }
 
   // Reward, cost and initial distribution (dense).
-  m.R = table(member(j, "reward", where), S, A, field(where, "reward"));
-  m.C = table(member(j, "cost", where), S, A, field(where, "cost"));
+  m.R = table_from_json(member(j, "reward", where), S, A, field(where, "reward"));
+  m.C = table_from_json(member(j, "cost", where), S, A, field(where, "cost"));
   const Json& init = array_of(member(j, "initial", where), S, field(where, "initial"));
   m.rho.resize(S);
   for (Index s = 0; s < S; ++s)
@@ -161,7 +164,7 @@ Cmdp model_from_json(const Json& j, const std::string& where) {
   if (j.contains("features")) {
     const Json& f = array_of(j["features"], S, field(where, "features"));
     if (!f[0].is_array()) throw InputError(field(where, "features[0]"), "expected an array");
-    m.features = table(f, S, static_cast<Index>(f[0].size()), field(where, "features"));
+    m.features = table_from_json(f, S, static_cast<Index>(f[0].size()), field(where, "features"));
   }
 
   // Whole-model invariants (row sums, rho sum) with (s, a) positions.
@@ -207,7 +210,7 @@ Policy load_policy(const Cmdp& m, const std::string& path) {
     throw InputError(path, "policy is for " + std::to_string(S) + " states x " + std::to_string(A) +
                                " actions, the model has " + std::to_string(m.num_states) + " x " +
                                std::to_string(m.num_actions));
-  Policy pi = table(member(j, "probabilities", path), S, A, field(path, "probabilities"));
+  Policy pi = table_from_json(member(j, "probabilities", path), S, A, field(path, "probabilities"));
   validate_policy(m, pi, field(path, "probabilities"));
   return pi;
 }

@@ -32,4 +32,8 @@ Policy load_policy(const Cmdp& m, const std::string& path);
 /// The JSON form of a policy.
 Json policy_to_json(const Policy& pi);
 
+/// An S x A table given as a JSON array of S arrays of A finite numbers; throws InputError
+/// naming `where`, the row and the column.
+RowMat table_from_json(const Json& j, Index S, Index A, const std::string& where);
+
 }  // namespace mice::cmdp

@@ -1,5 +1,6 @@
 # proofs_check: the paper's statements checked against exact finite-CMDP solutions.
 add_library(mice_proofs
+  bound.cpp
   checks.cpp
   exact.cpp
   instance.cpp

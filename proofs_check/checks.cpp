@@ -28,15 +28,6 @@ Outcome inequality(double lhs, double rhs, double tol, double residual) {
   return o;
 }
 
-// Tolerance of quantities built from an occupancy measure: the transposed solve gives
-// ||d - d*||_1 <= S * residual / (1 - gamma), multiplied by stage values up to twice
-// the value scale and the 1/(1 - gamma) in front of the expectations.
-double occupancy_tolerance(const Instance& x, const Exact& e) {
-  const double g = x.model.gamma;
-  const auto S = static_cast<double>(x.model.num_states);
-  return tolerance(e, g, x.model.num_states) * 2.0 * S / (1.0 - g);
-}
-
 // pdl, eq. 17: J(pi') - J(pi) = 1/(1-gamma) E_{s~d^pi', a~pi'}[A^pi(s, a)], for the
 // reward as printed and, as a second instance of the same identity, for c^E.
 std::vector<Outcome> run_pdl(const Instance& x, const Exact& e) {

@@ -44,6 +44,12 @@ double tolerance(const Exact& e, double gamma, Index states) {
   return 16.0 * (e.residual + static_cast<double>(states) * eps) * e.magnitude / (1.0 - gamma);
 }
 
+double occupancy_tolerance(const Instance& x, const Exact& e) {
+  const double g = x.model.gamma;
+  const auto S = static_cast<double>(x.model.num_states);
+  return tolerance(e, g, x.model.num_states) * 2.0 * S / (1.0 - g);
+}
+
 Vec total_variation(const cmdp::Policy& p, const cmdp::Policy& q) {
   return 0.5 * (p - q).cwiseAbs().rowwise().sum();
 }

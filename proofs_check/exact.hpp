@@ -29,6 +29,11 @@ Exact solve_exact(const Instance& x);
 /// plus the rounding of sums over the S states, with a safety factor of 16.
 double tolerance(const Exact& e, double gamma, Index states);
 
+/// Tolerance of quantities built from an occupancy measure: the transposed solve gives
+/// ||d - d*||_1 <= S * residual / (1 - gamma), multiplied by stage values up to twice the
+/// value scale and the 1/(1 - gamma) in front of the expectations.
+double occupancy_tolerance(const Instance& x, const Exact& e);
+
 /// Total variation D_TV(p || q)[s] = (1/2) sum_a |p(a|s) - q(a|s)|, one per state.
 Vec total_variation(const cmdp::Policy& p, const cmdp::Policy& q);
 
