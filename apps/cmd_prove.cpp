@@ -27,6 +27,7 @@ struct ProveArgs {
   double search = 0.0;
   int threads = 0;
   std::string out, json_file, replay;
+  bool rewrite = false;
 };
 
 // The counts of one summary as JSON.
@@ -88,9 +89,11 @@ void save_cases(const std::vector<VariantSummary>& summaries, const std::string&
   }
 }
 
-// Re-runs one saved instance; exit 0 when it reaches the recorded verdict, 1 otherwise.
+// Re-runs one saved instance; exit 0 when it reaches the recorded verdict and slack, 1
+// otherwise. With --rewrite, writes the case back in the current format.
 int run_replay(const ProveArgs& a, bool as_json) {
   const Replay r = replay(a.replay);
+  if (a.rewrite) rewrite_case(r, a.replay);
   Report rep;
   rep.add("file", a.replay)
       .add("instance", r.instance.id)
@@ -103,9 +106,14 @@ int run_replay(const ProveArgs& a, bool as_json) {
       .add("residual", r.outcome.residual)
       .add("verdict", std::string(r.outcome.holds ? "holds" : "fails"))
       .add("recorded_verdict", std::string(r.recorded_holds ? "holds" : "fails"))
-      .add("same_verdict", r.same_verdict());
+      .add("same_verdict", r.same_verdict())
+      .add("recorded_slack", r.recorded_slack)
+      .add("slack_difference", r.outcome.slack - r.recorded_slack)
+      .add("value_tolerance", r.value_tolerance)
+      .add("same_value", r.same_value());
+  if (a.rewrite) rep.add("rewritten", a.replay);
   rep.print(as_json);
-  return static_cast<int>(r.same_verdict() ? kExitOk : kExitCheckFailed);
+  return static_cast<int>(r.same_verdict() && r.same_value() ? kExitOk : kExitCheckFailed);
 }
 
 void add_prove_command(CLI::App& root, Action& action) {
@@ -131,6 +139,9 @@ void add_prove_command(CLI::App& root, Action& action) {
   cmd->add_option("--json", a->json_file, "write the table as JSON to this file");
   cmd->add_option("--replay", a->replay, "re-run one saved instance file");
   cmd->add_flag("--print-json", *as_json, "print JSON instead of a table (with --replay)");
+  cmd->add_flag("--rewrite", a->rewrite,
+                "with --replay: write the case back in the current format (adds problem 9's "
+                "maximizer to theorem2 and cpo_bound cases)");
   cmd->callback([&action, a, as_json] {
     action = [a, as_json] {
       if (!a->replay.empty()) return run_replay(*a, *as_json);

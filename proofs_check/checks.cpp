@@ -127,7 +127,14 @@ std::vector<Update> problem9_updates(const Instance& x, const Exact& e, double& 
            cmdp::trust_region_kl(p, pi) <= p.delta + params.feasibility_tolerance;
   };
   std::vector<cmdp::Policy> candidates;
-  const cmdp::TrustRegionResult sol = cmdp::solve_trust_region(p, params);
+  cmdp::TrustRegionResult sol;
+  if (x.problem9) {
+    // The maximizer stored with a saved case (re-checked like a fresh solve).
+    sol.pi = *x.problem9;
+    sol.feasible = feasible(sol.pi);
+  } else {
+    sol = cmdp::solve_trust_region(p, params);
+  }
   if (sol.feasible) candidates.push_back(sol.pi);
   if (feasible(x.pi)) {
     if (sol.feasible) candidates.push_back(0.5 * (x.pi + sol.pi));
@@ -394,6 +401,19 @@ std::vector<Check> make_registry() {
 }
 
 }  // namespace
+
+std::optional<cmdp::Policy> problem9_maximizer(const Instance& x) {
+  const Exact e = solve_exact(x);
+  const cmdp::TrustRegionProblem p{x.pi,     e.pi.occupancy, e.pi.A_R,          e.A_EI,
+                                   e.pi.J_C, x.model.gamma,  x.model.threshold, x.delta};
+  const cmdp::TrustRegionResult sol = cmdp::solve_trust_region(p);
+  if (!sol.feasible) return std::nullopt;
+  return sol.pi;
+}
+
+bool uses_problem9(const Check& check) {
+  return check.run == run_theorem2 || check.run == run_cpo_bound;
+}
 
 bool theorem3_runs_on(const Instance& x) { return theorem3_applies(x); }
 

@@ -2,6 +2,7 @@
 // slack out) and a registry of them (docs/theory.md).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,13 @@ struct Check {
   /// One Outcome per variant, in the order of `variants`.
   std::vector<Outcome> (*run)(const Instance&, const Exact&) = nullptr;
 };
+
+/// Problem 9's maximizer from x.pi (the exact SLSQP solve theorem2 and cpo_bound start
+/// from), or nothing when the solve found no feasible point.
+std::optional<cmdp::Policy> problem9_maximizer(const Instance& x);
+
+/// Whether `check` tests updates of problem 9 (theorem2, cpo_bound).
+bool uses_problem9(const Check& check);
 
 /// Whether theorem3 runs on `x` (every tenth instance of a stream, gamma <= 0.95).
 bool theorem3_runs_on(const Instance& x);

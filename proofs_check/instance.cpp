@@ -74,26 +74,6 @@ Instance with_random_parts(cmdp::Cmdp m, std::string id, double max_h, double ma
   return x;
 }
 
-// Reads an S x A table of finite numbers from JSON.
-RowMat read_table(const Json& j, Index S, Index A, const std::string& where) {
-  if (!j.is_array() || static_cast<Index>(j.size()) != S)
-    throw InputError(where, "expected " + std::to_string(S) + " rows");
-  RowMat t(S, A);
-  for (Index s = 0; s < S; ++s) {
-    const Json& row = j[s];
-    if (!row.is_array() || static_cast<Index>(row.size()) != A)
-      throw InputError(where + "[" + std::to_string(s) + "]",
-                       "expected " + std::to_string(A) + " numbers");
-    for (Index a = 0; a < A; ++a) {
-      if (!row[a].is_number())
-        throw InputError(where + "[" + std::to_string(s) + "][" + std::to_string(a) + "]",
-                         "not a number");
-      t(s, a) = row[a].get<double>();
-    }
-  }
-  return t;
-}
-
 }  // namespace
 
 void set_threshold(Instance& x, double xi) {
@@ -165,6 +145,10 @@ std::string save_instance(const Instance& x, const std::string& dir, const std::
   write_file_atomic(base + ".pi.json", cmdp::policy_to_json(x.pi).dump() + "\n");
   write_file_atomic(base + ".pi_next.json", cmdp::policy_to_json(x.pi_next).dump() + "\n");
   Json j = extra;
+  if (x.problem9) {
+    write_file_atomic(base + ".problem9.json", cmdp::policy_to_json(*x.problem9).dump() + "\n");
+    j["problem9"] = name + ".problem9.json";
+  }
   j["format"] = kInstanceFormat;
   j["version"] = 1;
   j["id"] = x.id;
@@ -203,8 +187,9 @@ Instance load_instance(const std::string& path, Json* descriptor) {
   x.pi = cmdp::load_policy(x.model, beside("pi"));
   x.pi_next = cmdp::load_policy(x.model, beside("pi_next"));
   if (!j.contains("intrinsic")) throw InputError(path + ".intrinsic", "missing field");
-  x.intrinsic =
-      read_table(j["intrinsic"], x.model.num_states, x.model.num_actions, path + ".intrinsic");
+  x.intrinsic = cmdp::table_from_json(j["intrinsic"], x.model.num_states, x.model.num_actions,
+                                      path + ".intrinsic");
+  if (j.contains("problem9")) x.problem9 = cmdp::load_policy(x.model, beside("problem9"));
   x.h = json_get<double>(j, "h", path);
   x.delta = json_get<double>(j, "delta", path);
   x.horizon = json_get<std::int64_t>(j, "horizon", path);

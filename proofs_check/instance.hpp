@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "finite_cmdp/model.hpp"
@@ -22,6 +23,11 @@ struct Instance {
   double h = 0.6;        ///< intrinsic factor h (paper C.2.1: h = 0.6)
   double delta = 0.01;   ///< trust-region size delta of problem 9 (CPO's default 0.01)
   Index horizon = 20;    ///< the time step t of eq. 72
+  /// Problem 9's maximizer from pi, as solved when the case was saved: theorem2 and
+  /// cpo_bound use it instead of solving again, so a saved case replays to the same
+  /// numbers on any build (SLSQP's path depends on the floating-point code the
+  /// compiler emits). Absent: solved anew.
+  std::optional<cmdp::Policy> problem9;
 };
 
 /// Checks sizes, simplex rows and finiteness of everything in `x` (c^I may lie
@@ -61,7 +67,8 @@ Instance random_instance(std::uint64_t seed, std::uint64_t index,
 /// and intrinsic costs drawn from the stream seeded with `seed`.
 Instance builtin_instance(std::uint64_t seed, std::uint64_t index);
 
-/// Writes `x` as DIR/NAME.model.json, NAME.pi.json, NAME.pi_next.json and the
+/// Writes `x` as DIR/NAME.model.json, NAME.pi.json, NAME.pi_next.json (and
+/// NAME.problem9.json when x.problem9 is set) and the
 /// descriptor NAME.json (which names the others and holds c^I, h, delta, t and
 /// `extra`, e.g. the check, variant and verdict). Returns the descriptor path.
 std::string save_instance(const Instance& x, const std::string& dir, const std::string& name,

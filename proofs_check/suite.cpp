@@ -3,7 +3,9 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <exception>
+#include <filesystem>
 
 #include "lib/error.hpp"
 #include "lib/table.hpp"
@@ -117,6 +119,12 @@ std::string save_case(const Instance& x, const Check& check, std::size_t variant
   extra["rhs"] = outcome.rhs;
   extra["slack"] = outcome.slack;
   extra["tolerance"] = outcome.tolerance;
+  // Problem 9's maximizer goes with the case, so the replay does not depend on the build.
+  if (uses_problem9(check) && !x.problem9) {
+    Instance y = x;
+    y.problem9 = problem9_maximizer(x);
+    return save_instance(y, dir, name, extra);
+  }
   return save_instance(x, dir, name, extra);
 }
 
@@ -136,8 +144,24 @@ Replay replay(const std::string& path) {
   if (verdict != "holds" && verdict != "fails")
     throw InputError(path + ".verdict", "must be 'holds' or 'fails'");
   r.recorded_holds = verdict == "holds";
+  r.recorded_slack = json_get<double>(j, "slack", path);
+  const double recorded_tolerance = json_get<double>(j, "tolerance", path);
   r.outcome = run_check(*r.check, r.instance)[r.variant];
+  r.value_tolerance = std::max(
+      {r.outcome.tolerance, recorded_tolerance, 1e-9 * std::max(1.0, std::abs(r.recorded_slack))});
   return r;
+}
+
+bool Replay::same_value() const {
+  return std::abs(outcome.slack - recorded_slack) <= value_tolerance;
+}
+
+std::string rewrite_case(const Replay& r, const std::string& path) {
+  namespace fs = std::filesystem;
+  std::string stem = fs::path(path).filename().string();
+  if (stem.ends_with(".json")) stem.resize(stem.size() - 5);
+  const std::string dir = fs::path(path).parent_path().string();
+  return save_case(r.instance, *r.check, r.variant, r.outcome, dir.empty() ? "." : dir, stem);
 }
 
 bool expected_failure(const std::vector<VariantSummary>& summaries) {

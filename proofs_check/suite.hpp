@@ -73,8 +73,15 @@ struct Replay {
   std::size_t variant = 0;       ///< the variant named in the file
   Outcome outcome;               ///< the outcome computed now
   bool recorded_holds = true;    ///< the verdict stored in the file ("holds" or "fails")
+  double recorded_slack = 0.0;   ///< the slack stored in the file
+  /// How far the replayed slack may be from the recorded one: the larger of the two
+  /// comparison tolerances and 1e-9 max(1, |recorded slack|) (rounding of the learning
+  /// runs of lemma2 and theorem3).
+  double value_tolerance = 0.0;
   /// True when the replay reaches the recorded verdict.
   bool same_verdict() const { return outcome.holds == recorded_holds; }
+  /// True when the replayed slack is within value_tolerance of the recorded one.
+  bool same_value() const;
 };
 
 /// Saves `x` as a replayable instance of (check, variant) with its verdict in `dir`
@@ -85,6 +92,11 @@ std::string save_case(const Instance& x, const Check& check, std::size_t variant
 /// Reads and re-runs an instance file written by save_case; throws InputError for a
 /// missing, corrupt or unknown-check file.
 Replay replay(const std::string& path);
+
+/// Writes a replayed case back in the current format (e.g. adding problem 9's
+/// maximizer to a case saved before it was stored) under the same name; returns the
+/// descriptor path.
+std::string rewrite_case(const Replay& r, const std::string& path);
 
 /// True when a variant expected to hold failed somewhere (the command's exit status 1).
 bool expected_failure(const std::vector<VariantSummary>& summaries);

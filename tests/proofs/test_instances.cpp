@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 
 #include "lib/error.hpp"
 #include "proofs_check/suite.hpp"
@@ -56,6 +57,33 @@ TEST_CASE("a saved case replays to the same outcome") {
   CHECK(r.variant == 1);
   CHECK(r.outcome.slack == o.slack);
   CHECK(r.same_verdict());
+  CHECK(r.same_value());
+}
+
+TEST_CASE("a theorem2 case stores problem 9's maximizer and replays from it") {
+  const std::string dir = temp_dir("problem9");
+  // The first instance of the stream whose problem 9 is feasible.
+  Instance x;
+  std::optional<cmdp::Policy> sol;
+  for (std::uint64_t k = 0; !sol; ++k) {
+    x = random_instance(3, k);
+    sol = problem9_maximizer(x);
+  }
+  const Check& c = find_check("theorem2");
+  const Outcome o = run_check(c, x)[0];
+  const Replay r = replay(save_case(x, c, 0, o, dir, "t2"));
+  REQUIRE(r.instance.problem9.has_value());
+  CHECK(*r.instance.problem9 == *sol);
+  CHECK(r.outcome.slack == o.slack);
+  CHECK(r.same_value());
+  // The replay takes the stored maximizer: replacing it by pi_k (feasible or not) changes
+  // which updates are checked, so the outcome is computed from the file, not a new solve.
+  Instance y = r.instance;
+  y.problem9 = y.pi_next;
+  const Outcome p = run_check(c, y)[0];
+  const Outcome fresh = run_check(c, x)[0];
+  CHECK(fresh.slack == o.slack);
+  CHECK((p.slack != o.slack || *y.problem9 == *sol));
 }
 
 TEST_CASE("corrupt or foreign instance files are input errors") {
