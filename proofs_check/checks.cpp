@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "finite_cmdp/learning/experiments.hpp"
+#include "finite_cmdp/optimal.hpp"
 #include "finite_cmdp/trust_region.hpp"
 #include "lib/error.hpp"
 
@@ -272,10 +273,42 @@ cmdp::ConvergeParams theorem3_params(const Instance& x) {
   return p;
 }
 
-std::vector<Outcome> run_theorem3(const Instance& x, const Exact&) {
+// The fixed point of eq. 66's operator as printed, T Q(s, a) = c^E(s, a) + g min_a'
+// sum_s' P(s'|s, a) Q(s', a') (one a' for all successors; c^I has decayed to 0), by value
+// iteration (T is a g-contraction: |min x - min y| <= max |x - y|) until the error bound
+// g/(1-g) ||Q_{n+1} - Q_n|| is below `tol`. Returns the bound reached in `bound`.
+RowMat literal_eq66_fixed_point(const cmdp::Cmdp& m, double tol, double& bound) {
+  const Index S = m.num_states, A = m.num_actions;
+  RowMat Q = RowMat::Zero(S, A), next(S, A);
+  bound = std::numeric_limits<double>::infinity();
+  for (int sweep = 0; sweep < 10'000'000 && bound > tol; ++sweep) {
+    const RowMat EQ = m.P * Q;  // (S*A) x A: E_{s'|s,a}[Q(s', a')] for every a'
+    for (Index s = 0; s < S; ++s)
+      for (Index a = 0; a < A; ++a)
+        next(s, a) = m.C(s, a) + m.gamma * EQ.row(m.sa(s, a)).minCoeff();
+    bound = m.gamma / (1 - m.gamma) * (next - Q).cwiseAbs().maxCoeff();
+    Q.swap(next);
+  }
+  return Q;
+}
+
+// theorem3's literal variant: the gap between that fixed point and Q*_C (>= 0, since
+// min_a' E[Q] >= E[min_a' Q]); 0 when every (s, a) has one successor.
+Outcome literal_eq66(const Instance& x, const Exact& e) {
+  const cmdp::OptimalSolution star = cmdp::min_cost(x.model);
+  const double scale = std::max(1.0, star.Q.cwiseAbs().maxCoeff());
+  double bound = 0;
+  const RowMat Q = literal_eq66_fixed_point(x.model, 1e-12 * scale, bound);
+  const double gap = (Q - star.Q).cwiseAbs().maxCoeff();
+  const double tol = bound + tolerance(e, x.model.gamma, x.model.num_states);
+  return inequality(gap, 0.0, tol, std::max(e.residual, star.residual));
+}
+
+std::vector<Outcome> run_theorem3(const Instance& x, const Exact& e) {
   if (!theorem3_applies(x)) {
-    std::vector<Outcome> skip(2);
+    std::vector<Outcome> skip(3);
     for (Outcome& o : skip) o.applicable = false;
+    skip[2] = literal_eq66(x, e);  // no learning run: every instance
     return skip;
   }
   const cmdp::ConvergeParams p = theorem3_params(x);
@@ -289,7 +322,7 @@ std::vector<Outcome> run_theorem3(const Instance& x, const Exact&) {
   Outcome control = inequality(e_ei, std::min(0.1 * r.optima_gap, r.control_to_qc.final_error()),
                                0.0, r.residual);
   control.holds = r.control_converged_to_ei;
-  return {decaying, control};
+  return {decaying, control, literal_eq66(x, e)};
 }
 
 // The registry, built once.
@@ -324,10 +357,14 @@ std::vector<Check> make_registry() {
        true,
        "max over pairs, m and n of |lhs - rhs| of eq. 30 / max(1, max|Q*_C|), constant step, "
        "40 updates per pair (check_lemma2)",
-       {{"printed", "eq. 30 with t_n = c^E + c^I + g min_a' E_s'[Q_n(s',a')] - Q*, sampled updates",
+       {{"sampled",
+         "eq. 30's t_n = c^E + c^I + g min_a' E_s'[Q_n(s',a')] - Q* applied to sampled updates",
          false},
         {"proof_form", "eq. 30 with t_n from the target the sampled update used (eq. 32)", true},
-        {"printed_expected", "eq. 30 as printed, updates bootstrapping on min_a' E_s'[Q_n]", true}},
+        {"literal",
+         "eq. 30 as printed, for the update it is about: bootstrapping on min_a' E_s'[Q_n] "
+         "(eq. 6 / 32)",
+         true}},
        run_lemma2});
   r.push_back(
       {"ci_bounds",
@@ -358,14 +395,16 @@ std::vector<Check> make_registry() {
        Kind::Inequality,
        true,
        "pi_{k+1}: problem 9's maximizer, its midpoint with pi_k, pi_k, pi' (when feasible)",
-       {{"printed",
-         "J_C(pi_{k+1}) <= d - I + sqrt(2 delta g) eps_C^{pi_{k+1}}/(1-g)^2 (eq. 15 / 58)", false},
-        {"eq64", "as printed with sqrt(2 delta) g (eq. 64)", false},
-        {"eps_k", "as printed with eps_C from A_C^{pi_k}", false},
-        {"eq64_eps_k", "sqrt(2 delta) g, eps_C from A_C^{pi_k}", false},
-        {"I_proof", "as printed with I -> 1/(1-g) E_{d^{pi_k}, pi_{k+1}}[c^I] (eq. 61)", false},
-        {"eq64_I_proof", "sqrt(2 delta) g, I from eq. 61", false},
-        {"eps_k_I_proof", "sqrt(2 delta g), eps_C from A_C^{pi_k}, I from eq. 61", true},
+       {{"eq58",
+         "eq. 58 (appendix): J_C(pi_{k+1}) <= d - I + sqrt(2 delta g) eps_C/(1-g)^2, eps_C from "
+         "A_C^{pi_{k+1}}",
+         false},
+        {"eq58_coef64", "eq. 58 with eq. 64's coefficient sqrt(2 delta) g", false},
+        {"eq15", "eq. 15 (main text): as eq. 58 with eps_C from A_C^{pi_k}", false},
+        {"eq15_coef64", "eq. 15 with sqrt(2 delta) g", false},
+        {"eq58_I61", "eq. 58 with I -> 1/(1-g) E_{d^{pi_k}, pi_{k+1}}[c^I] (eq. 61)", false},
+        {"eq58_coef64_I61", "eq. 58 with sqrt(2 delta) g and I from eq. 61", false},
+        {"eq15_I61", "eq. 15 with I from eq. 61", true},
         {"proof_supported",
          "sqrt(2 delta) g, eps_C from A_C^{pi_k}, I from eq. 61 (CPO corollary 2 + eq. 61-63)",
          true}},
@@ -388,13 +427,18 @@ std::vector<Check> make_registry() {
        "run_converge, 1.5e5 updates per pair, seed from the id, on every tenth instance with "
        "gamma <= 0.95 (the others are skipped); "
        "lhs/rhs: required and achieved drop, or control error and its bound",
-       {{"printed",
-         "Q-learning with c^I = h gamma_I^k g, gamma_I = 0.99, converges to Q*_C: "
-         "max(1, initial error) / final error >= 100",
+       {{"sampled",
+         "Q-learning with sampled successors, c^I = h gamma_I^k g, gamma_I = 0.99, converges to "
+         "Q*_C: max(1, initial error) / final error >= 100",
          true},
         {"control_ei",
          "with gamma_I = 1 it converges to Q*_EI of c^E + h g instead: ||Q - Q*_EI|| <= "
          "min(0.1 ||Q*_EI - Q*_C||, ||Q - Q*_C||)",
+         false},
+        {"literal",
+         "eq. 66 read literally, Q <- c^E + c^I + g min_a' E_s'[Q(s', a')] (min outside the "
+         "expectation), c^I -> 0: its fixed point is Q*_C, ||Q_lit - Q*_C||_inf <= tolerance "
+         "(every instance)",
          false}},
        run_theorem3});
   return r;

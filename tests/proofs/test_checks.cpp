@@ -161,7 +161,7 @@ TEST_CASE(
     CHECK(o.applicable);
     CHECK(o.holds);
   }
-  // eps_C^{pi_{k+1}} = 0 makes the coefficient irrelevant: printed and eq64 agree.
+  // eps_C^{pi_{k+1}} = 0 makes the coefficient irrelevant: eq58 and eq58_coef64 agree.
   CHECK(std::abs(t2[0].slack - t2[1].slack) <= t2[0].tolerance);
   CHECK(t2[0].slack >= 0.0);
   const auto cpo = run("cpo_bound", x);
@@ -225,7 +225,9 @@ TEST_CASE("lemma2: sampled successors break the printed t_n, not the proof form"
 
 TEST_CASE("theorem3: one state converges to Q*_C; the control to Q*_EI; every tenth id runs") {
   const auto o = run("theorem3", OneState{}.x);
-  REQUIRE(o.size() == 2);
+  REQUIRE(o.size() == 3);
+  CHECK(o[2].holds);  // one successor: eq. 66 read literally is the Bellman operator
+  CHECK(o[2].lhs <= o[2].tolerance);
   CHECK(o[0].applicable);
   CHECK(o[0].holds);
   CHECK(o[0].rhs >= 100.0);
@@ -234,7 +236,42 @@ TEST_CASE("theorem3: one state converges to Q*_C; the control to Q*_EI; every te
 
   Instance x = OneState{}.x;
   x.id = "random:1:13";
-  for (const Outcome& v : run("theorem3", x)) CHECK_FALSE(v.applicable);
+  const auto skipped = run("theorem3", x);
+  CHECK_FALSE(skipped[0].applicable);
+  CHECK_FALSE(skipped[1].applicable);
+  CHECK(skipped[2].applicable);  // the literal operator needs no learning run
   x.id = "random:1:20";
   for (const Outcome& v : run("theorem3", x)) CHECK(v.applicable);
+}
+
+TEST_CASE("theorem3 literal: min outside the expectation has a fixed point above Q*_C") {
+  // s0 moves to s1 or s2 with probability 1/2 whatever the action; in s1 action 0 costs 1,
+  // in s2 action 1 does; both then move to the absorbing, free s3. Q*_C(s0, .) = g E[min_a'
+  // Q*_C(s', a')] = 0, but min_a' E_s'[Q(s', a')] = 1/2: the literal fixed point is g / 2 there.
+  Instance x = OneState{}.x;
+  cmdp::Cmdp& m = x.model;
+  m.num_states = 4;
+  m.num_actions = 2;
+  std::vector<Triplet> t;
+  for (Index a = 0; a < 2; ++a) {
+    t.emplace_back(m.sa(0, a), 1, 0.5);
+    t.emplace_back(m.sa(0, a), 2, 0.5);
+    for (Index s = 1; s < 4; ++s) t.emplace_back(m.sa(s, a), 3, 1.0);
+  }
+  m.P.resize(8, 4);
+  m.P.setFromTriplets(t.begin(), t.end());
+  m.R = RowMat::Zero(4, 2);
+  m.C = RowMat::Zero(4, 2);
+  m.C(1, 0) = 1.0;
+  m.C(2, 1) = 1.0;
+  m.rho = Vec::Unit(4, 0);
+  m.gamma = 0.8;
+  x.id = "four_state";
+  x.pi = x.pi_next = RowMat::Constant(4, 2, 0.5);
+  x.intrinsic = RowMat::Zero(4, 2);
+  const Outcome o = run("theorem3", x)[2];
+  CHECK(o.lhs == Approx(0.8 / 2).epsilon(1e-10));
+  CHECK_FALSE(o.holds);
+  CHECK(o.slack == Approx(-0.4).epsilon(1e-10));
+  CHECK_FALSE(find_check("theorem3").variants[2].expected_to_hold);
 }

@@ -60,7 +60,7 @@ TEST_CASE("search: decoded instances are valid and follow their parameters") {
   }
 }
 
-TEST_CASE("search: theorem2 as printed fails within 300 evaluations, deterministically") {
+TEST_CASE("search: theorem2 as printed in eq. 58 fails within 300 evaluations, deterministically") {
   SearchOptions o;
   o.checks = {&find_check("theorem2")};
   o.max_evaluations = 300;
@@ -69,7 +69,7 @@ TEST_CASE("search: theorem2 as printed fails within 300 evaluations, determinist
   o.threads = 1;
   const std::vector<VariantSummary> a = run_search(o);
   REQUIRE(a.size() == 8);
-  CHECK(a[0].info().name == "printed");
+  CHECK(a[0].info().name == "eq58");
   CHECK(a[0].failures > 0);
   REQUIRE(a[0].first_failure.has_value());
   CHECK(run_check(find_check("theorem2"), *a[0].first_failure)[0].holds == false);
@@ -90,7 +90,7 @@ TEST_CASE("search: excluded and bad requests") {
   o.checks = {&find_check("theorem3")};
   o.max_evaluations = 10;
   const auto s = run_search(o);
-  REQUIRE(s.size() == 2);
+  REQUIRE(s.size() == 3);
   CHECK(s[0].instances + s[0].skipped == 0);
   o.max_evaluations = 0;
   CHECK_THROWS_AS(run_search(o), InputError);
