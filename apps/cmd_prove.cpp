@@ -39,6 +39,13 @@ Json counts_json(const VariantSummary& s) {
   j["min_slack"] = s.min_slack;
   j["min_instance"] = s.min_id;
   j["max_residual"] = s.max_residual;
+  if (uses_problem9(*s.check))
+    j["problem9"] = {{"certified", s.problem9_certified},
+                     {"not_certified", s.problem9_uncertified},
+                     {"infeasible_certified", s.problem9_infeasible},
+                     {"solver_failed", s.problem9_solver_failed},
+                     {"fallbacks", s.problem9_fallbacks},
+                     {"max_gap", s.problem9_max_gap}};
   return j;
 }
 
@@ -170,6 +177,7 @@ void add_prove_command(CLI::App& root, Action& action) {
       } else {
         print_table(summaries, std::cout);
       }
+      print_problem9(summaries, std::cout);
       if (!a->json_file.empty()) {
         Json j;
         j["seed"] = a->seed;

@@ -125,7 +125,110 @@ void kl_boundary(const TrustRegionProblem& p, const RowMat& direction, Policy& p
   tilt(p, direction, std::exp(hi), pi);
 }
 
+// Golden-section search for the minimum of a unimodal f on [lo, hi]; returns the best x
+// seen (its value in `best`).
+template <typename F>
+double golden_minimum(F f, double lo, double hi, int iterations, double& best) {
+  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+  double a = lo, b = hi, c = b - r * (b - a), d = a + r * (b - a);
+  double fc = f(c), fd = f(d);
+  for (int k = 0; k < iterations; ++k) {
+    if (fc <= fd) {
+      b = d, d = c, fd = fc;
+      c = b - r * (b - a);
+      fc = f(c);
+    } else {
+      a = c, c = d, fc = fd;
+      d = a + r * (b - a);
+      fd = f(d);
+    }
+  }
+  best = std::min(fc, fd);
+  return fc <= fd ? c : d;
+}
+
+// sum_s d(s) beta log sum_a pi_k exp(direction / beta) (beta = 0: the max over pi_k's
+// support), the per-state log-sum-exp shifted by its maximum.
+double soft_max_value(const TrustRegionProblem& p, const RowMat& direction, double beta) {
+  double total = 0.0;
+  for (Index s = 0; s < direction.rows(); ++s) {
+    if (!(p.occupancy(s) > 0)) continue;
+    double top = -INFINITY;
+    for (Index a = 0; a < direction.cols(); ++a)
+      if (p.pi_k(s, a) > 0) top = std::max(top, direction(s, a));
+    double v = top;
+    if (beta > 0) {
+      double sum = 0.0;
+      for (Index a = 0; a < direction.cols(); ++a)
+        if (p.pi_k(s, a) > 0) sum += p.pi_k(s, a) * std::exp((direction(s, a) - top) / beta);
+      v += beta * std::log(sum);
+    }
+    total += p.occupancy(s) * v;
+  }
+  return total;
+}
+
+// min over beta >= 0 of soft_max_value(direction, beta) + beta delta: golden section on
+// log beta over 80 e-folds around the direction's scale, and beta = 0. Returns beta.
+double best_beta(const TrustRegionProblem& p, const RowMat& direction, double& value) {
+  const double scale = std::max(direction.cwiseAbs().maxCoeff(), 1e-300);
+  const auto f = [&](double t) {
+    const double beta = std::exp(t);
+    return soft_max_value(p, direction, beta) + beta * p.delta;
+  };
+  double inner = 0.0;
+  const double t = golden_minimum(f, std::log(scale) - 40.0, std::log(scale) + 40.0, 120, inner);
+  const double at_zero = soft_max_value(p, direction, 0.0);
+  value = std::min(inner, at_zero);
+  return inner < at_zero ? std::exp(t) : 0.0;
+}
+
 }  // namespace
+
+TrustRegionCertificate certify_trust_region(const TrustRegionProblem& p, const Policy& pi) {
+  const RowMat h = p.constraint / (1.0 - p.gamma);
+  const double budget = p.threshold - p.offset;
+  RowMat direction(h.rows(), h.cols());
+  // phi(nu) = min_beta D(nu, beta), convex in nu: bracket its minimum by doubling, then
+  // golden section on [0, hi].
+  const auto phi = [&](double nu) {
+    direction = p.objective - nu * h;
+    double v = 0.0;
+    best_beta(p, direction, v);
+    return v + nu * budget;
+  };
+  const double scale = std::max(p.objective.cwiseAbs().maxCoeff(), 1e-300) /
+                       std::max(h.cwiseAbs().maxCoeff(), 1e-300);
+  double hi = scale;
+  for (int k = 0; k < 200 && phi(2 * hi) < phi(hi); ++k) hi *= 2;
+  double best = 0.0;
+  double nu = golden_minimum(phi, 0.0, 2 * hi, 120, best);
+  const double at_zero = phi(0.0);
+  if (at_zero <= best) best = at_zero, nu = 0.0;
+  TrustRegionCertificate c;
+  c.nu = nu;
+  c.dual_bound = best;
+  direction = p.objective - nu * h;
+  double unused = 0.0;
+  c.beta = best_beta(p, direction, unused);
+  c.gap = best - p.occupancy.dot(pi.cwiseProduct(p.objective).rowwise().sum());
+  // The Lagrangian's maximizer at (nu, beta) against pi.
+  Policy lagrangian(pi.rows(), pi.cols());
+  tilt(p, direction, c.beta, lagrangian);
+  c.kkt_residual = 0.0;
+  for (Index s = 0; s < pi.rows(); ++s)
+    if (p.occupancy(s) > 0)
+      c.kkt_residual =
+          std::max(c.kkt_residual, (pi.row(s) - lagrangian.row(s)).cwiseAbs().maxCoeff());
+  return c;
+}
+
+double trust_region_cost_lower_bound(const TrustRegionProblem& p) {
+  const RowMat minus_h = -p.constraint / (1.0 - p.gamma);
+  double v = 0.0;
+  best_beta(p, minus_h, v);  // v = min_beta [max-soft of -h + beta delta] = -(lower bound)
+  return p.offset - v;
+}
 
 double trust_region_cost(const TrustRegionProblem& p, const Policy& pi) {
   return p.offset +
@@ -155,7 +258,9 @@ TrustRegionResult solve_trust_region(const TrustRegionProblem& p, const TrustReg
     const double q = p.pi_k(i / A, i % A);
     lower[i] = q > 0 ? kFloor : 0.0;
     upper[i] = q > 0 ? 1.0 : 0.0;
-    x[i] = q;
+    x[i] = params.start.size() == p.pi_k.size()
+               ? std::clamp(params.start(i / A, i % A), lower[i], upper[i])
+               : q;
   }
   opt.set_lower_bounds(lower);
   opt.set_upper_bounds(upper);

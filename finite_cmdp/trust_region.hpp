@@ -3,6 +3,7 @@
 // and the average KL trust region. Shared with the tabular CPO (finite_cmdp/learning).
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include "finite_cmdp/model.hpp"
@@ -30,6 +31,7 @@ struct TrustRegionParams {
   double xtol = 1e-12;                   ///< NLopt relative x tolerance
   int max_evaluations = 5000;            ///< NLopt evaluation limit
   double feasibility_tolerance = 1e-12;  ///< allowed excess of a constraint after the re-check
+  Policy start;  ///< SLSQP's starting point (empty: pi_k); restarts of a fallback
 };
 
 /// The solver's answer, re-checked exactly after NLopt returns.
@@ -66,5 +68,31 @@ TrustRegionResult solve_trust_region(const TrustRegionProblem& p,
 /// `max_evaluations` are not used.
 TrustRegionResult solve_trust_region_dual(const TrustRegionProblem& p,
                                           const TrustRegionParams& params = {});
+
+/// A certificate of optimality for a feasible answer `pi`. The Lagrangian dual of the
+/// problem,
+///   D(nu, beta) = sum_s d(s) beta log sum_a pi_k(a|s) exp((objective - nu constraint /
+///                 (1-gamma))(s, a) / beta) + beta delta + nu (threshold - offset),
+/// bounds the optimum from above for every nu >= 0, beta > 0 (weak duality; beta -> 0
+/// gives the max over pi_k's support). Its minimum over (nu, beta), found by nested
+/// golden-section searches (D is jointly convex), minus the objective of `pi` is the
+/// duality gap: >= 0 up to rounding, and a gap of g proves `pi` within g of the optimum.
+struct TrustRegionCertificate {
+  double dual_bound = INFINITY;  ///< min D(nu, beta) found
+  double nu = 0.0, beta = 0.0;   ///< where
+  double gap = INFINITY;         ///< dual_bound - objective(pi)
+  /// max over states with d(s) > 0 and actions of |pi - pi_{nu,beta}|, pi_{nu,beta} the
+  /// maximizer of the Lagrangian (the KKT stationarity residual of `pi`).
+  double kkt_residual = INFINITY;
+};
+
+/// The certificate of `pi` (which should be feasible; the gap is meaningless otherwise).
+TrustRegionCertificate certify_trust_region(const TrustRegionProblem& p, const Policy& pi);
+
+/// A lower bound on the cost constraint's left side over the trust region,
+/// offset + max_{beta > 0} [-sum_s d(s) beta log sum_a pi_k exp(-constraint / ((1-gamma)
+/// beta)) - beta delta] (the dual of least linearized cost): when it exceeds the
+/// threshold, no policy meets both constraints (a certificate of infeasibility).
+double trust_region_cost_lower_bound(const TrustRegionProblem& p);
 
 }  // namespace mice::cmdp

@@ -115,9 +115,21 @@ struct Update {
   double eps_k = 0.0;  // max_s |E_{a~pi_{k+1}} A_C^{pi_k}| (CPO's definition, used in eq. 59)
 };
 
-// Problem 9 for pi_k = pi: solved exactly, then the feasible points checked are the
+// Problem 9 for pi_k = pi and how it was solved.
+struct Problem9Updates {
+  std::vector<Update> updates;
+  std::optional<cmdp::Policy> maximizer;  // the best feasible answer
+  Problem9 status = Problem9::kSolverFailed;
+  double gap = INFINITY;
+  bool fallback = false;
+};
+
+// Problem 9 from pi_k = pi: the stored maximizer of a saved case, or the better feasible
+// answer of SLSQP and the two-multiplier dual solver, certified by the Lagrange dual
+// bound; when the gap stays above kCertifiedGap, SLSQP restarts from the dual's answer
+// and its midpoint with pi_k (the fallback). The feasible points checked are the
 // maximizer, its midpoint with pi_k, pi_k itself and the instance's pi' (each re-checked).
-std::vector<Update> problem9_updates(const Instance& x, const Exact& e, double& residual) {
+Problem9Updates problem9_updates(const Instance& x, const Exact& e, double& residual) {
   const cmdp::Cmdp& m = x.model;
   const double g = m.gamma;
   const cmdp::TrustRegionProblem p{x.pi, e.pi.occupancy, e.pi.A_R, e.A_EI, e.pi.J_C,
@@ -127,23 +139,49 @@ std::vector<Update> problem9_updates(const Instance& x, const Exact& e, double& 
     return cmdp::trust_region_cost(p, pi) <= p.threshold + params.feasibility_tolerance &&
            cmdp::trust_region_kl(p, pi) <= p.delta + params.feasibility_tolerance;
   };
-  std::vector<cmdp::Policy> candidates;
-  cmdp::TrustRegionResult sol;
+  Problem9Updates out;
+  std::optional<cmdp::TrustRegionResult> best;
+  const auto consider = [&](const cmdp::TrustRegionResult& r) {
+    if (r.feasible && (!best || r.objective > best->objective)) best = r;
+  };
   if (x.problem9) {
-    // The maximizer stored with a saved case (re-checked like a fresh solve).
-    sol.pi = *x.problem9;
-    sol.feasible = feasible(sol.pi);
+    cmdp::TrustRegionResult stored;
+    stored.pi = *x.problem9;
+    stored.feasible = feasible(stored.pi);
+    stored.objective = p.occupancy.dot(stored.pi.cwiseProduct(p.objective).rowwise().sum());
+    consider(stored);
   } else {
-    sol = cmdp::solve_trust_region(p, params);
+    consider(cmdp::solve_trust_region(p, params));
+    consider(cmdp::solve_trust_region_dual(p, params));
   }
-  if (sol.feasible) candidates.push_back(sol.pi);
+  if (best) {
+    out.gap = cmdp::certify_trust_region(p, best->pi).gap;
+    if (out.gap > kCertifiedGap && !x.problem9) {
+      out.fallback = true;
+      const cmdp::TrustRegionResult dual = cmdp::solve_trust_region_dual(p, params);
+      for (const cmdp::Policy& start : {dual.pi, cmdp::Policy(0.5 * (dual.pi + x.pi))}) {
+        cmdp::TrustRegionParams restart = params;
+        restart.start = start;
+        consider(cmdp::solve_trust_region(p, restart));
+      }
+      out.gap = cmdp::certify_trust_region(p, best->pi).gap;
+    }
+    out.status = out.gap <= kCertifiedGap ? Problem9::kCertified : Problem9::kUncertified;
+  } else {
+    out.status = cmdp::trust_region_cost_lower_bound(p) > p.threshold + params.feasibility_tolerance
+                     ? Problem9::kInfeasible
+                     : Problem9::kSolverFailed;
+  }
+
+  std::vector<cmdp::Policy> candidates;
+  if (best) out.maximizer = best->pi;
+  if (best) candidates.push_back(best->pi);
   if (feasible(x.pi)) {
-    if (sol.feasible) candidates.push_back(0.5 * (x.pi + sol.pi));
+    if (best) candidates.push_back(0.5 * (x.pi + best->pi));
     candidates.push_back(x.pi);
   }
   if (feasible(x.pi_next)) candidates.push_back(x.pi_next);
 
-  std::vector<Update> out;
   residual = e.residual;
   for (const cmdp::Policy& pi1 : candidates) {
     const cmdp::Evaluation ev = cmdp::evaluate(m, pi1);
@@ -156,7 +194,7 @@ std::vector<Update> problem9_updates(const Instance& x, const Exact& e, double& 
     u.I_proof = e.pi.occupancy.dot(cmdp::policy_average(pi1, x.intrinsic)) / (1.0 - g);
     u.eps_next = cmdp::policy_average(pi1, ev.A_C).cwiseAbs().maxCoeff();
     u.eps_k = cmdp::policy_average(pi1, e.pi.A_C).cwiseAbs().maxCoeff();
-    out.push_back(u);
+    out.updates.push_back(u);
   }
   return out;
 }
@@ -172,7 +210,8 @@ std::vector<Outcome> run_bounds(const Instance& x, const Exact& e,
                                 const std::vector<BoundForm>& forms) {
   const double g = x.model.gamma, d = x.model.threshold;
   double residual = 0.0;
-  const std::vector<Update> updates = problem9_updates(x, e, residual);
+  const Problem9Updates solved = problem9_updates(x, e, residual);
+  const std::vector<Update>& updates = solved.updates;
   std::vector<Outcome> out(forms.size());
   for (std::size_t k = 0; k < forms.size(); ++k) {
     out[k].applicable = !updates.empty();
@@ -190,6 +229,9 @@ std::vector<Outcome> run_bounds(const Instance& x, const Exact& e,
       if (first || o.slack < out[k].slack) out[k] = o;
       first = false;
     }
+    out[k].problem9 = solved.status;
+    out[k].gap = solved.gap;
+    out[k].fallback = solved.fallback;
   }
   return out;
 }
@@ -447,12 +489,12 @@ std::vector<Check> make_registry() {
 }  // namespace
 
 std::optional<cmdp::Policy> problem9_maximizer(const Instance& x) {
-  const Exact e = solve_exact(x);
-  const cmdp::TrustRegionProblem p{x.pi,     e.pi.occupancy, e.pi.A_R,          e.A_EI,
-                                   e.pi.J_C, x.model.gamma,  x.model.threshold, x.delta};
-  const cmdp::TrustRegionResult sol = cmdp::solve_trust_region(p);
-  if (!sol.feasible) return std::nullopt;
-  return sol.pi;
+  Instance fresh = x;
+  fresh.problem9.reset();
+  double residual = 0.0;
+  const Exact e = solve_exact(fresh);
+  const Problem9Updates solved = problem9_updates(fresh, e, residual);
+  return solved.maximizer;
 }
 
 bool uses_problem9(const Check& check) {

@@ -24,6 +24,18 @@ struct Variant {
   bool expected_to_hold;  ///< whether the project expects zero failures (exit 1 otherwise)
 };
 
+/// How problem 9 was solved for an outcome of theorem2 or cpo_bound.
+enum class Problem9 {
+  kNotUsed,       ///< the check does not solve problem 9
+  kCertified,     ///< solved, duality gap <= kCertifiedGap
+  kUncertified,   ///< a feasible answer whose gap stayed above kCertifiedGap
+  kInfeasible,    ///< no feasible point, certified by the dual lower bound on the cost
+  kSolverFailed,  ///< no feasible answer found, infeasibility not certified
+};
+
+/// The duality gap under which a problem-9 answer counts as solved to optimality.
+inline constexpr double kCertifiedGap = 1e-8;
+
 /// Both sides of one variant on one instance. For an inequality lhs <= rhs the slack
 /// is rhs - lhs; for an identity it is tolerance - |lhs - rhs|. Holds iff slack >= 0
 /// (inequalities also get the tolerance: slack >= -tolerance counts as holding).
@@ -35,6 +47,9 @@ struct Outcome {
   double residual = 0.0;   ///< worst residual of the solves behind it
   bool holds = true;       ///< the verdict
   bool applicable = true;  ///< false: the statement says nothing here (e.g. problem 9 infeasible)
+  Problem9 problem9 = Problem9::kNotUsed;  ///< theorem2, cpo_bound: how problem 9 was solved
+  double gap = 0.0;       ///< theorem2, cpo_bound: the duality gap of problem 9's answer
+  bool fallback = false;  ///< theorem2, cpo_bound: the multi-start SLSQP fallback ran
 };
 
 /// A check: its variants and a function computing one Outcome per variant.

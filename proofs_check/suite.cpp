@@ -13,6 +13,22 @@
 namespace mice::proofs {
 
 void record(VariantSummary& s, const Outcome& o, const Instance& x) {
+  switch (o.problem9) {
+    case Problem9::kNotUsed:
+      break;
+    case Problem9::kCertified:
+    case Problem9::kUncertified:
+      ++(o.problem9 == Problem9::kCertified ? s.problem9_certified : s.problem9_uncertified);
+      s.problem9_max_gap = std::max(s.problem9_max_gap, o.gap);
+      break;
+    case Problem9::kInfeasible:
+      ++s.problem9_infeasible;
+      break;
+    case Problem9::kSolverFailed:
+      ++s.problem9_solver_failed;
+      break;
+  }
+  s.problem9_fallbacks += o.fallback ? 1 : 0;
   if (!o.applicable) {
     ++s.skipped;
     return;
@@ -33,6 +49,12 @@ void record(VariantSummary& s, const Outcome& o, const Instance& x) {
 
 void merge(VariantSummary& into, const VariantSummary& from) {
   into.skipped += from.skipped;
+  into.problem9_certified += from.problem9_certified;
+  into.problem9_uncertified += from.problem9_uncertified;
+  into.problem9_infeasible += from.problem9_infeasible;
+  into.problem9_solver_failed += from.problem9_solver_failed;
+  into.problem9_fallbacks += from.problem9_fallbacks;
+  into.problem9_max_gap = std::max(into.problem9_max_gap, from.problem9_max_gap);
   if (from.instances == 0) return;
   if (into.instances == 0 || from.min_slack < into.min_slack) {
     into.min_slack = from.min_slack;
@@ -189,6 +211,19 @@ void print_table(const std::vector<VariantSummary>& summaries,
                run ? fmt_g(m.min_slack, 4) : "not yet available", run ? m.min_id : ""});
   }
   t.print(out);
+}
+
+void print_problem9(const std::vector<VariantSummary>& summaries, std::ostream& out) {
+  const Check* last = nullptr;
+  for (const VariantSummary& s : summaries) {
+    if (!uses_problem9(*s.check) || s.check == last) continue;
+    last = s.check;  // every variant of a check shares its solves
+    out << "problem 9 (" << s.check->name << "): " << s.problem9_certified
+        << " certified optimal (duality gap <= " << fmt_g(kCertifiedGap, 2) << ", largest gap "
+        << fmt_g(s.problem9_max_gap, 3) << "), " << s.problem9_uncertified << " not certified, "
+        << s.problem9_infeasible << " infeasible (certified), " << s.problem9_solver_failed
+        << " solver failures; " << s.problem9_fallbacks << " needed the multi-start fallback\n";
+  }
 }
 
 void print_table(const std::vector<VariantSummary>& summaries, std::ostream& out) {

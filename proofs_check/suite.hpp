@@ -36,6 +36,12 @@ struct VariantSummary {
   std::optional<Instance> tightest;       ///< that instance
   std::optional<Instance> first_failure;  ///< the first failing instance
   std::vector<double> slacks;             ///< every applicable slack, in order (histograms)
+  /// theorem2, cpo_bound: how problem 9 was solved over the instances (kCertified:
+  /// duality gap <= kCertifiedGap; kInfeasible: certified by the dual lower bound).
+  Index problem9_certified = 0, problem9_uncertified = 0, problem9_infeasible = 0,
+        problem9_solver_failed = 0;
+  Index problem9_fallbacks = 0;   ///< solves that needed the multi-start SLSQP fallback
+  double problem9_max_gap = 0.0;  ///< largest duality gap of a solved instance
   /// The variant's name, statement and expectation.
   const Variant& info() const { return check->variants[variant]; }
 };
@@ -47,6 +53,10 @@ void record(VariantSummary& s, const Outcome& o, const Instance& x);
 /// earlier tightest instance and first failure win ties), so merging in a fixed order
 /// gives the same summary however the work was split.
 void merge(VariantSummary& into, const VariantSummary& from);
+
+/// One line per check that solves problem 9 (theorem2, cpo_bound): solves certified
+/// optimal, uncertified, infeasible (certified), solver failures, fallbacks, largest gap.
+void print_problem9(const std::vector<VariantSummary>& summaries, std::ostream& out);
 
 /// Runs every check in `options` on the random and built-in instances. Summaries
 /// come in registry order, one per variant; unavailable checks get instances = 0.

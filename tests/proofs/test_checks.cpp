@@ -275,3 +275,21 @@ TEST_CASE("theorem3 literal: min outside the expectation has a fixed point above
   CHECK(o.slack == Approx(-0.4).epsilon(1e-10));
   CHECK_FALSE(find_check("theorem3").variants[2].expected_to_hold);
 }
+
+TEST_CASE("problem 9 in theorem2: every solve certified optimal or certified infeasible") {
+  SuiteOptions o;
+  o.checks = {&find_check("theorem2"), &find_check("cpo_bound")};
+  o.instances = 60;
+  o.builtin_instances = 4;
+  o.threads = 1;
+  for (const VariantSummary& s : run_suite(o)) {
+    INFO(s.check->name << " " << s.info().name);
+    CHECK(s.problem9_certified + s.problem9_uncertified + s.problem9_infeasible +
+              s.problem9_solver_failed ==
+          64);
+    CHECK(s.problem9_uncertified == 0);
+    CHECK(s.problem9_solver_failed == 0);
+    CHECK(s.problem9_max_gap <= kCertifiedGap);
+    CHECK(s.problem9_certified > 50);
+  }
+}
