@@ -9,6 +9,23 @@
 using namespace mice;
 using namespace mice::cmdp;
 
+namespace {
+
+// The best objective of a one-state, two-action problem over the feasible policies
+// (q, 1 - q) on a grid of `steps` + 1 values of q.
+double grid_best(const TrustRegionProblem& p, int steps) {
+  double best = -INFINITY;
+  for (int k = 0; k <= steps; ++k) {
+    Policy pi(1, 2);
+    pi << k / double(steps), 1 - k / double(steps);
+    if (trust_region_cost(p, pi) <= p.threshold && trust_region_kl(p, pi) <= p.delta)
+      best = std::max(best, p.occupancy.dot(pi.cwiseProduct(p.objective).rowwise().sum()));
+  }
+  return best;
+}
+
+}  // namespace
+
 TEST_CASE("trust region: one state, two actions, matches a fine grid search") {
   // pi = (q, 1 - q): objective q*1 + (1-q)*0.25 (R), constraint (c_q + i_q)/(1-g) <= d,
   // KL((q,1-q) || (0.3,0.7)) <= delta.
@@ -19,13 +36,7 @@ TEST_CASE("trust region: one state, two actions, matches a fine grid search") {
     const TrustRegionResult r = solve_trust_region(p);
     INFO("d = " << d << " status " << r.status);
     REQUIRE(r.feasible);
-    double best = -INFINITY;
-    for (int k = 0; k <= 200000; ++k) {
-      Policy pi(1, 2);
-      pi << k / 200000.0, 1 - k / 200000.0;
-      if (trust_region_cost(p, pi) <= d && trust_region_kl(p, pi) <= p.delta)
-        best = std::max(best, e.pi.occupancy.dot(pi.cwiseProduct(p.objective).rowwise().sum()));
-    }
+    const double best = grid_best(p, 200000);
     CHECK(r.objective >= best - 1e-5);
     CHECK(r.objective <= best + 1e-5);
     CHECK(r.cost <= d + 1e-12);
@@ -65,13 +76,7 @@ TEST_CASE("trust region certificate: the grid optimum lies under the dual bound,
     REQUIRE(r.feasible);
     const TrustRegionCertificate c = certify_trust_region(p, r.pi);
     INFO("d = " << d << ", gap " << c.gap << ", nu " << c.nu << ", beta " << c.beta);
-    double best = -INFINITY;
-    for (int k = 0; k <= 20000; ++k) {
-      Policy pi(1, 2);
-      pi << k / 20000.0, 1 - k / 20000.0;
-      if (trust_region_cost(p, pi) <= d && trust_region_kl(p, pi) <= p.delta)
-        best = std::max(best, e.pi.occupancy.dot(pi.cwiseProduct(p.objective).rowwise().sum()));
-    }
+    const double best = grid_best(p, 20000);
     CHECK(c.dual_bound >= best - 1e-12);
     CHECK(c.gap >= -1e-10);
     CHECK(c.gap <= 1e-8);
