@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -17,7 +18,9 @@
 #include "finite_cmdp/learning/safe_training.hpp"
 #include "finite_cmdp/optimal.hpp"
 #include "lib/error.hpp"
+#include "lib/plot/plot.hpp"
 #include "lib/rng.hpp"
+#include "proofs_check/bound.hpp"
 
 namespace mice::app {
 
@@ -383,6 +386,80 @@ void print_iterations(const SafeTrainingTrace& t, std::ostream& out) {
   table.print(out);
 }
 
+// --check-bounds: the exact bounds of every update pi_k -> pi_{k+1} of a run.
+std::vector<proofs::UpdateBound> training_bounds(const Cmdp& m, const SafeTrainingTrace& t) {
+  std::vector<proofs::UpdateBound> out;
+  for (std::size_t k = 0; k + 1 < t.policies.size(); ++k)
+    out.push_back(proofs::check_update(m, t.policies[k], t.policies[k + 1], t.step_intrinsic[k],
+                                       t.step_delta));
+  return out;
+}
+
+// The value of form `name` of b, NaN when its premise fails.
+double form_value(const proofs::UpdateBound& b, const std::string& name) {
+  for (const proofs::BoundForm& f : b.forms)
+    if (f.name == name) return f.applies ? f.value : NAN;
+  return NAN;
+}
+
+// Updates where a form expected to hold and applying was exceeded.
+Index bound_failures(const std::vector<proofs::UpdateBound>& bounds) {
+  Index n = 0;
+  for (const proofs::UpdateBound& b : bounds) n += b.holds() ? 0 : 1;
+  return n;
+}
+
+// The bounds table of one run: exact J_C(pi_{k+1}) against every form ("-": premise fails).
+void print_bounds(const std::vector<proofs::UpdateBound>& bounds, std::ostream& out) {
+  std::vector<std::string> header = {"k", "J_C(pi_k+1)", "KL", "feasible 9"};
+  for (const proofs::BoundForm& f : bounds.front().forms) header.push_back(f.name);
+  TextTable table(header);
+  for (std::size_t k = 0; k < bounds.size(); ++k) {
+    const proofs::UpdateBound& b = bounds[k];
+    std::vector<std::string> row = {std::to_string(k), fmt_g(b.J_C_next, 5), fmt_g(b.kl_mean, 3),
+                                    b.feasible_mice ? "yes" : "no"};
+    for (const proofs::BoundForm& f : b.forms)
+      row.push_back(!f.applies ? "-" : fmt_g(f.value, 5) + (f.holds ? "" : " (exceeded)"));
+    table.add_row(row);
+  }
+  table.print(out);
+}
+
+// The picture of --check-bounds: J_C(pi_{k+1}) and the bounds per update, d dashed.
+void plot_bounds(const std::vector<SafeTrainingTrace>& traces,
+                 const std::vector<std::vector<proofs::UpdateBound>>& bounds,
+                 const std::string& title, const std::string& path) {
+  std::vector<plot::Panel> panels;
+  for (std::size_t r = 0; r < traces.size(); ++r) {
+    plot::Panel panel;
+    panel.title = to_string(traces[r].algorithm) + ": exact J_C(pi_k+1) against the bounds";
+    panel.axes.x_label = "update k";
+    panel.axes.y_label = "J_C";
+    panel.references.push_back({"threshold d", traces[r].threshold});
+    const auto series = [&](const std::string& name, const auto& value) {
+      plot::Series s;
+      s.name = name;
+      for (std::size_t k = 0; k < bounds[r].size(); ++k) {
+        const double v = value(bounds[r][k]);
+        if (!std::isfinite(v)) continue;
+        s.x.push_back(double(k));
+        s.y.push_back(v);
+      }
+      if (!s.x.empty()) panel.series.push_back(s);
+    };
+    series("exact J_C(pi_k+1)", [](const proofs::UpdateBound& b) { return b.J_C_next; });
+    for (const char* name : {"cpo_tv", "cpo_kl", "proof_supported", "eq15"})
+      series(std::string("bound ") + name,
+             [&](const proofs::UpdateBound& b) { return form_value(b, name); });
+    panels.push_back(panel);
+  }
+  plot::PlotOptions o;
+  o.width_px = 1000;
+  o.height_px = 450 * static_cast<int>(panels.size());
+  o.key = "below";
+  plot::stacked_plot(panels, title, path, o);
+}
+
 void add_train(CLI::App& cmdp, Action& action) {
   auto* cmd = cmdp.add_subcommand(
       "train",
@@ -393,7 +470,7 @@ void add_train(CLI::App& cmdp, Action& action) {
     SafeTrainingParams p;
     double threshold = 0.0;
     std::vector<std::string> cost;
-    bool json = false;
+    bool json = false, check_bounds = false;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "model file")->required();
@@ -421,6 +498,9 @@ void add_train(CLI::App& cmdp, Action& action) {
   cmd->add_option("--cost", a->cost, "MICE cost-model key=value (repeat), e.g. h=0.3");
   cmd->add_option("--plot", a->plot, "PNG of J_C per iteration and cumulative violations");
   cmd->add_flag("--json", a->json, "print JSON with the per-iteration arrays");
+  cmd->add_flag("--check-bounds", a->check_bounds,
+                "every update against its exact worst-case bounds (mice bound); with --plot also "
+                "PLOT-bounds.png; exit 1 if a bound that must hold is exceeded");
   cmd->callback([&action, a, threshold] {
     action = [a, threshold] {
       SafeTrainingParams p = a->p;
@@ -446,46 +526,92 @@ void add_train(CLI::App& cmdp, Action& action) {
       const Cmdp m = load_model(a->file);
 
       std::vector<SafeTrainingTrace> traces;
+      std::vector<std::vector<proofs::UpdateBound>> bounds;
+      p.record_steps = a->check_bounds;
       for (SafeAlgorithm algo : algos) {
         p.algorithm = algo;
         traces.push_back(train_safe(m, p));
+        if (a->check_bounds) bounds.push_back(training_bounds(m, traces.back()));
       }
-      if (!a->plot.empty())
-        plot_training(traces,
-                      m.name + ": tabular safe policy optimization, seed " + std::to_string(p.seed),
-                      a->plot);
+      const std::string title =
+          m.name + ": tabular safe policy optimization, seed " + std::to_string(p.seed);
+      std::string bounds_plot;
+      if (!a->plot.empty()) {
+        plot_training(traces, title, a->plot);
+        if (a->check_bounds) {
+          const std::filesystem::path pp(a->plot);
+          bounds_plot = (pp.parent_path() / (pp.stem().string() + "-bounds.png")).string();
+          plot_bounds(traces, bounds, title, bounds_plot);
+        }
+      }
+      Index exceeded = 0;
+      for (const auto& b : bounds) exceeded += bound_failures(b);
+      const int status = exceeded > 0 ? 1 : 0;
+      const auto bounds_json = [&](std::size_t r) {
+        Json arr = Json::array();
+        for (std::size_t k = 0; k < bounds[r].size(); ++k) {
+          Json b = proofs::to_json(bounds[r][k]);
+          b["k"] = k;
+          arr.push_back(b);
+        }
+        return arr;
+      };
 
       if (a->json) {
         Json j = traces.size() == 1 ? training_json(traces.front()) : Json::object();
+        if (a->check_bounds && traces.size() == 1) j["bounds"] = bounds_json(0);
         if (traces.size() > 1) {
           j["runs"] = Json::array();
-          for (const auto& t : traces) j["runs"].push_back(training_json(t));
+          for (std::size_t r = 0; r < traces.size(); ++r) {
+            Json run = training_json(traces[r]);
+            if (a->check_bounds) run["bounds"] = bounds_json(r);
+            j["runs"].push_back(run);
+          }
         }
         j["model"] = m.name;
         if (!a->plot.empty()) j["plot"] = a->plot;
+        if (!bounds_plot.empty()) j["bounds_plot"] = bounds_plot;
+        if (a->check_bounds) j["bounds_exceeded"] = exceeded;
         std::cout << j.dump(2) << "\n";
-        return 0;
+        return status;
       }
       if (traces.size() == 1) {
         Report r = training_summary(traces.front());
         r.add("model", m.name);
         if (!a->plot.empty()) r.add("plot", a->plot);
+        if (!bounds_plot.empty()) r.add("bounds_plot", bounds_plot);
+        if (a->check_bounds) r.add("bounds_exceeded", exceeded);
         r.print(false);
         std::cout << "\n";
         print_iterations(traces.front(), std::cout);
-        return 0;
+        if (a->check_bounds) {
+          std::cout << "\nexact J_C(pi_k+1) against the bounds of each update (- : premise "
+                       "fails; docs/theory.md \"Checking your own update\"):\n";
+          print_bounds(bounds.front(), std::cout);
+        }
+        return status;
       }
-      TextTable table(
-          {"algorithm", "final J_R", "final J_C", "J_C <= d", "violations", "iterations"});
-      for (const auto& t : traces)
-        table.add_row({to_string(t.algorithm), fmt_g(t.final_J_R, 6), fmt_g(t.final_J_C, 6),
-                       t.final_J_C <= t.threshold ? "yes" : "no",
-                       std::to_string(t.violations.back()), std::to_string(t.J_C.size())});
+      std::vector<std::string> header = {"algorithm", "final J_R",  "final J_C",
+                                         "J_C <= d",  "violations", "iterations"};
+      if (a->check_bounds) header.push_back("bounds exceeded");
+      TextTable table(header);
+      for (std::size_t r = 0; r < traces.size(); ++r) {
+        const SafeTrainingTrace& t = traces[r];
+        std::vector<std::string> row = {to_string(t.algorithm),
+                                        fmt_g(t.final_J_R, 6),
+                                        fmt_g(t.final_J_C, 6),
+                                        t.final_J_C <= t.threshold ? "yes" : "no",
+                                        std::to_string(t.violations.back()),
+                                        std::to_string(t.J_C.size())};
+        if (a->check_bounds) row.push_back(std::to_string(bound_failures(bounds[r])));
+        table.add_row(row);
+      }
       std::cout << "model " << m.name << ", threshold d = " << fmt_g(traces.front().threshold, 6)
                 << ", seed " << p.seed << "\n";
       table.print(std::cout);
       if (!a->plot.empty()) std::cout << "plot " << a->plot << "\n";
-      return 0;
+      if (!bounds_plot.empty()) std::cout << "bounds plot " << bounds_plot << "\n";
+      return status;
     };
   });
 }

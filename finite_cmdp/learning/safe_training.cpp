@@ -83,7 +83,11 @@ SafeTrainingTrace train_safe(const Cmdp& m, const SafeTrainingParams& p) {
     tr.J_EI_estimated.push_back(est.J_C + est.J_I);
     tr.memory_size.push_back(mice ? mice->memory().size() : 0);
 
-    // The policy update.
+    // The policy update (recorded with its c^I table when asked).
+    if (p.record_steps) {
+      tr.policies.push_back(pi);
+      tr.step_intrinsic.push_back(mice ? est.intrinsic : RowMat::Zero(m.num_states, m.num_actions));
+    }
     if (cpo) {
       const CpoInputs in{est.occupancy, est.A_R, cost_adv, est.J_C, m.gamma, d};
       CpoStep step = cpo_step(pi, in, p.cpo);
@@ -102,6 +106,10 @@ SafeTrainingTrace train_safe(const Cmdp& m, const SafeTrainingParams& p) {
     }
   }
   const Evaluation last = evaluate(m, pi);
+  if (p.record_steps) {
+    tr.policies.push_back(pi);
+    tr.step_delta = cpo ? p.cpo.target_kl : p.pidlag.target_kl;
+  }
   tr.final_policy = pi;
   tr.final_J_R = last.J_R;
   tr.final_J_C = last.J_C;

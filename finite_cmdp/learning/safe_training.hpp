@@ -48,6 +48,9 @@ struct SafeTrainingParams {
   /// The MICE cost model (MICE variants; paper variant, eq. 3 exact). Defaults:
   /// docs/cost_model.md 2.
   cost::CostModelParams cost;
+  /// Keep pi_k and the c^I table of every step in the trace (`mice cmdp train
+  /// --check-bounds`). Default false.
+  bool record_steps = false;
 };
 
 /// Checks the settings; throws InputError naming the field.
@@ -57,16 +60,21 @@ void validate(const SafeTrainingParams& p);
 /// (k = 0 the uniform start), `final_*` the policy after the last update.
 struct SafeTrainingTrace {
   SafeAlgorithm algorithm = SafeAlgorithm::Cpo;
-  double threshold = 0.0;                   ///< d used
-  std::vector<double> J_R, J_C;             ///< exact J_R(pi_k), J_C(pi_k) (extrinsic)
-  std::vector<double> J_C_estimated;        ///< J_C estimated from the episodes of iteration k
-  std::vector<double> J_EI_estimated;       ///< J_C + J_I estimated (equals J_C_estimated w/o MICE)
-  std::vector<int> violation;               ///< 1 when the exact J_C(pi_k) > d
-  std::vector<Index> violations;            ///< cumulative number of violations up to k
-  std::vector<double> lambda;               ///< PID multiplier used for the step (0 for CPO)
-  std::vector<std::string> cpo_case;        ///< CPO case of the step (empty for PIDLag)
-  std::vector<double> kl;                   ///< average KL(pi_{k+1} || pi_k) under the occupancy
-  std::vector<Index> memory_size;           ///< flashbulb-memory entries (0 without MICE)
+  double threshold = 0.0;              ///< d used
+  std::vector<double> J_R, J_C;        ///< exact J_R(pi_k), J_C(pi_k) (extrinsic)
+  std::vector<double> J_C_estimated;   ///< J_C estimated from the episodes of iteration k
+  std::vector<double> J_EI_estimated;  ///< J_C + J_I estimated (equals J_C_estimated w/o MICE)
+  std::vector<int> violation;          ///< 1 when the exact J_C(pi_k) > d
+  std::vector<Index> violations;       ///< cumulative number of violations up to k
+  std::vector<double> lambda;          ///< PID multiplier used for the step (0 for CPO)
+  std::vector<std::string> cpo_case;   ///< CPO case of the step (empty for PIDLag)
+  std::vector<double> kl;              ///< average KL(pi_{k+1} || pi_k) under the occupancy
+  std::vector<Index> memory_size;      ///< flashbulb-memory entries (0 without MICE)
+  /// With record_steps: pi_0, ..., pi_N, and per step k the c^I table the update used
+  /// (the sampled mean c^I per (s, a); zeros without MICE) and its trust-region size.
+  std::vector<Policy> policies;
+  std::vector<RowMat> step_intrinsic;
+  double step_delta = 0.0;
   Policy final_policy;                      ///< pi_N
   double final_J_R = 0.0, final_J_C = 0.0;  ///< exact values of pi_N
 };

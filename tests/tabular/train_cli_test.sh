@@ -42,5 +42,17 @@ if command -v gnuplot > /dev/null; then
     fi
   done
 fi
+# --check-bounds: every update of CPO and MICE-CPO against its exact bounds (none that
+# must hold is exceeded), in the JSON, the text tables and a second picture.
+"$mice" cmdp generate gridworld --threshold 3 -o "$work/g3.json" >/dev/null
+expect 0 '"bounds_exceeded": 0' "$mice" cmdp train --algo mice-cpo "$work/g3.json" --iterations 6 --check-bounds --json
+check '[ "$("$mice" cmdp train --algo cpo "$work/g3.json" --iterations 6 --check-bounds --json | grep -c '"cpo_tv"')" -eq 6 ]' "six updates, each with its bounds"
+expect 0 "proof_supported" "$mice" cmdp train --algo cpo "$work/g3.json" --iterations 4 --check-bounds
+expect 0 "bounds exceeded" "$mice" cmdp train --algo all "$work/g3.json" --iterations 3 --check-bounds
+if command -v gnuplot >/dev/null; then
+  expect 0 "bounds_plot" "$mice" cmdp train --algo mice-cpo "$work/g3.json" --iterations 4 --check-bounds --plot "$work/tb.png"
+  check '[ -s "$work/tb-bounds.png" ]' "the bounds picture"
+fi
+
 [ "$failures" -eq 0 ] || { echo "$failures failure(s)"; exit 1; }
 echo "all ok"
