@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "finite_cmdp/io.hpp"
 #include "lib/error.hpp"
@@ -20,6 +21,9 @@ using namespace mice::proofs;
 
 struct BoundArgs {
   std::string model, from, to, intrinsic, step_out;
+  std::vector<std::string> cost;
+  Index episodes = 200;
+  std::uint64_t seed = 0;
   bool cpo_step = false, json = false;
   double delta = 0.01;
 };
@@ -30,8 +34,13 @@ int run_bound(const BoundArgs& a) {
   if (!a.step_out.empty() && !a.cpo_step) throw InputError("--step-out", "only with --cpo-step");
   const cmdp::Cmdp m = cmdp::load_model(a.model);
   const cmdp::Policy pi_k = cmdp::load_policy(m, a.from);
-  const RowMat ci = a.intrinsic.empty() ? RowMat::Zero(m.num_states, m.num_actions)
-                                        : load_intrinsic(m, a.intrinsic);
+  if (!a.intrinsic.empty() && !a.cost.empty())
+    throw InputError("--cost",
+                     "give c^I either as a table (--intrinsic) or from the cost model "
+                     "(--cost), not both");
+  const RowMat ci = !a.intrinsic.empty() ? load_intrinsic(m, a.intrinsic)
+                    : !a.cost.empty()    ? sampled_intrinsic(m, pi_k, a.cost, a.episodes, a.seed)
+                                         : RowMat::Zero(m.num_states, m.num_actions);
   std::string step_case;
   const cmdp::Policy pi_next =
       a.cpo_step ? cpo_update(m, pi_k, ci, a.delta, &step_case) : cmdp::load_policy(m, a.to);
@@ -99,6 +108,13 @@ void add_bound_command(CLI::App& root, Action& action) {
   cmd->add_option("--step-out", a->step_out, "with --cpo-step: write pi_k+1 to this file");
   cmd->add_option("--intrinsic", a->intrinsic,
                   "JSON file {\"intrinsic\": S rows of A numbers >= 0}: c^I (default 0: CPO)");
+  cmd->add_option("--cost", a->cost,
+                  "c^I from the MICE cost model on episodes of pi_k: key=value (repeat; e.g. "
+                  "h=0.6), docs/cost_model.md");
+  add_integer(cmd, "--episodes", a->episodes, Index{1}, Index{100'000'000},
+              "with --cost: episodes of pi_k (default 200)");
+  add_integer(cmd, "--seed", a->seed, std::uint64_t{0}, ~std::uint64_t{0},
+              "with --cost: seed of the episodes (default 0)");
   cmd->add_option("--delta", a->delta, "trust-region size delta (default 0.01)");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] { action = [a] { return run_bound(*a); }; });

@@ -7,7 +7,9 @@
 #include "finite_cmdp/evaluate.hpp"
 #include "finite_cmdp/io.hpp"
 #include "finite_cmdp/learning/cpo.hpp"
+#include "finite_cmdp/learning/episode_intrinsic.hpp"
 #include "finite_cmdp/trust_region.hpp"
+#include "lib/cost_model/params.hpp"
 #include "lib/error.hpp"
 #include "proofs_check/exact.hpp"
 
@@ -229,6 +231,30 @@ cmdp::Policy cpo_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k, const
       pi_k, {ev.occupancy, ev.A_R, ev.A_C + intrinsic, ev.J_C, model.gamma, model.threshold}, p);
   if (case_name != nullptr) *case_name = cmdp::to_string(step.kind);
   return step.pi;
+}
+
+RowMat sampled_intrinsic(const cmdp::Cmdp& model, const cmdp::Policy& pi_k,
+                         const std::vector<std::string>& cost_keys, Index episodes,
+                         std::uint64_t seed) {
+  cost::CostModelParams params;
+  for (const std::string& kv : cost_keys) cost::apply_assignment(params, kv);
+  cost::validate(params);
+  if (params.variant != cost::Variant::Paper)
+    throw InputError("--cost", "the tabular cost model is the paper variant (variant=paper)");
+  if (episodes < 1) throw InputError("--episodes", "must be >= 1");
+  cmdp::validate_policy(model, pi_k, "--from");
+  // Episodes of pi_k, the memory and eq. 3, then the mean c^I per (s, a).
+  cmdp::EpisodeSampler sampler(model, seed);
+  cmdp::EpisodeBatch batch;
+  cmdp::SamplingParams sampling;
+  sampling.episodes = episodes;
+  sampler.sample(pi_k, sampling, batch);
+  cmdp::EpisodeIntrinsic mice(model, params);
+  std::vector<double> per_step;
+  mice.process(batch, model.threshold, 0.0, per_step);
+  cmdp::Estimate est;
+  cmdp::estimate(model, pi_k, batch, &per_step, est);
+  return est.intrinsic;
 }
 
 RowMat load_intrinsic(const cmdp::Cmdp& model, const std::string& path) {

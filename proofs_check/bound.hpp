@@ -5,6 +5,7 @@
 // For a user's own model and update: `mice bound`, or check_update() in a test.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -88,6 +89,15 @@ Json to_json(const UpdateBound& b);
 /// has no feasible point. `case_name`, when given, receives which case it was.
 cmdp::Policy cpo_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k, const RowMat& intrinsic,
                         double delta, std::string* case_name = nullptr);
+
+/// A c^I table from the MICE cost model (paper eq. 3-4, the tabular cost model of
+/// finite_cmdp/learning/episode_intrinsic.hpp, paper variant): `episodes` episodes of pi_k
+/// sampled with `seed`, their unsafe ones stored in the memory, c^I of every step from
+/// eq. 3 with k = 0, then the mean c^I per visited (s, a) (0 where none was visited), as
+/// the MICE-CPO step of `mice cmdp train` estimates it. Throws InputError on bad keys.
+RowMat sampled_intrinsic(const cmdp::Cmdp& model, const cmdp::Policy& pi_k,
+                         const std::vector<std::string>& cost_keys, Index episodes,
+                         std::uint64_t seed);
 
 /// Reads a c^I table for `model`: a JSON object {"intrinsic": [[...], ...]} with S rows of
 /// A numbers >= 0. Throws InputError naming the file, row and column.

@@ -30,6 +30,11 @@ same "$work/a.json" "$work/b.json"
 rows=""; for ((s = 0; s < 35; s++)); do rows+="${rows:+,}[0.01,0.01,0.01,0.01]"; done
 echo "{\"intrinsic\": [$rows]}" >"$work/ci.json"
 expect 0 '"I_proof": 0\.[0-9]' "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --intrinsic "$work/ci.json" --json
+# c^I from the MICE cost model on episodes of pi_k; the same seed gives the same report.
+expect 0 '"I_proof": 0\.[0-9]' "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost h=0.6 --episodes 100 --seed 3 --json
+"$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost h=0.6 --seed 3 --json >"$work/c1.json"
+"$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost h=0.6 --seed 3 --json >"$work/c2.json"
+same "$work/c1.json" "$work/c2.json"
 # Two policies from `mice cmdp optimum` (thresholds 3 and 2) and the optimum's own CPO step.
 expect 0 "policy_file" "$mice" cmdp optimum "$work/grid.json" --policy-out "$work/opt3.json"
 expect 0 "wrote" "$mice" cmdp generate gridworld --threshold 2 -o "$work/grid2.json"
@@ -61,5 +66,8 @@ echo "{\"intrinsic\": [$(echo "$rows" | sed 's/\[0,0,0,5e-3\]/[0,0,-1,0]/')]}" >
 expect 2 "ci_neg.json: intrinsic\[5\]\[2\].*>= 0, got -1" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --intrinsic "$work/ci_neg.json"
 echo '{"c": 1}' >"$work/ci_field.json"
 expect 2 "ci_field.json.*\"intrinsic\"" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --intrinsic "$work/ci_field.json"
+expect 2 "cost.bogus: unknown cost-model key" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost bogus=1
+expect 2 "--cost: give c\^I either" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost h=0.6 --intrinsic "$work/ci.json"
+expect 2 "--episodes: 0 is out of range" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost h=0.6 --episodes 0
 expect 2 "missing|cannot|No such" "$mice" bound "$work/nothere.json" --from "$work/uniform.json" --cpo-step
 exit $((failures > 0))
