@@ -19,11 +19,11 @@ void require(bool ok, const std::string& where, const std::string& what) {
 }
 
 void require_probability(double p, const std::string& where) {
-  require(p >= 0.0 && p <= 1.0, where, "must be in [0, 1], got " + std::to_string(p));
+  require(p >= 0.0 && p <= 1.0, where, "must be in [0, 1], got " + fmt::format("{}", p));
 }
 
 void require_gamma(double g) {
-  require(g >= 0.0 && g < 1.0, "gamma", "must be in [0, 1), got " + std::to_string(g));
+  require(g >= 0.0 && g < 1.0, "gamma", "must be in [0, 1), got " + fmt::format("{}", g));
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "lib/error.hpp"
 
 namespace mice::cmdp {
@@ -94,7 +96,7 @@ Cmdp model_from_json(const Json& j, const std::string& where) {
   require_model_size(S, A, field(where, "actions"));
   m.gamma = number(member(j, "gamma", where), field(where, "gamma"));
   if (!(m.gamma >= 0.0 && m.gamma < 1.0))
-    throw InputError(field(where, "gamma"), "must be in [0, 1), got " + std::to_string(m.gamma));
+    throw InputError(field(where, "gamma"), "must be in [0, 1), got " + fmt::format("{}", m.gamma));
   m.threshold = number(member(j, "threshold", where), field(where, "threshold"));
   if (j.contains("name")) {
     if (!j["name"].is_string()) throw InputError(field(where, "name"), "expected a string");
@@ -129,7 +131,7 @@ Cmdp model_from_json(const Json& j, const std::string& where) {
     if (s2 < 0 || s2 >= S)
       throw InputError(ew + "[2]", "state " + std::to_string(s2) + " out of range [0, " +
                                        std::to_string(S) + ")");
-    if (!(p >= 0.0)) throw InputError(ew + "[3]", "negative probability " + std::to_string(p));
+    if (!(p >= 0.0)) throw InputError(ew + "[3]", "negative probability " + fmt::format("{}", p));
     triplets.emplace_back(s * A + a, s2, p);
   }
 

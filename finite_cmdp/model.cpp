@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "lib/error.hpp"
 
 namespace mice::cmdp {
@@ -64,7 +66,7 @@ void validate(const Cmdp& m, const std::string& where) {
 
   // Scalars.
   if (!(m.gamma >= 0.0 && m.gamma < 1.0))
-    throw InputError(at(where, "gamma"), "must be in [0, 1), got " + std::to_string(m.gamma));
+    throw InputError(at(where, "gamma"), "must be in [0, 1), got " + fmt::format("{}", m.gamma));
   if (!std::isfinite(m.threshold)) throw InputError(at(where, "threshold"), "value is not finite");
 
   // Tables.
@@ -80,12 +82,12 @@ void validate(const Cmdp& m, const std::string& where) {
       if (!std::isfinite(p) || p < 0.0)
         throw InputError(at(where, "transitions " + sa_name(row / A, row % A) +
                                        " -> s'=" + std::to_string(it.col())),
-                         "probability " + std::to_string(p) + " is negative or not finite");
+                         "probability " + fmt::format("{}", p) + " is negative or not finite");
       sum += p;
     }
     if (std::abs(sum - 1.0) > kSimplexTolerance)
       throw InputError(at(where, "transitions " + sa_name(row / A, row % A)),
-                       "probabilities sum to " + std::to_string(sum) + ", expected 1");
+                       "probabilities sum to " + fmt::format("{}", sum) + ", expected 1");
   }
 
   // Initial distribution.
@@ -93,12 +95,12 @@ void validate(const Cmdp& m, const std::string& where) {
   for (Index s = 0; s < S; ++s) {
     if (!std::isfinite(m.rho[s]) || m.rho[s] < 0.0)
       throw InputError(at(where, "initial[" + std::to_string(s) + "]"),
-                       "probability " + std::to_string(m.rho[s]) + " is negative or not finite");
+                       "probability " + fmt::format("{}", m.rho[s]) + " is negative or not finite");
     sum += m.rho[s];
   }
   if (std::abs(sum - 1.0) > kSimplexTolerance)
     throw InputError(at(where, "initial"),
-                     "probabilities sum to " + std::to_string(sum) + ", expected 1");
+                     "probabilities sum to " + fmt::format("{}", sum) + ", expected 1");
 }
 
 void validate_policy(const Cmdp& m, const Policy& pi, const std::string& where) {
@@ -112,12 +114,12 @@ void validate_policy(const Cmdp& m, const Policy& pi, const std::string& where) 
       const double p = pi(s, a);
       if (!std::isfinite(p) || p < 0.0)
         throw InputError(where + "[" + std::to_string(s) + "][" + std::to_string(a) + "]",
-                         "probability " + std::to_string(p) + " is negative or not finite");
+                         "probability " + fmt::format("{}", p) + " is negative or not finite");
       sum += p;
     }
     if (std::abs(sum - 1.0) > kSimplexTolerance)
       throw InputError(where + "[" + std::to_string(s) + "]",
-                       "probabilities sum to " + std::to_string(sum) + ", expected 1");
+                       "probabilities sum to " + fmt::format("{}", sum) + ", expected 1");
   }
 }
 

@@ -6,6 +6,7 @@
 #include "deep/envs/velocity_env.hpp"
 #include "deep/train/run.hpp"
 #include "lib/error.hpp"
+#include "lib/stats/stats.hpp"
 
 namespace mice::deep {
 
@@ -13,19 +14,6 @@ namespace {
 
 // The evaluation protocol's seed stream of a run (the trainer's streams are 0-6).
 constexpr std::uint64_t kEvalStream = 7;
-
-// Mean and population standard deviation.
-double mean_of(const std::vector<double>& v) {
-  double s = 0;
-  for (const double x : v) s += x;
-  return s / static_cast<double>(v.size());
-}
-double sd_of(const std::vector<double>& v) {
-  const double m = mean_of(v);
-  double s = 0;
-  for (const double x : v) s += (x - m) * (x - m);
-  return std::sqrt(s / static_cast<double>(v.size()));
-}
 
 // The columns of one mode in eval.csv, in order.
 constexpr const char* kFields[] = {"EpRet", "EpRetStd", "EpCost", "EpCostStd", "EpLen"};
@@ -82,11 +70,11 @@ EvalResult evaluate_policy(const Trainer& trainer, const EvalOptions& options) {
   EvalResult out;
   out.episodes = options.episodes;
   out.epoch = trainer.epoch();
-  out.ret_mean = mean_of(rets);
-  out.ret_std = sd_of(rets);
-  out.cost_mean = mean_of(costs);
-  out.cost_std = sd_of(costs);
-  out.len_mean = mean_of(lens);
+  out.ret_mean = stats::mean(rets);
+  out.ret_std = stats::population_sd(rets);
+  out.cost_mean = stats::mean(costs);
+  out.cost_std = stats::population_sd(costs);
+  out.len_mean = stats::mean(lens);
   return out;
 }
 

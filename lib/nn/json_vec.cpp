@@ -1,3 +1,5 @@
+#include <fmt/format.h>
+
 #include "lib/nn/json_vec.hpp"
 
 #include <cmath>
@@ -52,7 +54,7 @@ Index json_to_index(const Json& j, const std::string& key, const std::string& wh
   const std::string name = field_name(where, key);
   const Index value = json_get<std::int64_t>(j, key, where);
   if (!j.at(key).is_number_integer()) throw InputError(name, "expected an integer");
-  if (value < min_value) throw InputError(name, "must be >= " + std::to_string(min_value));
+  if (value < min_value) throw InputError(name, "must be >= " + fmt::format("{}", min_value));
   return value;
 }
 

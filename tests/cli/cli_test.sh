@@ -32,6 +32,11 @@ case "$case_name" in
     # A transition row that does not sum to 1.
     sed 's/\[0,0,0,0.9\]/[0,0,0,0.5]/' "$work/ok.json" >"$work/rowsum.json"
     expect 2 "transitions \(s=0, a=0\).*sum" "$mice" cmdp solve "$work/rowsum.json"
+    # Numbers in messages carry the digits that show the problem (not "1.000000").
+    sed 's/\[0,0,0,0.9\]/[0,0,0,0.9000001]/' "$work/ok.json" >"$work/rowsum2.json"
+    expect 2 "sum to 1.0000001, expected 1" "$mice" cmdp solve "$work/rowsum2.json"
+    sed 's/"gamma":0.95/"gamma":1.0000001/' "$work/ok.json" >"$work/gamma2.json"
+    expect 2 "gamma: must be in \[0, 1\), got 1.0000001" "$mice" cmdp solve "$work/gamma2.json"
     # A negative probability.
     sed 's/\[0,0,0,0.9\]/[0,0,0,-0.9]/' "$work/ok.json" >"$work/neg.json"
     expect 2 "transitions\[0\]\[3\].*negative" "$mice" cmdp solve "$work/neg.json"
