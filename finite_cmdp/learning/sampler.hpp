@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "finite_cmdp/model.hpp"
+#include "lib/rng.hpp"
 
 namespace mice::cmdp {
 
@@ -20,12 +21,7 @@ class FastRng {
   explicit FastRng(std::uint64_t seed = 0) : state_(seed) {}
 
   /// The next 64 uniform bits.
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
+  std::uint64_t next() { return splitmix64_mix(state_ += kSplitMixIncrement); }
   std::uint64_t operator()() { return next(); }
   static constexpr std::uint64_t min() { return 0; }
   static constexpr std::uint64_t max() { return std::numeric_limits<std::uint64_t>::max(); }
