@@ -45,12 +45,17 @@ int run_bound(const BoundArgs& a) {
   const cmdp::Policy pi_next =
       a.cpo_step ? cpo_update(m, pi_k, ci, a.delta, &step_case) : cmdp::load_policy(m, a.to);
   const UpdateBound b = check_update(m, pi_k, pi_next, ci, a.delta);
+  // A step that solved problem 9 (not CPO's recovery) carries its certificate.
+  const bool solved = a.cpo_step && step_case != "infeasible";
+  const cmdp::TrustRegionCertificate cert =
+      solved ? problem9_certificate(m, pi_k, pi_next, ci, a.delta) : cmdp::TrustRegionCertificate{};
   if (!a.step_out.empty())
     write_file_atomic(a.step_out, cmdp::policy_to_json(pi_next).dump(2) + "\n");
 
   if (a.json) {
     Json j = to_json(b);
     if (a.cpo_step) j["cpo_step"] = step_case;
+    if (solved) j["problem9"] = {{"duality_gap", cert.gap}, {"kkt_residual", cert.kkt_residual}};
     if (!a.step_out.empty()) j["step_out"] = a.step_out;
     std::cout << j.dump(2) << "\n";
   } else {
@@ -73,6 +78,9 @@ int run_bound(const BoundArgs& a) {
              std::string(b.feasible_cpo ? "yes" : "no") + ", " + (b.feasible_mice ? "yes" : "no"))
         .add("tolerance", b.tolerance);
     if (a.cpo_step) r.add("CPO step", step_case);
+    if (solved)
+      r.add("problem 9: gap, KKT residual",
+            fmt_g(cert.gap, 3) + ", " + fmt_g(cert.kkt_residual, 3));
     if (!a.step_out.empty()) r.add("pi_k+1 written to", a.step_out);
     r.print(false);
     TextTable t(

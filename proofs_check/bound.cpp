@@ -233,6 +233,15 @@ cmdp::Policy cpo_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k, const
   return step.pi;
 }
 
+cmdp::TrustRegionCertificate problem9_certificate(const cmdp::Cmdp& model, const cmdp::Policy& pi_k,
+                                                  const cmdp::Policy& pi_next,
+                                                  const RowMat& intrinsic, double delta) {
+  const cmdp::Evaluation ev = cmdp::evaluate(model, pi_k);
+  const cmdp::TrustRegionProblem p{pi_k,   ev.occupancy, ev.A_R,          ev.A_C + intrinsic,
+                                   ev.J_C, model.gamma,  model.threshold, delta};
+  return cmdp::certify_trust_region(p, pi_next);
+}
+
 RowMat sampled_intrinsic(const cmdp::Cmdp& model, const cmdp::Policy& pi_k,
                          const std::vector<std::string>& cost_keys, Index episodes,
                          std::uint64_t seed) {

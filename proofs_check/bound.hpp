@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "finite_cmdp/model.hpp"
+#include "finite_cmdp/trust_region.hpp"
 #include "lib/json_io.hpp"
 
 namespace mice::proofs {
@@ -89,6 +90,13 @@ Json to_json(const UpdateBound& b);
 /// has no feasible point. `case_name`, when given, receives which case it was.
 cmdp::Policy cpo_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k, const RowMat& intrinsic,
                         double delta, std::string* case_name = nullptr);
+
+/// The certificate of `pi_next` as an answer of problem 9 from pi_k (exact occupancy and
+/// advantages of pi_k, c^I = `intrinsic`): duality gap and KKT residual
+/// (finite_cmdp/trust_region.hpp certify_trust_region).
+cmdp::TrustRegionCertificate problem9_certificate(const cmdp::Cmdp& model, const cmdp::Policy& pi_k,
+                                                  const cmdp::Policy& pi_next,
+                                                  const RowMat& intrinsic, double delta);
 
 /// A c^I table from the MICE cost model (paper eq. 3-4, the tabular cost model of
 /// finite_cmdp/learning/episode_intrinsic.hpp, paper variant): `episodes` episodes of pi_k

@@ -26,6 +26,8 @@ expect 0 "TV mean.*eps_C.*I \(eq. 61\).*feasible: CPO, problem 9 +yes, yes" bash
 "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --json | grep -v '"cpo_step"' >"$work/a.json"
 "$mice" bound "$work/grid.json" --from "$work/uniform.json" --to "$work/step.json" --json >"$work/b.json"
 same "$work/a.json" "$work/b.json"
+# A step that solved problem 9 carries its certificate.
+expect 0 '"duality_gap"' "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --json
 # With c^I: MICE-CPO's step, I > 0 in the report.
 rows=""; for ((s = 0; s < 35; s++)); do rows+="${rows:+,}[0.01,0.01,0.01,0.01]"; done
 echo "{\"intrinsic\": [$rows]}" >"$work/ci.json"
