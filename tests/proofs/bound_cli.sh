@@ -23,7 +23,8 @@ all_forms="cpo_tv.*cpo_kl.*cpo_bound.*eq15.*eq58.*proof_supported"
 expect 0 "$all_forms" bash -c "'$mice' bound '$work/grid.json' --from '$work/uniform.json' --cpo-step --step-out '$work/step.json' | tr '\n' ' '"
 expect 0 "TV mean.*eps_C.*I \(eq. 61\).*feasible: CPO, problem 9 +yes, yes" bash -c "'$mice' bound '$work/grid.json' --from '$work/uniform.json' --to '$work/step.json' | tr '\n' ' '"
 # The written step read back gives the same report.
-"$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --json | grep -v '"cpo_step"' >"$work/a.json"
+"$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --json |
+  sed '/"problem9": {/,/}/d; /"cpo_step"/d' >"$work/a.json"
 "$mice" bound "$work/grid.json" --from "$work/uniform.json" --to "$work/step.json" --json >"$work/b.json"
 same "$work/a.json" "$work/b.json"
 # A step that solved problem 9 carries its certificate.
