@@ -144,6 +144,7 @@ Problem9Updates problem9_updates(const Instance& x, const Exact& e, double& resi
   const auto consider = [&](const cmdp::TrustRegionResult& r) {
     if (r.feasible && (!best || r.objective > best->objective)) best = r;
   };
+  std::optional<cmdp::TrustRegionResult> dual;
   if (x.problem9) {
     cmdp::TrustRegionResult stored;
     stored.pi = *x.problem9;
@@ -152,14 +153,14 @@ Problem9Updates problem9_updates(const Instance& x, const Exact& e, double& resi
     consider(stored);
   } else {
     consider(cmdp::solve_trust_region(p, params));
-    consider(cmdp::solve_trust_region_dual(p, params));
+    dual = cmdp::solve_trust_region_dual(p, params);
+    consider(*dual);
   }
   if (best) {
     out.gap = cmdp::certify_trust_region(p, best->pi).gap;
-    if (out.gap > kCertifiedGap && !x.problem9) {
+    if (out.gap > kCertifiedGap && dual) {
       out.fallback = true;
-      const cmdp::TrustRegionResult dual = cmdp::solve_trust_region_dual(p, params);
-      for (const cmdp::Policy& start : {dual.pi, cmdp::Policy(0.5 * (dual.pi + x.pi))}) {
+      for (const cmdp::Policy& start : {dual->pi, cmdp::Policy(0.5 * (dual->pi + x.pi))}) {
         cmdp::TrustRegionParams restart = params;
         restart.start = start;
         consider(cmdp::solve_trust_region(p, restart));

@@ -157,12 +157,12 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
       settings.push_back(key);
       base.push_back(c.algo + " " + c.env);
       tables.emplace_back();
+      evals.emplace_back();
     }
     groups[g].dirs.push_back(dir);
     tables[g].push_back(std::move(t));
     const std::string eval_path = (std::filesystem::path(dir) / "eval.csv").string();
     std::error_code ec;
-    evals.resize(tables.size());
     evals[g].push_back(std::filesystem::exists(eval_path, ec) ? read_progress(eval_path)
                                                               : ProgressTable{});
   }

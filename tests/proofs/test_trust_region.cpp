@@ -126,3 +126,20 @@ TEST_CASE("trust region certificate: random problems, gaps of both solvers, infe
   CHECK(certified == 40);
   CHECK(infeasible == 40);
 }
+
+TEST_CASE("trust region: SLSQP starts from TrustRegionParams::start when given") {
+  // One evaluation: from pi_k the answer stays near pi_k; from the optimum it is the
+  // optimum (the fallback of theorem2's problem 9 restarts SLSQP this way).
+  const proofs::Instance x = proofs::testing::one_state(0.3, 0.9, 0.1, 0.25, 0.6, 0.8);
+  const proofs::Exact e = proofs::solve_exact(x);
+  TrustRegionProblem p{x.pi, e.pi.occupancy, e.pi.A_R, e.A_EI, e.pi.J_C, 0.8, 9.0, 0.05};
+  const TrustRegionResult best = solve_trust_region(p);
+  REQUIRE(best.feasible);
+  TrustRegionParams one;
+  one.max_evaluations = 1;
+  const TrustRegionResult from_k = solve_trust_region(p, one);
+  one.start = best.pi;
+  const TrustRegionResult from_best = solve_trust_region(p, one);
+  CHECK(from_best.objective == Approx(best.objective).epsilon(1e-9));
+  CHECK(from_k.objective < best.objective - 1e-6);
+}
