@@ -22,6 +22,23 @@ if(MICE_NATIVE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
+# Sanitizers: MICE_SANITIZE builds everything with AddressSanitizer and
+# UndefinedBehaviorSanitizer (`make test-asan`); MICE_FUZZ (clang only, `make fuzz`)
+# builds the parsers and the libFuzzer targets of fuzz/ with both, and nothing else.
+option(MICE_SANITIZE "Build with ASan and UBSan" OFF)
+option(MICE_FUZZ "Build the libFuzzer targets of fuzz/ (clang) with ASan and UBSan" OFF)
+if(MICE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "MICE_FUZZ needs clang (CXX=clang++); this is ${CMAKE_CXX_COMPILER_ID}")
+endif()
+if(MICE_SANITIZE OR MICE_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MICE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 # Dependencies: all from Debian packages (scripts/install-deps.sh).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
@@ -42,15 +59,15 @@ target_link_libraries(mice_umfpack INTERFACE ${UMFPACK_LIBRARY} ${AMD_LIBRARY} $
 # Modules: lib <- finite_cmdp <- proofs_check; lib <- deep; apps -> all.
 add_subdirectory(lib)
 add_subdirectory(finite_cmdp)
-if(EXISTS ${PROJECT_SOURCE_DIR}/proofs_check/CMakeLists.txt)
-  add_subdirectory(proofs_check)
-endif()
-if(EXISTS ${PROJECT_SOURCE_DIR}/deep/CMakeLists.txt)
-  add_subdirectory(deep)
-endif()
-add_subdirectory(apps)
-
+add_subdirectory(deep)
 include(CTest)
+if(MICE_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+add_subdirectory(proofs_check)
+add_subdirectory(apps)
+add_subdirectory(fuzz)
 if(BUILD_TESTING)
   add_subdirectory(tests)
   add_subdirectory(examples)

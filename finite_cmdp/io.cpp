@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -22,12 +23,26 @@ double number(const Json& j, const std::string& where) {
   return j.get<double>();
 }
 
-// A non-negative integer at j, or an error naming the field.
+// An integer at j (written as an integer, or as an integral number such as 1e3), or an
+// error naming the field; never truncated or wrapped: a value beyond 64 bits is refused.
 Index integer(const Json& j, const std::string& where) {
-  if (!j.is_number_integer() &&
-      !(j.is_number_float() && std::floor(j.get<double>()) == j.get<double>()))
-    throw InputError(where, "expected an integer, found " + std::string(j.type_name()));
-  return static_cast<Index>(j.get<double>());
+  const auto out_of_range = [&] {
+    return InputError(where, j.dump() + " is out of range for a 64-bit integer");
+  };
+  if (j.is_number_unsigned()) {
+    if (j.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<Index>::max()))
+      throw out_of_range();
+    return static_cast<Index>(j.get<std::uint64_t>());
+  }
+  if (j.is_number_integer()) return j.get<std::int64_t>();
+  if (j.is_number_float() && std::floor(j.get<double>()) == j.get<double>()) {
+    // [-2^63, 2^63) holds exactly the doubles that convert to a 64-bit integer.
+    const double x = j.get<double>();
+    if (!(x >= -0x1p63 && x < 0x1p63)) throw out_of_range();
+    return static_cast<Index>(x);
+  }
+  throw InputError(where, "expected an integer, found " +
+                              (j.is_number() ? j.dump() : std::string(j.type_name())));
 }
 
 const Json& member(const Json& j, const std::string& key, const std::string& where) {
@@ -203,8 +218,7 @@ void save_model(const Cmdp& m, const std::string& path) {
   write_file_atomic(path, model_to_json(m).dump() + "\n");
 }
 
-Policy load_policy(const Cmdp& m, const std::string& path) {
-  const Json j = read_json_file(path);
+Policy policy_from_json(const Cmdp& m, const Json& j, const std::string& path) {
   check_format(j, kPolicyFormat, path);
   const Index S = integer(member(j, "states", path), field(path, "states"));
   const Index A = integer(member(j, "actions", path), field(path, "actions"));
@@ -215,6 +229,10 @@ Policy load_policy(const Cmdp& m, const std::string& path) {
   Policy pi = table_from_json(member(j, "probabilities", path), S, A, field(path, "probabilities"));
   validate_policy(m, pi, field(path, "probabilities"));
   return pi;
+}
+
+Policy load_policy(const Cmdp& m, const std::string& path) {
+  return policy_from_json(m, read_json_file(path), path);
 }
 
 Json policy_to_json(const Policy& pi) {

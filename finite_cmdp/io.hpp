@@ -26,6 +26,10 @@ Cmdp load_model(const std::string& path);
 /// Validates and writes a model file atomically.
 void save_model(const Cmdp& m, const std::string& path);
 
+/// Builds a policy for model `m` from its JSON form, validating it against m's sizes
+/// (rows are distributions). Errors name `where` and the field.
+Policy policy_from_json(const Cmdp& m, const Json& j, const std::string& where = "");
+
 /// Reads a policy file for model `m` and validates it against m's sizes.
 Policy load_policy(const Cmdp& m, const std::string& path);
 

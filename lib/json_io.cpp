@@ -48,7 +48,10 @@ Json read_json_file(const std::string& path) {
       throw InputError(path, fmt::format("is larger than {} bytes, the limit for a JSON input",
                                          kMaxJsonFileBytes));
   }
+  return parse_json(text, path);
+}
 
+Json parse_json(const std::string& text, const std::string& path) {
   // Parse; a key repeated in one object is refused (naming it and its path), as is a
   // number beyond the range of a double; the parser's byte offset becomes line:column.
   std::vector<std::set<std::string>> seen;

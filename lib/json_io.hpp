@@ -20,6 +20,11 @@ inline constexpr std::size_t kMaxJsonFileBytes = std::size_t{256} << 20;
 /// (checked while reading, so /dev/zero is refused too).
 Json read_json_file(const std::string& path);
 
+/// Parses JSON text as read_json_file does (duplicate keys, numbers beyond a double and
+/// syntax errors refused with line:column), naming `path` in its messages. The entry
+/// point of the fuzz targets (fuzz/).
+Json parse_json(const std::string& text, const std::string& path);
+
 /// Writes `content` to `path` atomically and durably: a temporary file in the same
 /// folder is written, fsynced and renamed over `path`, then the folder is fsynced, so
 /// readers never see a partial file and a crash leaves the old or the new content.

@@ -300,7 +300,7 @@ bool theorem3_applies(const Instance& x) {
 
 // Updates per pair of each theorem-3 run: enough for a 100x drop at gamma <= 0.95 on the
 // suite's sizes (the smallest drop over seeds 1-5 and 11 was 169), short
-// enough for the suite (spec: Robbins-Monro steps, uniform exploration).
+// enough for the suite (Robbins-Monro steps, uniform exploration; docs/theory.md).
 constexpr Index kTheorem3UpdatesPerPair = 150000;
 
 // theorem3, eq. 66, with run_converge: the decaying run's error drop against the required

@@ -15,7 +15,7 @@ namespace mice::proofs {
 /// What a suite run covers.
 struct SuiteOptions {
   std::vector<const Check*> checks = {};  ///< empty: every check of the registry
-  Index instances = 200;                  ///< random instances (spec: >= 1000 for acceptance)
+  Index instances = 200;                  ///< random instances (docs/theory.md uses >= 1000)
   Index builtin_instances = 20;           ///< instances on the teaching gridworld and chain
   std::uint64_t seed = 1;                 ///< seed of the random and built-in streams
   RandomInstanceParams random = {};       ///< ranges of the random instances

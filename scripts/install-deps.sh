@@ -8,8 +8,12 @@ packages=(
   libeigen3-dev libsuitesparse-dev libnlopt-cxx-dev libnlopt-dev libboost-math-dev
   catch2 libgnuplot-iostream-dev libboost-iostreams-dev libboost-filesystem-dev gnuplot-nox
   libmujoco-dev libopenmpi-dev openmpi-bin
-  libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  libcli11-dev nlohmann-json3-dev libfmt-dev
 )
+# `install-deps.sh --fuzz` (make fuzz) adds clang, its libFuzzer runtime and its OpenMP.
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(clang libclang-rt-dev libomp-dev)
+fi
 
 # Collect the packages dpkg does not report as installed.
 missing=()

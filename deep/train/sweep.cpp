@@ -49,6 +49,9 @@ std::vector<std::vector<std::pair<std::string, Json>>> combinations(const Json& 
   for (const auto& [key, values] : keys.items()) {
     if (!values.is_array() || values.empty())
       throw InputError(where + ": keys." + key, "expected a non-empty array of values");
+    if (out.size() * values.size() > kMaxSweepRuns)
+      throw InputError(where + ": keys." + key,
+                       fmt::format("makes more than {} combinations", kMaxSweepRuns));
     std::vector<std::vector<std::pair<std::string, Json>>> next;
     for (const auto& prefix : out)
       for (const Json& v : values) {
@@ -152,6 +155,13 @@ SweepGrid parse_sweep(const Json& j, const std::string& where) {
     steps = s.get<std::int64_t>();
   }
   const auto combos = combinations(keys, where);
+  // The product in floating point: four sizes of a large file could overflow 64 bits.
+  if (static_cast<double>(algos.size()) * static_cast<double>(tasks.size()) *
+          static_cast<double>(seeds.size()) * static_cast<double>(combos.size()) >
+      static_cast<double>(kMaxSweepRuns))
+    throw InputError(
+        where, fmt::format("has {} x {} x {} x {} runs, more than the limit of {}", algos.size(),
+                           tasks.size(), seeds.size(), combos.size(), kMaxSweepRuns));
 
   // Every run's configuration, validated, before anything starts.
   std::set<std::string> names;

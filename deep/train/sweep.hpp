@@ -16,6 +16,7 @@
 // A run's name is <algo>_<task>_s<seed>, then _<key>=<value> for each entry of "keys".
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -36,10 +37,14 @@ struct SweepGrid {
   std::vector<SweepRun> runs;
 };
 
+/// Most runs one grid may hold (algorithms x tasks x seeds x key combinations); a grid
+/// beyond it is refused before its runs are built.
+inline constexpr std::size_t kMaxSweepRuns = 100'000;
+
 /// Builds every run of the grid and validates each configuration before anything runs;
 /// throws InputError naming the field ("GRID.json: keys.cost_limit[1]") on an unknown
 /// field, algorithm, task or key, a value of the wrong type or out of range, an empty
-/// list, or two runs with the same name.
+/// list, two runs with the same name, or more than kMaxSweepRuns runs.
 SweepGrid parse_sweep(const Json& j, const std::string& where);
 
 /// Where a run stands on disk.

@@ -76,6 +76,23 @@ TEST_CASE("bad model files are rejected with the field and position", "[io]") {
   j["transitions"][4][2] = 7;
   CHECK_THAT(error_of(j), Catch::Contains("transitions[4][2]") && Catch::Contains("out of range"));
 
+  // Integers beyond 64 bits, written as a float or as an unsigned literal, are refused
+  // with their value, never converted (4e35 to a 64-bit integer is undefined behaviour:
+  // found by fuzz/fuzz_cmdp_io.cpp); an integral float is an integer.
+  j = tiny();
+  j["transitions"][4][2] = 4e35;
+  CHECK_THAT(error_of(j), Catch::Contains("transitions[4][2]") && Catch::Contains("out of range"));
+  j = tiny();
+  j["states"] = std::uint64_t{18446744073709551615u};
+  CHECK_THAT(error_of(j),
+             Catch::Contains("states") && Catch::Contains("18446744073709551615 is out of range"));
+  j = tiny();
+  j["transitions"][4][2] = 1.5;
+  CHECK_THAT(error_of(j), Catch::Contains("transitions[4][2]: expected an integer, found 1.5"));
+  j = tiny();
+  j["actions"] = 2.0;
+  CHECK(error_of(j).empty());
+
   j = tiny();
   j["transitions"].push_back(j["transitions"][0]);
   CHECK_THAT(error_of(j), Catch::Contains("duplicate"));

@@ -80,6 +80,12 @@ echo '{"out": "'"$work"'/x", "algos": ["cpo"], "tasks": ["SafetyHopperVelocity-v
 expect 2 "gamma" "$mice" sweep "$work/bad6.json"
 echo '{"out": "'"$work"'/x", "algos": [], "tasks": ["SafetyHopperVelocity-v1"], "seeds": [0]}' >"$work/bad7.json"
 expect 2 "algos.*non-empty" "$mice" sweep "$work/bad7.json"
+# 400 seeds x 300 values = 120,000 runs, over the limit of 100,000: refused before any
+# run is built.
+seeds=$(seq -s, 0 399)
+values=$(seq -s, 1 300)
+echo '{"out": "'"$work"'/x", "algos": ["cpo"], "tasks": ["SafetyHopperVelocity-v1"], "seeds": ['"$seeds"'], "keys": {"cost_limit": ['"$values"']}}' >"$work/bad8.json"
+expect 2 "400 x 300 runs, more than the limit of 100000" "$mice" sweep "$work/bad8.json"
 no_file "$work/x"
 # A changed grid does not reuse or overwrite the runs of the old one.
 grid "$work/a" 1200 >"$work/a2.json"
