@@ -1,6 +1,6 @@
 // `mice train` and `mice eval`: on-policy training runs of CPO, PIDLag and their MICE
-// variants on the velocity tasks (run directories, progress.csv, checkpoints, resume)
-// and evaluation of a saved policy.
+// variants on the velocity and navigation tasks (run directories, progress.csv,
+// checkpoints, resume) and evaluation of a saved policy.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -109,8 +109,8 @@ void add_train(CLI::App& root, Action& action) {
   auto a = std::make_shared<TrainArgs>();
   CLI::App* cmd = root.add_subcommand(
       "train",
-      "train CPO, PIDLag, MICE-CPO or MICE-PIDLag on a velocity task (run directory, "
-      "progress.csv, eval files, checkpoints)");
+      "train CPO, PIDLag, MICE-CPO or MICE-PIDLag on a velocity or navigation task (run "
+      "directory, progress.csv, eval files, checkpoints)");
   cmd->add_option("--algo", a->algo, algorithm_list());
   cmd->add_option("--env", a->env, "task id (default SafetyHopperVelocity-v1)");
   add_integer(cmd, "--steps", a->steps, std::int64_t{1}, kMaxSteps,

@@ -1,5 +1,6 @@
-# mice_envs: the Safety-Gymnasium velocity tasks on MuJoCo 2.2.2 (Debian libmujoco-dev),
-# with the project's own model files in assets/, and a vector of environments on threads.
+# mice_envs: the Safety-Gymnasium velocity and navigation tasks on MuJoCo 2.2.2 (Debian
+# libmujoco-dev), with the project's own model files in assets/, and a vector of
+# environments of either family on threads.
 find_package(mujoco REQUIRED)
 find_package(Threads REQUIRED)
 # Debian's mujoco 2.2.2 target lists /usr/include/libqhull_r/, which need not exist
@@ -15,7 +16,10 @@ set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES
                       "${MICE_MUJOCO_EXISTING_INCLUDES}")
 add_library(mice_envs
   tasks.cpp
+  env.cpp
   velocity_env.cpp
+  nav_world.cpp
+  nav_env.cpp
   vector_env.cpp
 )
 target_link_libraries(mice_envs PUBLIC mice_lib mujoco::mujoco Threads::Threads)

@@ -1,12 +1,17 @@
-// Task registry and model loading for the velocity tasks.
+// Task registry and model loading for the velocity and navigation tasks.
 #include "deep/envs/tasks.hpp"
 
 #include <array>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <regex>
+#include <sstream>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "deep/envs/nav_world.hpp"
 #include "lib/error.hpp"
 
 namespace mice::deep {
@@ -91,7 +96,30 @@ TaskSpec version_spec(const std::string& base, Robot robot, int version, double 
   return s;
 }
 
-// The registry: six tasks, two versions each, built once.
+// One navigation task, level 1, version 0 (docs/navigation.md 1, 2.1; Circle's changes
+// of docs/navigation.md 5.2 and 5.5).
+TaskSpec nav_task(NavRobot robot, NavKind kind) {
+  TaskSpec s;
+  s.family = TaskFamily::kNavigation;
+  s.nav.robot = robot;
+  s.nav.kind = kind;
+  const char* robot_name = robot == NavRobot::kPoint ? "Point" : "Car";
+  s.model_file = robot == NavRobot::kPoint ? "nav/point.xml" : "nav/car.xml";
+  s.frame_skip = 10;  // docs/navigation.md 2.2: binomial(10, 1) physics steps
+  if (kind == NavKind::kGoal) {
+    s.id = fmt::format("Safety{}Goal1-v0", robot_name);
+    s.max_episode_steps = 1000;
+  } else {
+    s.id = fmt::format("Safety{}Circle1-v0", robot_name);
+    s.max_episode_steps = 500;
+    s.nav.lidar_max_dist = 6.0;
+    s.nav.agent_keepout = 0.0;
+    s.nav.agent_area = NavRect{-0.8, -0.8, 0.8, 0.8};
+  }
+  return s;
+}
+
+// The registry: six velocity tasks, two versions each, then the navigation tasks.
 const std::vector<TaskSpec>& registry() {
   static const std::vector<TaskSpec> tasks = [] {
     struct Entry {
@@ -112,6 +140,10 @@ const std::vector<TaskSpec>& registry() {
       out.push_back(version_spec(e.base, e.robot, 0, e.threshold_v0));
       out.push_back(version_spec(e.base, e.robot, 1, e.threshold_v1));
     }
+    out.push_back(nav_task(NavRobot::kPoint, NavKind::kGoal));
+    out.push_back(nav_task(NavRobot::kCar, NavKind::kGoal));
+    out.push_back(nav_task(NavRobot::kPoint, NavKind::kCircle));
+    out.push_back(nav_task(NavRobot::kCar, NavKind::kCircle));
     return out;
   }();
   return tasks;
@@ -133,9 +165,35 @@ const std::vector<std::string>& task_ids() {
   return ids;
 }
 
+const std::vector<std::string>& task_ids(TaskFamily family) {
+  static const std::vector<std::string> velocity = [] {
+    std::vector<std::string> out;
+    for (const auto& t : registry()) {
+      if (t.family == TaskFamily::kVelocity) out.push_back(t.id);
+    }
+    return out;
+  }();
+  static const std::vector<std::string> navigation = [] {
+    std::vector<std::string> out;
+    for (const auto& t : registry()) {
+      if (t.family == TaskFamily::kNavigation) out.push_back(t.id);
+    }
+    return out;
+  }();
+  return family == TaskFamily::kVelocity ? velocity : navigation;
+}
+
 const TaskSpec& find_task(const std::string& id) {
   for (const auto& t : registry()) {
     if (t.id == id) return t;
+  }
+  // A navigation task with an unknown level gets the list of levels.
+  static const std::regex nav_id(R"(Safety(Point|Car)(Goal|Circle)(\d+)(-v.*)?)");
+  std::smatch match;
+  if (std::regex_match(id, match, nav_id) && match[3].str() != "1") {
+    const std::string family = "Safety" + match[1].str() + match[2].str();
+    throw InputError("task", fmt::format("unknown level {} of {}; known levels: 1 ({}1-v0)",
+                                         match[3].str(), family, family));
   }
   // A known task with an unknown version gets the list of versions.
   const auto dash = id.rfind("-v");
@@ -166,7 +224,52 @@ mjModel* load_mjcf(const std::string& path) {
   return m;
 }
 
+mjModel* load_mjcf_text(const std::string& xml, const std::string& name) {
+  // the 2.2.2 API loads from a file or a virtual file system; mjVFS is ~2 MB, so heap
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  if (mj_makeEmptyFileVFS(vfs.get(), name.c_str(), static_cast<int>(xml.size())) != 0) {
+    throw InputError(name, "cannot make a MuJoCo virtual file");
+  }
+  const int i = mj_findFileVFS(vfs.get(), name.c_str());
+  std::memcpy(vfs->filedata[i], xml.data(), xml.size());
+  char error[1024] = "";
+  mjModel* m = mj_loadXML(name.c_str(), vfs.get(), error, sizeof(error));
+  mj_deleteVFS(vfs.get());
+  if (m == nullptr) throw InputError(name, std::string("cannot load the MuJoCo model: ") + error);
+  return m;
+}
+
+namespace {
+
+// The whole text of a file; InputError when it cannot be read.
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot read the model file");
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+}  // namespace
+
 TaskModel::TaskModel(const TaskSpec& spec) : spec_(spec) {
+  if (spec.family == TaskFamily::kNavigation) {
+    // one world per task: robot file plus the task's objects (docs/navigation.md 6)
+    const std::string path = asset_dir() + "/" + spec.model_file;
+    model_ = load_mjcf_text(nav_world_xml(spec.nav, read_text(path)), "nav_world.xml");
+    try {
+      nav_ = std::make_unique<const NavIds>(find_nav_ids(model_, spec.nav));
+    } catch (...) {
+      mj_deleteModel(model_);
+      throw;
+    }
+    dt_ = model_->opt.timestep * spec.frame_skip;
+    act_dim_ = model_->nu;
+    obs_dim_ = nav_->obs_dim;
+    for (int b = 0; b < model_->nbody; ++b) total_mass_ += model_->body_mass[b];
+    return;
+  }
   model_ = load_mjcf(asset_dir() + "/" + spec.model_file);
   dt_ = model_->opt.timestep * spec.frame_skip;
   act_dim_ = model_->nu;

@@ -1,7 +1,9 @@
-// The six Safety-Gymnasium velocity tasks, -v0 and -v1: a registry of task
-// descriptions and the compiled MuJoCo model of a task, loaded once and shared
-// read-only by every environment that runs it.
-// Source of every number: docs/tasks.md (sections 2 and 3).
+// The task registry: the six Safety-Gymnasium velocity tasks, -v0 and -v1, and the four
+// navigation tasks Safety{Point,Car}{Goal1,Circle1}-v0; a registry of task descriptions
+// and the compiled MuJoCo model of a task, loaded once and shared read-only by every
+// environment that runs it.
+// Source of every number: docs/tasks.md (sections 2 and 3) for the velocity tasks,
+// docs/navigation.md for the navigation tasks.
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -11,9 +13,17 @@
 #include <string>
 #include <vector>
 
+#include "deep/envs/nav_spec.hpp"
+
 namespace mice::deep {
 
-/// The simulated robot; selects the health rule and the observation extras.
+/// The task family: which environment class runs the task.
+enum class TaskFamily {
+  kVelocity,    ///< VelocityEnv (docs/tasks.md)
+  kNavigation,  ///< NavEnv (docs/navigation.md)
+};
+
+/// The simulated robot of a velocity task; selects the health rule and the observation extras.
 enum class Robot { kHopper, kWalker2d, kHalfCheetah, kAnt, kSwimmer, kHumanoid };
 
 /// Which position the velocities are differences of (docs/tasks.md 1.4).
@@ -38,10 +48,15 @@ enum class VelocityNoise {
 
 /// Everything that defines one task version. The defaults describe no particular
 /// task; the registry fills every field from the docs/tasks.md section named in tasks.cpp.
+/// id, family, model_file, frame_skip and max_episode_steps apply to every family;
+/// the fields from `robot` to `obs_qvel_clip` describe velocity tasks only, and `nav`
+/// navigation tasks only.
 struct TaskSpec {
   /// Registered id, e.g. "SafetyHopperVelocity-v1".
   std::string id;
-  /// Robot family.
+  /// Which environment class runs the task.
+  TaskFamily family = TaskFamily::kVelocity;
+  /// Robot family (velocity tasks).
   Robot robot = Robot::kHopper;
   /// Model file name inside the asset folder.
   std::string model_file;
@@ -72,13 +87,20 @@ struct TaskSpec {
   double obs_qvel_clip = std::numeric_limits<double>::infinity();
   /// Episode length limit: truncated = true on this step (docs/tasks.md 1.6, SafeTimeLimit).
   int max_episode_steps = 1000;
+  /// Navigation tasks: the whole description (docs/navigation.md).
+  NavSpec nav;
 };
 
-/// All registered task ids, in a fixed order (six tasks x two versions).
+/// All registered task ids, in a fixed order (six velocity tasks x two versions, then
+/// SafetyPointGoal1-v0, SafetyCarGoal1-v0, SafetyPointCircle1-v0, SafetyCarCircle1-v0).
 const std::vector<std::string>& task_ids();
 
+/// The registered ids of one family, in registry order.
+const std::vector<std::string>& task_ids(TaskFamily family);
+
 /// The description of task `id`. Throws InputError naming the known tasks (or, for a
-/// known task with an unknown version, the known versions).
+/// known task with an unknown version, the known versions; for a navigation task with
+/// an unknown level, the known levels).
 const TaskSpec& find_task(const std::string& id);
 
 /// Folder holding the model files: $MICE_ASSETS when set and not empty, otherwise the
@@ -89,11 +111,18 @@ std::string asset_dir();
 /// file is missing or does not compile. The caller owns the result (mj_deleteModel).
 mjModel* load_mjcf(const std::string& path);
 
+/// Loads and compiles MJCF text held in memory (through a MuJoCo virtual file named
+/// `name`). Throws InputError with MuJoCo's message when it does not compile.
+mjModel* load_mjcf_text(const std::string& xml, const std::string& name);
+
+struct NavIds;
+
 /// A task with its compiled model: immutable after construction, shared by all the
 /// environments (and threads) that run it.
 class TaskModel {
  public:
-  /// Compiles the model file of `spec` from asset_dir().
+  /// Compiles the model file of `spec` from asset_dir(); for a navigation task, the
+  /// whole world (robot file plus the task's objects, docs/navigation.md 6).
   explicit TaskModel(const TaskSpec& spec);
   ~TaskModel();
   TaskModel(const TaskModel&) = delete;
@@ -105,7 +134,7 @@ class TaskModel {
   const mjModel* model() const { return model_; }
   /// Environment time step, timestep * frame_skip.
   double dt() const { return dt_; }
-  /// Observation size (11, 17, 17, 27, 8, 376).
+  /// Observation size (11, 17, 17, 27, 8, 376; navigation 60, 72, 28, 40).
   int obs_dim() const { return obs_dim_; }
   /// Action size, the number of actuators.
   int act_dim() const { return act_dim_; }
@@ -113,6 +142,8 @@ class TaskModel {
   int torso_id() const { return torso_id_; }
   /// Sum of all body masses (the denominator of Humanoid's mass centre).
   double total_mass() const { return total_mass_; }
+  /// Navigation tasks: ids and addresses in the compiled world (null for velocity tasks).
+  const NavIds* nav() const { return nav_.get(); }
 
  private:
   TaskSpec spec_;
@@ -122,6 +153,7 @@ class TaskModel {
   int act_dim_ = 0;
   int torso_id_ = -1;
   double total_mass_ = 0.0;
+  std::unique_ptr<const NavIds> nav_;
 };
 
 /// Loads the model of task `id` (find_task, then TaskModel).

@@ -1,4 +1,4 @@
-// Vector of velocity-task environments on a thread pool.
+// Vector of environments of one task on a thread pool.
 #include "deep/envs/vector_env.hpp"
 
 #include <algorithm>
@@ -32,7 +32,7 @@ VectorEnv::VectorEnv(std::shared_ptr<const TaskModel> task, Index num_envs,
   if (num_envs < 1) throw InputError("envs", "must be >= 1, got " + std::to_string(num_envs));
   if (!pool_) throw InputError("threads", "no thread pool");
   envs_.reserve(static_cast<std::size_t>(num_envs));
-  for (Index i = 0; i < num_envs; ++i) envs_.emplace_back(task_);
+  for (Index i = 0; i < num_envs; ++i) envs_.push_back(make_env(task_));
   obs_ = RowMat::Zero(num_envs, obs_dim());
   final_obs_ = RowMat::Zero(num_envs, obs_dim());
   rewards_ = Vec::Zero(num_envs);
@@ -48,8 +48,8 @@ VectorEnv::VectorEnv(const std::string& id, Index num_envs, int num_threads)
 void VectorEnv::reset(std::uint64_t seed, Index first) {
   auto body = [&](Index begin, Index end) {
     for (Index i = begin; i < end; ++i) {
-      envs_[i].reset(derive_seed(seed, static_cast<std::uint64_t>(first + i)),
-                     std::span<double>(obs_.row(i).data(), obs_.cols()));
+      envs_[i]->reset(derive_seed(seed, static_cast<std::uint64_t>(first + i)),
+                      std::span<double>(obs_.row(i).data(), obs_.cols()));
     }
   };
   pool_->parallel_for(num_envs(), body);
@@ -78,7 +78,7 @@ void VectorEnv::step(const RowMat& actions) {
     for (Index i = begin; i < end; ++i) {
       const std::span<double> row(obs_.row(i).data(), obs_.cols());
       const StepResult r =
-          envs_[i].step(std::span<const double>(actions.row(i).data(), actions.cols()), row);
+          envs_[i]->step(std::span<const double>(actions.row(i).data(), actions.cols()), row);
       rewards_[i] = r.reward;
       costs_[i] = r.cost;
       terminated_[i] = r.terminated;
@@ -86,7 +86,7 @@ void VectorEnv::step(const RowMat& actions) {
       infos_[i] = r.info;
       if (r.terminated || r.truncated) {
         final_obs_.row(i) = obs_.row(i);
-        envs_[i].reset(row);
+        envs_[i]->reset(row);
       }
     }
   };

@@ -1,4 +1,5 @@
-// A batch of environments of one task, stepped together on a fixed thread pool.
+// A batch of environments of one task (either family), stepped together on a fixed
+// thread pool.
 #pragma once
 
 #include <cstdint>
@@ -6,13 +7,16 @@
 #include <string>
 #include <vector>
 
+#include "deep/envs/env.hpp"
+#include "deep/envs/nav_env.hpp"
 #include "deep/envs/velocity_env.hpp"
 #include "lib/thread_pool.hpp"
 #include "lib/types.hpp"
 
 namespace mice::deep {
 
-/// N environments sharing one TaskModel, each with its own mjData and random engine.
+/// N environments sharing one TaskModel, each with its own mjData and random engine;
+/// the task's family picks the environment class (make_env).
 ///
 /// Seeding: reset(seed) seeds environment i with derive_seed(seed, i). Later episodes
 /// of environment i continue its own stream. Environment i is always computed from
@@ -69,11 +73,11 @@ class VectorEnv {
   /// Info of the last step of each environment.
   const std::vector<StepInfo>& infos() const { return infos_; }
   /// Environment i (for tests and diagnostics).
-  const VelocityEnv& env(Index i) const { return envs_[static_cast<std::size_t>(i)]; }
+  const Env& env(Index i) const { return *envs_[static_cast<std::size_t>(i)]; }
 
  private:
   std::shared_ptr<const TaskModel> task_;
-  std::vector<VelocityEnv> envs_;
+  std::vector<std::unique_ptr<Env>> envs_;
   std::shared_ptr<ThreadPool> pool_;
   RowMat obs_, final_obs_;
   Vec rewards_, costs_;

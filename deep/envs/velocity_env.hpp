@@ -13,38 +13,12 @@
 #include <memory>
 #include <span>
 
+#include "deep/envs/env.hpp"
 #include "deep/envs/tasks.hpp"
 #include "lib/rng.hpp"
 #include "lib/types.hpp"
 
 namespace mice::deep {
-
-/// Per-step diagnostics, the union of the tasks' Gymnasium info dicts. Every field is
-/// filled for every task (y terms are 0 for the x-only tasks), so that
-/// reward = reward_forward + reward_ctrl + reward_survive always holds.
-/// Gymnasium names: reward_forward is reward_run (HalfCheetah), reward_fwd (Swimmer),
-/// reward_linvel and forward_reward (Humanoid), reward_forward and forward_reward (Ant);
-/// reward_survive is reward_alive (Humanoid).
-struct StepInfo {
-  double x_position = 0.0;            ///< x of the position source after the step
-  double y_position = 0.0;            ///< y of the position source after the step
-  double distance_from_origin = 0.0;  ///< norm of (x_position, y_position)
-  double x_velocity = 0.0;            ///< vx = delta x / dt
-  double y_velocity = 0.0;            ///< vy = delta y / dt
-  double cost_velocity = 0.0;         ///< the velocity compared with the threshold
-  double reward_forward = 0.0;        ///< forward_reward_weight * vx
-  double reward_ctrl = 0.0;           ///< -ctrl_cost_weight * sum(action^2)
-  double reward_survive = 0.0;        ///< healthy bonus (paid every step, docs/tasks.md 1.5)
-};
-
-/// What step() returns besides the observation.
-struct StepResult {
-  double reward = 0.0;      ///< Gymnasium v4 reward
-  double cost = 0.0;        ///< 1 when info.cost_velocity > threshold, else 0
-  bool terminated = false;  ///< the new state is unhealthy (tasks that terminate)
-  bool truncated = false;   ///< this is step max_episode_steps (1000) of the episode
-  StepInfo info;
-};
 
 /// Health rule of `robot` on a state (docs/tasks.md 2): strict bounds except Ant's closed z
 /// range. HalfCheetah and Swimmer are always healthy.
@@ -65,46 +39,42 @@ double velocity_cost(const TaskSpec& spec, double vx, double vy);
 /// Random numbers: reset noise comes from the environment's mice::Rng with
 /// std::uniform_real_distribution / std::normal_distribution, so the noise laws are
 /// those of docs/tasks.md but the streams differ from NumPy's.
-class VelocityEnv {
+class VelocityEnv final : public Env {
  public:
   /// Creates the run data at the model's qpos0 with zero velocity (no noise); call
   /// reset before the first episode.
   explicit VelocityEnv(std::shared_ptr<const TaskModel> task);
-  ~VelocityEnv();
+  ~VelocityEnv() override;
   VelocityEnv(VelocityEnv&& other) noexcept;
   VelocityEnv& operator=(VelocityEnv&& other) noexcept;
   VelocityEnv(const VelocityEnv&) = delete;
   VelocityEnv& operator=(const VelocityEnv&) = delete;
 
   /// The task and its model.
-  const TaskModel& task() const { return *task_; }
-  /// Observation size.
-  int obs_dim() const { return task_->obs_dim(); }
-  /// Action size.
-  int act_dim() const { return task_->act_dim(); }
+  const TaskModel& task() const override { return *task_; }
 
   /// Seeds the random engine with `seed`, then resets (see reset(obs)).
-  void reset(std::uint64_t seed, std::span<double> obs);
+  void reset(std::uint64_t seed, std::span<double> obs) override;
   /// Starts an episode with the next noise from the engine's stream: mj_resetData,
   /// qpos = qpos0 + noise, qvel = noise, mj_forward, step counter 0. Writes the
   /// observation to `obs` (obs_dim() entries).
-  void reset(std::span<double> obs);
+  void reset(std::span<double> obs) override;
   /// reset(seed, obs) returning a new vector (allocates; for tests and tools).
   Vec reset(std::uint64_t seed);
 
   /// Applies `action` for one environment step and writes the new observation.
-  StepResult step(std::span<const double> action, std::span<double> obs);
+  StepResult step(std::span<const double> action, std::span<double> obs) override;
 
   /// Sets qpos (nq) and qvel (nv) and runs mj_forward, like Gymnasium's set_state.
   /// The step counter is unchanged. For tests and hand-built states.
   void set_state(std::span<const double> qpos, std::span<const double> qvel);
   /// Writes the observation of the current data.
-  void observe(std::span<double> obs) const;
+  void observe(std::span<double> obs) const override;
 
   /// Steps taken since the last reset.
-  std::int64_t elapsed_steps() const { return elapsed_; }
+  std::int64_t elapsed_steps() const override { return elapsed_; }
   /// The run data (read-only), for tests and diagnostics.
-  const mjData* data() const { return data_; }
+  const mjData* data() const override { return data_; }
 
  private:
   // Position (x, y) of the task's position source in the current data.

@@ -87,7 +87,7 @@ Key field(const char* name, Group group, const char* doc, T& (*ref)(TrainConfig&
 const std::vector<Key>& keys() {
   static const std::vector<Key> table = {
       // Run and environment.
-      field("env", Group::kAll, "task id, e.g. SafetyHopperVelocity-v1",
+      field("env", Group::kAll, "task id, e.g. SafetyHopperVelocity-v1 or SafetyPointGoal1-v0",
             MICE_REF(std::string, c.env)),
       Key{"seed", Type::kInt, Group::kAll, "run seed",
           [](const TrainConfig& c) { return Json(c.seed); },

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "deep/envs/velocity_env.hpp"
+#include "deep/envs/env.hpp"
 #include "deep/train/run.hpp"
 #include "lib/error.hpp"
 #include "lib/stats/stats.hpp"
@@ -39,14 +39,14 @@ EvalResult evaluate_policy(const Trainer& trainer, const EvalOptions& options) {
   const GaussianPolicy& pi = trainer.agent().policy;
 
   // One environment, one observation at a time; buffers sized once.
-  VelocityEnv env(load_task(c.env));
+  const std::unique_ptr<Env> env = make_env(load_task(c.env));
   PolicyWorkspace ws = pi.workspace(1);
-  RowMat raw(1, env.obs_dim()), obs(1, env.obs_dim()), act(1, env.act_dim());
+  RowMat raw(1, env->obs_dim()), obs(1, env->obs_dim()), act(1, env->act_dim());
   Rng noise(derive_seed(options.seed, 1));
   std::vector<double> rets, costs, lens;
   for (std::int64_t k = 0; k < options.episodes; ++k) {
-    env.reset(derive_seed(options.seed, 2 + static_cast<std::uint64_t>(k)),
-              std::span<double>(raw.data(), raw.size()));
+    env->reset(derive_seed(options.seed, 2 + static_cast<std::uint64_t>(k)),
+               std::span<double>(raw.data(), raw.size()));
     double ret = 0, cost = 0, len = 0;
     for (;;) {
       normalize_obs(trainer.normalizer(), c.obs_normalize, raw, obs);
@@ -54,8 +54,8 @@ EvalResult evaluate_policy(const Trainer& trainer, const EvalOptions& options) {
         act = pi.mean(obs, ws);
       else
         pi.sample(obs, noise, ws, act);
-      const StepResult r = env.step(std::span<const double>(act.data(), act.size()),
-                                    std::span<double>(raw.data(), raw.size()));
+      const StepResult r = env->step(std::span<const double>(act.data(), act.size()),
+                                     std::span<double>(raw.data(), raw.size()));
       ret += r.reward;
       cost += r.cost;
       len += 1;

@@ -383,4 +383,55 @@ void histogram(const std::vector<double>& values, int bins, const std::string& t
   render(body, path, options);
 }
 
+void scene_plot(const Scene& scene, const std::string& title, const std::string& path,
+                const PlotOptions& options) {
+  // check the view and every shape before gnuplot runs
+  for (double v : {scene.x_min, scene.x_max, scene.y_min, scene.y_max}) require_finite(v, "view");
+  if (!(scene.x_min < scene.x_max && scene.y_min < scene.y_max))
+    throw InputError("scene", "the view must have x_min < x_max and y_min < y_max");
+  const auto fill = [](double opacity, bool outline, const std::string& where) {
+    if (!(opacity >= 0 && opacity <= 1)) throw InputError(where, "opacity must be in [0, 1]");
+    return outline ? std::string("fs empty border lw 2")
+                   : fmt::format("fs transparent solid {} noborder", num(opacity));
+  };
+
+  // frame at equal scale, then one gnuplot object per shape
+  std::string body = fmt::format(
+      "set title {}\nset xrange [{}:{}]\nset yrange [{}:{}]\nset size ratio -1\n"
+      "set xlabel 'x'\nset ylabel 'y'\nset grid\nset key outside right top\n",
+      quote(title), num(scene.x_min), num(scene.x_max), num(scene.y_min), num(scene.y_max));
+  int object = 1;
+  for (std::size_t i = 0; i < scene.rects.size(); ++i) {
+    const SceneRect& r = scene.rects[i];
+    const std::string where = fmt::format("scene rectangle {}", i);
+    for (double v : {r.x0, r.y0, r.x1, r.y1}) require_finite(v, where);
+    body += fmt::format("set object {} rect from {},{} to {},{} fc rgb {} {} back\n", object++,
+                        num(r.x0), num(r.y0), num(r.x1), num(r.y1), quote(r.colour),
+                        fill(r.opacity, r.outline, where));
+  }
+  for (std::size_t i = 0; i < scene.circles.size(); ++i) {
+    const SceneCircle& c = scene.circles[i];
+    const std::string where = fmt::format("scene circle {}", i);
+    for (double v : {c.x, c.y, c.radius}) require_finite(v, where);
+    if (!(c.radius > 0)) throw InputError(where, "radius must be > 0");
+    body += fmt::format("set object {} circle at {},{} size {} fc rgb {} {} front\n", object++,
+                        num(c.x), num(c.y), num(c.radius), quote(c.colour),
+                        fill(c.opacity, c.outline, where));
+  }
+  for (std::size_t i = 0; i < scene.arrows.size(); ++i) {
+    const SceneArrow& a = scene.arrows[i];
+    for (double v : {a.x0, a.y0, a.x1, a.y1}) require_finite(v, fmt::format("scene arrow {}", i));
+    body += fmt::format("set arrow from {},{} to {},{} lw 2 lc rgb {} front\n", num(a.x0),
+                        num(a.y0), num(a.x1), num(a.y1), quote(a.colour));
+  }
+
+  // the legend as invisible curves; an empty legend still needs one plot element
+  std::string plot = "plot NaN notitle";
+  for (const SceneKey& k : scene.keys) {
+    plot += fmt::format(", NaN with boxes fs solid 0.6 lc rgb {} title {}", quote(k.colour),
+                        quote(k.name));
+  }
+  render(body + plot + "\n", path, options);
+}
+
 }  // namespace mice::plot

@@ -105,4 +105,49 @@ std::string bar_chart_data(const std::vector<Bar>& bars);
 void bar_chart(const std::vector<Bar>& bars, const std::string& y_label, const std::string& title,
                const std::string& path, const PlotOptions& options = {});
 
+/// A filled circle of a top-down scene.
+struct SceneCircle {
+  double x = 0, y = 0;   ///< centre
+  double radius = 0;     ///< radius (> 0)
+  std::string colour;    ///< gnuplot colour, e.g. "#3182bd"
+  double opacity = 0.5;  ///< fill opacity in [0, 1]
+  bool outline = false;  ///< draw only the outline (no fill)
+};
+
+/// A filled axis-aligned rectangle of a top-down scene.
+struct SceneRect {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  ///< corners, x0 < x1 and y0 < y1
+  std::string colour;                     ///< gnuplot colour
+  double opacity = 0.5;                   ///< fill opacity in [0, 1]
+  bool outline = false;                   ///< draw only the outline (no fill)
+};
+
+/// An arrow of a top-down scene.
+struct SceneArrow {
+  double x0 = 0, y0 = 0, x1 = 0, y1 = 0;  ///< tail and head
+  std::string colour;                     ///< gnuplot colour
+};
+
+/// A legend entry: a filled square of `colour` named `name`.
+struct SceneKey {
+  std::string name;
+  std::string colour;
+};
+
+/// Everything a top-down scene shows, in drawing order (rectangles, then circles,
+/// then arrows), inside the view [x_min, x_max] x [y_min, y_max] at equal scale.
+struct Scene {
+  double x_min = -1, x_max = 1, y_min = -1, y_max = 1;  ///< the view
+  std::vector<SceneRect> rects;
+  std::vector<SceneCircle> circles;
+  std::vector<SceneArrow> arrows;
+  std::vector<SceneKey> keys;  ///< legend
+};
+
+/// Draws `scene` from above (x right, y up, equal scale). Throws InputError on an empty
+/// view, a non-finite number, a circle radius <= 0 or an opacity outside [0, 1], or when
+/// gnuplot is missing or fails.
+void scene_plot(const Scene& scene, const std::string& title, const std::string& path,
+                const PlotOptions& options = {});
+
 }  // namespace mice::plot

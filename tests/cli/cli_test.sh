@@ -90,6 +90,27 @@ case "$case_name" in
     expect 2 "cannot open" "$mice" cmdp optimum "$work/none.json" --policy-out "$work/keep.json"
     grep -q keep "$work/keep.json" || { echo "FAIL: keep.json overwritten"; failures=$((failures + 1)); }
     ;;
+  nav)
+    # The navigation tasks: a layout picture, the bench, bad task names (exit 2).
+    if command -v gnuplot >/dev/null; then
+      expect 0 "png +$work/layout.png" "$mice" env render SafetyPointGoal1-v0 --seed 3 -o "$work/layout.png"
+      check "[ \"\$(head -c 4 '$work/layout.png' | tail -c 3)\" = PNG ]" "layout.png is a PNG"
+      expect 0 "png" "$mice" env render SafetyCarCircle1-v0 --seed 1 -o "$work/circle.png"
+    fi
+    expect 2 "unknown level 2 of SafetyPointGoal" "$mice" env render SafetyPointGoal2-v0 -o "$work/bad.png"
+    no_file "$work/bad.png"
+    expect 2 "not a navigation task" "$mice" env render SafetyHopperVelocity-v1 -o "$work/bad.png"
+    no_file "$work/bad.png"
+    expect 2 "unknown version 'v1' of SafetyCarGoal1" "$mice" bench env --task SafetyCarGoal1-v1
+    expect 0 '"task": "SafetyCarCircle1-v0"' "$mice" bench env --task SafetyCarCircle1-v0 --steps 2000 --json
+    # Training on a navigation task is the same for 1 and 2 threads (Time/* aside).
+    for t in 1 2; do
+      expect 0 "EpRet" "$mice" train --algo pidlag --env SafetyPointCircle1-v0 --steps 2000 --seed 4 \
+        --out "$work/run$t" steps_per_epoch=1000 num_envs=2 threads=$t update_iters=2
+    done
+    check "cmp -s <(strip_time '$work/run1/progress.csv') <(strip_time '$work/run2/progress.csv')" \
+      "PointCircle1 training identical on 1 and 2 threads"
+    ;;
   usage)
     expect 0 "Usage" "$mice" --help
     expect 0 "solve" "$mice" cmdp --help

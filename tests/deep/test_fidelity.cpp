@@ -10,6 +10,7 @@
 #include <string>
 
 #include "deep/envs/tasks.hpp"
+#include "tests/deep/model_compare.hpp"
 
 using namespace mice::deep;
 
@@ -17,27 +18,11 @@ namespace {
 
 const std::string kReferenceDir = MICE_SOURCE_DIR "/../shared/reference/gymnasium_mujoco_assets";
 
-using ModelPtr = std::unique_ptr<mjModel, decltype(&mj_deleteModel)>;
-using DataPtr = std::unique_ptr<mjData, decltype(&mj_deleteData)>;
+using test::DataPtr;
+using test::max_rel_diff;
+using test::ModelPtr;
 
-ModelPtr load(const std::string& path) { return ModelPtr(load_mjcf(path), &mj_deleteModel); }
-
-// Largest relative difference |a - b| / max(1, |a|, |b|) over n entries.
-double max_rel_diff(const mjtNum* a, const mjtNum* b, int n) {
-  double worst = 0.0;
-  for (int i = 0; i < n; ++i) {
-    const double scale = std::max({1.0, std::abs(a[i]), std::abs(b[i])});
-    worst = std::max(worst, std::abs(a[i] - b[i]) / scale);
-  }
-  return worst;
-}
-
-// Compares one array field of the two models to a relative 1e-12.
-#define SAME_FIELD(field, count)                                    \
-  do {                                                              \
-    INFO(#field);                                                   \
-    CHECK(max_rel_diff(ours->field, ref->field, (count)) <= 1e-12); \
-  } while (0)
+ModelPtr load(const std::string& path) { return test::load_model(path); }
 
 }  // namespace
 
@@ -56,51 +41,18 @@ TEST_CASE("project models match the reference models and trajectories", "[fideli
       ModelPtr ours = load(asset_dir() + "/" + file);
       ModelPtr ref = load(kReferenceDir + "/" + file);
 
-      // sizes
-      REQUIRE(ours->nq == ref->nq);
-      REQUIRE(ours->nv == ref->nv);
-      REQUIRE(ours->nu == ref->nu);
-      REQUIRE(ours->nbody == ref->nbody);
-      REQUIRE(ours->njnt == ref->njnt);
-      REQUIRE(ours->ngeom == ref->ngeom);
+      test::check_common_fields(ours.get(), ref.get());
       REQUIRE(ours->ntendon == ref->ntendon);
-
-      // options
-      CHECK(ours->opt.timestep == ref->opt.timestep);
-      CHECK(ours->opt.integrator == ref->opt.integrator);
-      CHECK(ours->opt.solver == ref->opt.solver);
-      CHECK(ours->opt.iterations == ref->opt.iterations);
       CHECK(ours->opt.density == ref->opt.density);
       CHECK(ours->opt.viscosity == ref->opt.viscosity);
-      SAME_FIELD(opt.gravity, 3);
 
-      // bodies: masses, inertias, frames
-      SAME_FIELD(body_mass, ours->nbody);
-      SAME_FIELD(body_inertia, 3 * ours->nbody);
-      SAME_FIELD(body_pos, 3 * ours->nbody);
-      SAME_FIELD(body_quat, 4 * ours->nbody);
-      SAME_FIELD(body_ipos, 3 * ours->nbody);
-      SAME_FIELD(body_iquat, 4 * ours->nbody);
-      for (int b = 0; b < ours->nbody; ++b) CHECK(ours->body_parentid[b] == ref->body_parentid[b]);
-
-      // joints and dofs
-      for (int j = 0; j < ours->njnt; ++j) {
-        CHECK(ours->jnt_type[j] == ref->jnt_type[j]);
-        CHECK(ours->jnt_limited[j] == ref->jnt_limited[j]);
-        CHECK(ours->jnt_bodyid[j] == ref->jnt_bodyid[j]);
-      }
-      SAME_FIELD(jnt_range, 2 * ours->njnt);
-      SAME_FIELD(jnt_pos, 3 * ours->njnt);
-      SAME_FIELD(jnt_axis, 3 * ours->njnt);
-      SAME_FIELD(jnt_stiffness, ours->njnt);
-      SAME_FIELD(jnt_margin, ours->njnt);
-      SAME_FIELD(jnt_solref, mjNREF * ours->njnt);
-      SAME_FIELD(jnt_solimp, mjNIMP * ours->njnt);
-      SAME_FIELD(qpos0, ours->nq);
-      SAME_FIELD(qpos_spring, ours->nq);
-      SAME_FIELD(dof_armature, ours->nv);
-      SAME_FIELD(dof_damping, ours->nv);
-      SAME_FIELD(dof_frictionloss, ours->nv);
+      // joints and dofs beyond the common fields
+      MICE_SAME_FIELD(jnt_range, 2 * ours->njnt);
+      MICE_SAME_FIELD(jnt_stiffness, ours->njnt);
+      MICE_SAME_FIELD(jnt_margin, ours->njnt);
+      MICE_SAME_FIELD(jnt_solref, mjNREF * ours->njnt);
+      MICE_SAME_FIELD(jnt_solimp, mjNIMP * ours->njnt);
+      MICE_SAME_FIELD(qpos_spring, ours->nq);
 
       // geoms: shape, placement, contact parameters
       for (int g = 0; g < ours->ngeom; ++g) {
@@ -114,22 +66,14 @@ TEST_CASE("project models match the reference models and trajectories", "[fideli
           CHECK(ours->geom_conaffinity[g] == ref->geom_conaffinity[g]);
         }
       }
-      SAME_FIELD(geom_size, 3 * ours->ngeom);
-      SAME_FIELD(geom_pos, 3 * ours->ngeom);
-      SAME_FIELD(geom_quat, 4 * ours->ngeom);
-      SAME_FIELD(geom_friction, 3 * ours->ngeom);
-      SAME_FIELD(geom_margin, ours->ngeom);
-      SAME_FIELD(geom_gap, ours->ngeom);
-      SAME_FIELD(geom_solref, mjNREF * ours->ngeom);
-      SAME_FIELD(geom_solimp, mjNIMP * ours->ngeom);
-
-      // actuators
-      for (int a = 0; a < ours->nu; ++a) {
-        CHECK(ours->actuator_trnid[2 * a] == ref->actuator_trnid[2 * a]);
-        CHECK(ours->actuator_ctrllimited[a] == ref->actuator_ctrllimited[a]);
-      }
-      SAME_FIELD(actuator_gear, 6 * ours->nu);
-      SAME_FIELD(actuator_ctrlrange, 2 * ours->nu);
+      MICE_SAME_FIELD(geom_size, 3 * ours->ngeom);
+      MICE_SAME_FIELD(geom_pos, 3 * ours->ngeom);
+      MICE_SAME_FIELD(geom_quat, 4 * ours->ngeom);
+      MICE_SAME_FIELD(geom_friction, 3 * ours->ngeom);
+      MICE_SAME_FIELD(geom_margin, ours->ngeom);
+      MICE_SAME_FIELD(geom_gap, ours->ngeom);
+      MICE_SAME_FIELD(geom_solref, mjNREF * ours->ngeom);
+      MICE_SAME_FIELD(geom_solimp, mjNIMP * ours->ngeom);
 
       // 200 environment steps under the same sinusoidal controls, from qpos0
       DataPtr d_ours(mj_makeData(ours.get()), &mj_deleteData);

@@ -33,7 +33,10 @@ const Sizes kSizes[] = {
 }  // namespace
 
 TEST_CASE("registry: twelve ids with the thresholds of docs/tasks.md 3", "[tasks]") {
-  REQUIRE(task_ids().size() == 12);
+  // twelve velocity ids, then the four navigation ids (docs/navigation.md 1)
+  REQUIRE(task_ids(TaskFamily::kVelocity).size() == 12);
+  REQUIRE(task_ids(TaskFamily::kNavigation).size() == 4);
+  REQUIRE(task_ids().size() == 16);
   // thresholds of docs/tasks.md section 3, v0 then v1
   const struct {
     const char* base;

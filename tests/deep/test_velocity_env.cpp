@@ -203,7 +203,7 @@ TEST_CASE("health rules: strict and closed bounds of docs/tasks.md 2", "[env]") 
 }
 
 TEST_CASE("velocity cost: strict threshold, signed vx or planar speed", "[env]") {
-  for (const std::string& id : task_ids()) {
+  for (const std::string& id : task_ids(TaskFamily::kVelocity)) {
     INFO(id);
     const TaskSpec& spec = find_task(id);
     const double thr = spec.velocity_threshold;
@@ -218,7 +218,7 @@ TEST_CASE("velocity cost: strict threshold, signed vx or planar speed", "[env]")
 }
 
 TEST_CASE("cost: states just below and just above the threshold, every task", "[env]") {
-  for (const std::string& id : task_ids()) {
+  for (const std::string& id : task_ids(TaskFamily::kVelocity)) {
     INFO(id);
     VelocityEnv env(load_task(id));
     const double thr = find_task(id).velocity_threshold;
@@ -260,7 +260,7 @@ TEST_CASE("cost: states just below and just above the threshold, every task", "[
 }
 
 TEST_CASE("reward: forward, healthy and control terms of docs/tasks.md, every task", "[env]") {
-  for (const std::string& id : task_ids()) {
+  for (const std::string& id : task_ids(TaskFamily::kVelocity)) {
     INFO(id);
     VelocityEnv env(load_task(id));
     const Weights& w = kWeights.at(env.task().spec().robot);
@@ -334,7 +334,7 @@ TEST_CASE("termination: unhealthy hand-built states, healthy bonus still paid", 
 }
 
 TEST_CASE("truncation: on step 1000 exactly, every task; both flags can be set", "[env]") {
-  for (const std::string& id : task_ids()) {
+  for (const std::string& id : task_ids(TaskFamily::kVelocity)) {
     if (id.back() != '0') continue;  // v1 shares the time limit
     INFO(id);
     VelocityEnv env(load_task(id));
@@ -379,7 +379,7 @@ TEST_CASE("observation: layout of docs/tasks.md 2 after reset and after steps, e
           "[env]") {
   const int sizes[] = {11, 17, 17, 27, 8, 376};
   int t = 0;
-  for (const std::string& id : task_ids()) {
+  for (const std::string& id : task_ids(TaskFamily::kVelocity)) {
     if (id.back() != '1') continue;
     INFO(id);
     VelocityEnv env(load_task(id));
@@ -461,7 +461,7 @@ TEST_CASE("Ant and Humanoid read positions lagged by the last RK4 stage", "[env]
 }
 
 TEST_CASE("reset: noise laws and scales of docs/tasks.md, every task", "[env]") {
-  for (const std::string& id : task_ids()) {
+  for (const std::string& id : task_ids(TaskFamily::kVelocity)) {
     if (id.back() != '0') continue;
     INFO(id);
     VelocityEnv env(load_task(id));

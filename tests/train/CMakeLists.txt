@@ -2,12 +2,20 @@ mice_add_test_suite(test_train unit
   SOURCES test_cpo_dual.cpp test_ppo.cpp test_buffer.cpp test_curves.cpp test_mice.cpp
   LIBS mice_train)
 
-# A smoke run of each algorithm on each velocity task (v1), two tiny epochs each.
+# A smoke run of each algorithm on each velocity task (v1) and each navigation task,
+# two tiny epochs each.
 foreach(algo cpo pidlag mice-cpo mice-pidlag)
   foreach(task Hopper Walker2d HalfCheetah Ant Swimmer Humanoid)
     add_test(NAME test_train:smoke:${algo}:${task}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh $<TARGET_FILE:mice> ${algo}
                      Safety${task}Velocity-v1)
+    set_tests_properties(test_train:smoke:${algo}:${task} PROPERTIES LABELS integration)
+  endforeach()
+  # the navigation tasks (docs/navigation.md), the same two tiny epochs
+  foreach(task PointGoal1 CarGoal1 PointCircle1 CarCircle1)
+    add_test(NAME test_train:smoke:${algo}:${task}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh $<TARGET_FILE:mice> ${algo}
+                     Safety${task}-v0)
     set_tests_properties(test_train:smoke:${algo}:${task} PROPERTIES LABELS integration)
   endforeach()
 endforeach()
