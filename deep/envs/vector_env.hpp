@@ -8,8 +8,6 @@
 #include <vector>
 
 #include "deep/envs/env.hpp"
-#include "deep/envs/nav_env.hpp"
-#include "deep/envs/velocity_env.hpp"
 #include "lib/thread_pool.hpp"
 #include "lib/types.hpp"
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "deep/envs/vector_env.hpp"
+#include "deep/envs/velocity_env.hpp"
 #include "lib/error.hpp"
 #include "lib/rng.hpp"
 
