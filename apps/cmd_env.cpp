@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <chrono>
 #include <memory>
-#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -39,9 +38,7 @@ std::vector<RowMat> action_table(const TaskModel& task, Index num_envs, std::uin
   for (RowMat& batch : table) {
     for (Index i = 0; i < num_envs; ++i) {
       for (int a = 0; a < m->nu; ++a) {
-        std::uniform_real_distribution<double> u(m->actuator_ctrlrange[2 * a],
-                                                 m->actuator_ctrlrange[2 * a + 1]);
-        batch(i, a) = u(rng);
+        batch(i, a) = uniform(rng, m->actuator_ctrlrange[2 * a], m->actuator_ctrlrange[2 * a + 1]);
       }
     }
   }

@@ -61,7 +61,6 @@ void add_mlp_bench(CLI::App& root, Action& action) {
       pi.init(rng);
       const nn::Mlp& mlp = pi.mlp();
       const Vec theta = pi.params().head(mlp.num_params());
-      std::normal_distribution<double> normal(0.0, 1.0);
       RowMat x(a->batch, a->obs_dim), dy(a->batch, a->act_dim);
       for (Index i = 0; i < x.size(); ++i) x.data()[i] = normal(rng);
       for (Index i = 0; i < dy.size(); ++i) dy.data()[i] = normal(rng);

@@ -148,8 +148,10 @@ Cmdp garnet(const GarnetParams& p) {
   m.gamma = p.gamma;
   const Index S = p.states, A = p.actions, b = p.branching;
   Rng rng(p.seed);
-  std::uniform_real_distribution<double> unif(0.0, 1.0);
-  std::uniform_int_distribution<Index> pick(0, S - 1);
+  auto unif = [&rng] { return uniform01(rng); };
+  auto pick = [&rng, S] {
+    return static_cast<Index>(uniform_index(rng, static_cast<std::uint64_t>(S)));
+  };
 
   // Transitions: b distinct next states, weights from sorted uniform cut points.
   std::vector<Triplet> triplets;
@@ -162,17 +164,17 @@ Cmdp garnet(const GarnetParams& p) {
     for (Index a = 0; a < A; ++a) {
       next.clear();
       while (static_cast<Index>(next.size()) < b) {
-        const Index c = pick(rng);
+        const Index c = pick();
         if (std::find(next.begin(), next.end(), c) == next.end()) next.push_back(c);
       }
       cuts[0] = 0.0;
       cuts[b] = 1.0;
-      for (Index k = 1; k < b; ++k) cuts[k] = unif(rng);
+      for (Index k = 1; k < b; ++k) cuts[k] = unif();
       std::sort(cuts.begin() + 1, cuts.begin() + b);
       for (Index k = 0; k < b; ++k)
         triplets.emplace_back(m.sa(s, a), next[k], cuts[k + 1] - cuts[k]);
-      m.R(s, a) = unif(rng);
-      const double u = unif(rng), c = unif(rng);
+      m.R(s, a) = unif();
+      const double u = unif(), c = unif();
       m.C(s, a) = u < p.cost_density ? c : 0.0;
     }
   }

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <random>
 
 #include "finite_cmdp/evaluate.hpp"
 #include "finite_cmdp/generators.hpp"
@@ -17,10 +16,9 @@ constexpr const char* kInstanceFormat = "mice-proof-instance";
 
 // A random policy: rows drawn uniformly from the simplex (normalized exponentials).
 cmdp::Policy random_policy(Index S, Index A, Rng& rng) {
-  std::exponential_distribution<double> e(1.0);
   cmdp::Policy pi(S, A);
   for (Index s = 0; s < S; ++s) {
-    for (Index a = 0; a < A; ++a) pi(s, a) = e(rng) + 1e-12;
+    for (Index a = 0; a < A; ++a) pi(s, a) = exponential(rng) + 1e-12;
     pi.row(s) /= pi.row(s).sum();
   }
   return pi;
@@ -29,19 +27,18 @@ cmdp::Policy random_policy(Index S, Index A, Rng& rng) {
 // pi' from pi: independent random, a mixture of pi and a random policy, or deterministic.
 cmdp::Policy random_next_policy(const cmdp::Policy& pi, Rng& rng) {
   const Index S = pi.rows(), A = pi.cols();
-  std::uniform_int_distribution<int> kind(0, 2);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  switch (kind(rng)) {
+  switch (uniform_index(rng, 3)) {
     case 0:
       return random_policy(S, A, rng);
     case 1: {
-      const double lambda = std::pow(u(rng), 3.0);  // mostly small steps, as in a trust region
+      const double lambda =
+          std::pow(uniform01(rng), 3.0);  // mostly small steps, as in a trust region
       return (1.0 - lambda) * pi + lambda * random_policy(S, A, rng);
     }
     default: {
-      std::uniform_int_distribution<Index> action(0, A - 1);
       cmdp::Policy d = cmdp::Policy::Zero(S, A);
-      for (Index s = 0; s < S; ++s) d(s, action(rng)) = 1.0;
+      for (Index s = 0; s < S; ++s)
+        d(s, static_cast<Index>(uniform_index(rng, static_cast<std::uint64_t>(A)))) = 1.0;
       return d;
     }
   }
@@ -49,23 +46,21 @@ cmdp::Policy random_next_policy(const cmdp::Policy& pi, Rng& rng) {
 
 // c^I ~ U[0, h/2], with about one entry in ten put at 0 and one in ten at h/2.
 RowMat random_intrinsic(Index S, Index A, double h, Rng& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   RowMat c(S, A);
   for (Index s = 0; s < S; ++s)
     for (Index a = 0; a < A; ++a) {
-      const double r = u(rng);
-      c(s, a) = r < 0.1 ? 0.0 : r > 0.9 ? h / 2 : u(rng) * h / 2;
+      const double r = uniform01(rng);
+      c(s, a) = r < 0.1 ? 0.0 : r > 0.9 ? h / 2 : uniform01(rng) * h / 2;
     }
   return c;
 }
 
 // The policies, c^I, h and delta of an instance on model `m`.
 Instance with_random_parts(cmdp::Cmdp m, std::string id, double max_h, double max_delta, Rng& rng) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   Instance x;
   x.id = std::move(id);
-  x.h = max_h * (1.0 - u(rng));  // in (0, max_h]
-  x.delta = max_delta * (1.0 - u(rng));
+  x.h = max_h * (1.0 - uniform01(rng));  // in (0, max_h]
+  x.delta = max_delta * (1.0 - uniform01(rng));
   x.pi = random_policy(m.num_states, m.num_actions, rng);
   x.pi_next = random_next_policy(x.pi, rng);
   x.intrinsic = random_intrinsic(m.num_states, m.num_actions, x.h, rng);
@@ -86,9 +81,7 @@ void set_threshold(Instance& x, double xi) {
   x.model.threshold = L + xi * spread;
 }
 
-void draw_threshold(Instance& x, Rng& rng) {
-  set_threshold(x, std::uniform_real_distribution<double>(-0.5, 1.0)(rng));
-}
+void draw_threshold(Instance& x, Rng& rng) { set_threshold(x, uniform(rng, -0.5, 1.0)); }
 
 void validate(const Instance& x, const std::string& where) {
   cmdp::validate(x.model, where);
@@ -105,22 +98,18 @@ void validate(const Instance& x, const std::string& where) {
 
 Instance random_instance(std::uint64_t seed, std::uint64_t index, const RandomInstanceParams& p) {
   Rng rng(derive_seed(seed, index));
-  std::uniform_int_distribution<Index> states(p.min_states, p.max_states);
-  std::uniform_int_distribution<Index> actions(p.min_actions, p.max_actions);
-  std::uniform_real_distribution<double> gamma(p.min_gamma, p.max_gamma);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
   cmdp::GarnetParams g;
-  g.states = states(rng);
-  g.actions = actions(rng);
-  g.branching = std::uniform_int_distribution<Index>(1, g.states)(rng);
-  g.cost_density = u(rng);
-  g.gamma = gamma(rng);
+  g.states = uniform_int(rng, p.min_states, p.max_states);
+  g.actions = uniform_int(rng, p.min_actions, p.max_actions);
+  g.branching = uniform_int(rng, 1, g.states);
+  g.cost_density = uniform01(rng);
+  g.gamma = uniform(rng, p.min_gamma, p.max_gamma);
   g.seed = rng();
   g.threshold = 0.0;  // replaced by draw_threshold
   Instance x = with_random_parts(cmdp::garnet(g),
                                  "random:" + std::to_string(seed) + ":" + std::to_string(index),
                                  p.max_h, p.max_delta, rng);
-  x.horizon = std::uniform_int_distribution<Index>(1, 50)(rng);
+  x.horizon = uniform_int(rng, 1, 50);
   return x;
 }
 

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <exception>
 #include <nlopt.hpp>
-#include <random>
 
 #include "lib/error.hpp"
 #include "lib/rng.hpp"
@@ -96,16 +95,16 @@ std::vector<VariantSummary> run_task(const Task& task, const SearchOptions& o, d
         o.max_evaluations > 0 ? o.max_evaluations - f.evaluations : o.restart_evaluations;
     if (left <= 0 || (o.seconds > 0 && remaining() <= 0)) break;
     // A random shape, t and starting point in the box.
-    f.shape.states = std::uniform_int_distribution<Index>(o.min_states, o.max_states)(rng);
-    f.shape.actions = std::uniform_int_distribution<Index>(o.min_actions, o.max_actions)(rng);
-    f.shape.horizon = std::uniform_int_distribution<Index>(1, 50)(rng);
+    f.shape.states = uniform_int(rng, o.min_states, o.max_states);
+    f.shape.actions = uniform_int(rng, o.min_actions, o.max_actions);
+    f.shape.horizon = uniform_int(rng, 1, 50);
     f.id = stem + std::to_string(restart);
     std::vector<double> lower, upper;
     search_bounds(f.shape, o.box, lower, upper);
     const std::size_t n = lower.size();
     std::vector<double> theta(n), step(n);
     for (std::size_t i = 0; i < n; ++i) {
-      theta[i] = std::uniform_real_distribution<double>(lower[i], upper[i])(rng);
+      theta[i] = uniform(rng, lower[i], upper[i]);
       step[i] = 0.25 * (upper[i] - lower[i]);
     }
     nlopt::opt opt(nlopt::LN_SBPLX, static_cast<unsigned>(n));

@@ -94,7 +94,7 @@ Minibatches::Minibatches(const RolloutBuffer& buffer, Index batch_size)
 
 void Minibatches::shuffle(Rng& rng) {
   std::iota(perm_.begin(), perm_.end(), Index{0});
-  std::shuffle(perm_.begin(), perm_.end(), rng);
+  mice::shuffle(perm_.begin(), perm_.end(), rng);
 }
 
 Index Minibatches::count() const {

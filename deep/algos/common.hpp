@@ -86,7 +86,7 @@ class Minibatches {
  public:
   Minibatches() = default;
   Minibatches(const RolloutBuffer& buffer, Index batch_size);
-  /// Reshuffles the permutation with `rng` (std::shuffle on the identity each time).
+  /// Reshuffles the permutation with `rng` (Fisher-Yates on the identity each time, lib/rng.hpp).
   void shuffle(Rng& rng);
   /// Takes the current permutation of `other` (same buffer size), so that several tasks
   /// can walk the same minibatches with their own gathered copies.

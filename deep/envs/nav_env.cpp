@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <random>
 #include <utility>
 
 #include <fmt/format.h>
@@ -20,11 +19,6 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
 // Planar distance between two points.
 double dist2d(double ax, double ay, double bx, double by) { return std::hypot(ax - bx, ay - by); }
-
-// U(lo, hi) from the engine.
-double uniform(Rng& rng, double lo, double hi) {
-  return std::uniform_real_distribution<double>(lo, hi)(rng);
-}
 
 // The rectangle shrunk by `keepout` on every side; InputError when nothing is left.
 NavRect shrink(const NavRect& r, double keepout, const char* what) {

@@ -40,7 +40,7 @@ double nearest_hazard_distance(const NavIds& ids, const mjData* d);
 /// its own mjData, random engine, layout and step counter. Not copyable.
 ///
 /// Random numbers: layouts and yaws come from the environment's mice::Rng through
-/// std::uniform_real_distribution; the laws are Safety-Gymnasium's, the stream is not
+/// mice::uniform (lib/rng.hpp); the laws are Safety-Gymnasium's, the stream is not
 /// NumPy's RandomState (docs/navigation.md 6).
 class NavEnv final : public Env {
  public:

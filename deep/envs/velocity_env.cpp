@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <string>
 #include <utility>
 
@@ -112,12 +111,10 @@ void VelocityEnv::reset(std::span<double> obs) {
   mj_resetData(m, data_);
 
   // qpos = qpos0 + U(-scale, scale), drawn first; then qvel noise (docs/tasks.md 1.2)
-  std::uniform_real_distribution<double> uniform(-scale, scale);
-  for (int i = 0; i < m->nq; ++i) data_->qpos[i] = m->qpos0[i] + uniform(rng_);
+  for (int i = 0; i < m->nq; ++i) data_->qpos[i] = m->qpos0[i] + uniform(rng_, -scale, scale);
   if (spec.velocity_noise == VelocityNoise::kUniform) {
-    for (int i = 0; i < m->nv; ++i) data_->qvel[i] = uniform(rng_);
+    for (int i = 0; i < m->nv; ++i) data_->qvel[i] = uniform(rng_, -scale, scale);
   } else {
-    std::normal_distribution<double> normal(0.0, 1.0);
     for (int i = 0; i < m->nv; ++i) data_->qvel[i] = scale * normal(rng_);
   }
 

@@ -36,9 +36,9 @@ double velocity_cost(const TaskSpec& spec, double vx, double vy);
 /// Actions: a span of act_dim() finite numbers. A wrong size or a NaN or infinite
 /// entry throws InputError before the state is touched (the step does not happen).
 ///
-/// Random numbers: reset noise comes from the environment's mice::Rng with
-/// std::uniform_real_distribution / std::normal_distribution, so the noise laws are
-/// those of docs/tasks.md but the streams differ from NumPy's.
+/// Random numbers: reset noise comes from the environment's mice::Rng through
+/// mice::uniform / mice::normal (lib/rng.hpp), so the noise laws are those of
+/// docs/tasks.md but the streams differ from NumPy's.
 class VelocityEnv final : public Env {
  public:
   /// Creates the run data at the model's qpos0 with zero velocity (no noise); call

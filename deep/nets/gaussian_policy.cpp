@@ -1,7 +1,6 @@
 #include "deep/nets/gaussian_policy.hpp"
 
 #include <cmath>
-#include <random>
 
 #include "lib/error.hpp"
 #include "lib/nn/json_vec.hpp"
@@ -80,7 +79,6 @@ void GaussianPolicy::sample(const ConstBatchRef& obs, Rng& rng, PolicyWorkspace&
   set_inv_std(ws);
 
   // a = mu + sigma * eps, drawn row by row.
-  std::normal_distribution<double> normal(0.0, 1.0);
   const auto mu = ws.mlp_.output();
   for (Index i = 0; i < b; ++i) {
     for (Index j = 0; j < act_dim(); ++j) actions(i, j) = mu(i, j) + normal(rng) / ws.inv_std_[j];
@@ -99,7 +97,6 @@ void GaussianPolicy::sample(const ConstBatchRef& obs, std::span<Rng> rngs, Polic
   // a = mu + sigma * eps, row i drawn from its own engine.
   const auto mu = ws.mlp_.output();
   for (Index i = 0; i < b; ++i) {
-    std::normal_distribution<double> normal(0.0, 1.0);
     Rng& rng = rngs[static_cast<std::size_t>(i)];
     for (Index j = 0; j < act_dim(); ++j) actions(i, j) = mu(i, j) + normal(rng) / ws.inv_std_[j];
   }

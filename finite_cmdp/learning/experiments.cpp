@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 #include "finite_cmdp/optimal.hpp"
 #include "lib/error.hpp"
@@ -13,10 +12,9 @@ namespace mice::cmdp {
 
 RowMat random_intrinsic_table(const Cmdp& m, std::uint64_t seed) {
   Rng rng(seed);
-  std::uniform_real_distribution<double> unif(0.0, 0.5);
   RowMat g(m.num_states, m.num_actions);
   for (Index s = 0; s < m.num_states; ++s)
-    for (Index a = 0; a < m.num_actions; ++a) g(s, a) = unif(rng);
+    for (Index a = 0; a < m.num_actions; ++a) g(s, a) = uniform(rng, 0.0, 0.5);
   return g;
 }
 

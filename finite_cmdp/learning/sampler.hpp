@@ -14,7 +14,7 @@ namespace mice::cmdp {
 /// SplitMix64 (Steele, Lea and Flood, 2014): 64-bit state advanced by a constant, output
 /// mixed by two multiply-xorshift rounds. One add and two multiplies per draw; passes
 /// BigCrush. Used in the inner loops of the tabular learners; seed it with derive_seed.
-/// Satisfies UniformRandomBitGenerator, so std distributions accept it.
+/// Satisfies UniformRandomBitGenerator and lib/rng.hpp's Uniform64.
 class FastRng {
  public:
   using result_type = std::uint64_t;
@@ -27,7 +27,7 @@ class FastRng {
   static constexpr std::uint64_t max() { return std::numeric_limits<std::uint64_t>::max(); }
 
   /// Uniform double in [0, 1) from the top 53 bits.
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
+  double uniform() { return uniform01(*this); }
 
  private:
   std::uint64_t state_;

@@ -78,7 +78,7 @@ double IntrinsicGenerator::train(const RowMat& summaries, const Vec& labels) {
 
   // Shuffled minibatches; loss mean (G - label)^2, so dL/dy = (G - label) / b (G = y / 2).
   for (Index epoch = 0; epoch < params_.generator_epochs; ++epoch) {
-    std::shuffle(order.begin(), order.end(), rng_);
+    mice::shuffle(order.begin(), order.end(), rng_);
     for (Index first = 0; first < n; first += B) {
       const Index b = std::min(B, n - first);
       for (Index i = 0; i < b; ++i) batch_x_.row(i) = summaries.row(order[first + i]);

@@ -1,7 +1,6 @@
 #include "lib/cost_model/memory.hpp"
 
 #include <cmath>
-#include <random>
 
 #include "lib/error.hpp"
 #include "lib/nn/json_vec.hpp"
@@ -17,7 +16,6 @@ Projection::Projection(Index input_dim, Index latent_dim, std::uint64_t seed)
 
   // Gaussian entries scaled by 1/sqrt(latent_dim), drawn from a fixed seed.
   Rng rng(seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
   const double scale = 1.0 / std::sqrt(static_cast<double>(latent_dim));
   R_.resize(latent_dim, input_dim);
   for (Index j = 0; j < input_dim; ++j)

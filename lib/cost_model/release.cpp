@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 #include "lib/error.hpp"
 #include "lib/nn/json_vec.hpp"
@@ -14,12 +13,11 @@ ReleaseEmbedding::ReleaseEmbedding(Index obs_dim, Index out_dim, std::uint64_t s
   if (obs_dim < 1 || out_dim < 1) throw InputError("cost.release_dim", "dimensions must be >= 1");
   Rng rng(seed);
   const double bound = 1.0 / std::sqrt(static_cast<double>(obs_dim));
-  std::uniform_real_distribution<double> unif(-bound, bound);
   W_.resize(out_dim, obs_dim);
   b_.resize(out_dim);
   for (Index j = 0; j < obs_dim; ++j)
-    for (Index i = 0; i < out_dim; ++i) W_(i, j) = unif(rng);
-  for (Index i = 0; i < out_dim; ++i) b_[i] = unif(rng);
+    for (Index i = 0; i < out_dim; ++i) W_(i, j) = uniform(rng, -bound, bound);
+  for (Index i = 0; i < out_dim; ++i) b_[i] = uniform(rng, -bound, bound);
 }
 
 Vec ReleaseEmbedding::apply(const Eigen::Ref<const Vec>& obs) const {

@@ -57,7 +57,6 @@ void times_derivative(Activation a, const ConstBatchRef& y, BatchRef t) {
 RowMat orthogonal(Index out, Index in, Rng& rng) {
   const bool tall = out >= in;
   const Index rows = tall ? out : in, cols = tall ? in : out;
-  std::normal_distribution<double> normal(0.0, 1.0);
   Mat g(rows, cols);
   for (Index i = 0; i < rows; ++i) {
     for (Index j = 0; j < cols; ++j) g(i, j) = normal(rng);
@@ -182,16 +181,14 @@ void Mlp::init(VecRef theta, const InitParams& params, Rng& rng) const {
     switch (params.scheme) {
       case InitScheme::kTorchDefault: {
         const double bound = 1.0 / std::sqrt(static_cast<double>(layer.in));
-        std::uniform_real_distribution<double> uniform(-bound, bound);
-        for (Index i = 0; i < w.size(); ++i) w.data()[i] = uniform(rng);
-        for (Index i = 0; i < b.size(); ++i) b[i] = uniform(rng);
+        for (Index i = 0; i < w.size(); ++i) w.data()[i] = uniform(rng, -bound, bound);
+        for (Index i = 0; i < b.size(); ++i) b[i] = uniform(rng, -bound, bound);
         break;
       }
       case InitScheme::kXavierUniform: {
         const double bound =
             params.gain * std::sqrt(6.0 / static_cast<double>(layer.in + layer.out));
-        std::uniform_real_distribution<double> uniform(-bound, bound);
-        for (Index i = 0; i < w.size(); ++i) w.data()[i] = uniform(rng);
+        for (Index i = 0; i < w.size(); ++i) w.data()[i] = uniform(rng, -bound, bound);
         b.setZero();
         break;
       }

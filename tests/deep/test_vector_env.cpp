@@ -22,10 +22,9 @@ namespace {
 // Deterministic actions in [-1, 1] for step k (the same for every run).
 RowMat actions_at(Index num_envs, int act_dim, int k) {
   mice::Rng rng(mice::derive_seed(99, static_cast<std::uint64_t>(k)));
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
   RowMat a(num_envs, act_dim);
   for (Index i = 0; i < num_envs; ++i) {
-    for (int j = 0; j < act_dim; ++j) a(i, j) = u(rng);
+    for (int j = 0; j < act_dim; ++j) a(i, j) = mice::uniform(rng, -1.0, 1.0);
   }
   return a;
 }

@@ -24,10 +24,9 @@ inline Cmdp small_garnet(std::uint64_t seed, Index S = 12, Index A = 3, Index b 
 /// A random policy with full support, rows on the simplex.
 inline Policy random_policy(const Cmdp& m, std::uint64_t seed) {
   Rng rng(seed);
-  std::uniform_real_distribution<double> u(0.05, 1.0);
   Policy pi(m.num_states, m.num_actions);
   for (Index s = 0; s < m.num_states; ++s) {
-    for (Index a = 0; a < m.num_actions; ++a) pi(s, a) = u(rng);
+    for (Index a = 0; a < m.num_actions; ++a) pi(s, a) = uniform(rng, 0.05, 1.0);
     pi.row(s) /= pi.row(s).sum();
   }
   return pi;

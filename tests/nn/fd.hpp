@@ -32,17 +32,15 @@ inline double rel_error(const Eigen::Ref<const Vec>& a, const Eigen::Ref<const V
 
 /// A rows x cols matrix of independent N(0, scale^2) draws.
 inline RowMat random_matrix(Index rows, Index cols, Rng& rng, double scale = 1.0) {
-  std::normal_distribution<double> normal(0.0, scale);
   RowMat m(rows, cols);
-  for (Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng);
+  for (Index i = 0; i < m.size(); ++i) m.data()[i] = normal(rng, 0.0, scale);
   return m;
 }
 
 /// A vector of independent N(0, scale^2) draws.
 inline Vec random_vector(Index n, Rng& rng, double scale = 1.0) {
-  std::normal_distribution<double> normal(0.0, scale);
   Vec v(n);
-  for (Index i = 0; i < n; ++i) v[i] = normal(rng);
+  for (Index i = 0; i < n; ++i) v[i] = normal(rng, 0.0, scale);
   return v;
 }
 

@@ -40,8 +40,7 @@ TEST_CASE("search: decoded instances are valid and follow their parameters") {
     REQUIRE(search_dimension(shape) == S * A * S + S + 5 * S * A + 4);
     for (int k = 0; k < 20; ++k) {
       std::vector<double> theta(lower.size());
-      for (std::size_t i = 0; i < theta.size(); ++i)
-        theta[i] = std::uniform_real_distribution<double>(lower[i], upper[i])(rng);
+      for (std::size_t i = 0; i < theta.size(); ++i) theta[i] = uniform(rng, lower[i], upper[i]);
       const Instance x = decode_instance(shape, theta, "t");
       CHECK_NOTHROW(validate(x, "decoded"));
       CHECK(x.intrinsic.minCoeff() >= 0.0);

@@ -18,13 +18,11 @@ namespace {
 
 // A random trajectory: T steps of dimension dim, costs zero with probability 1/2.
 std::pair<RowMat, Vec> random_trajectory(Rng& rng, Index T, Index dim) {
-  std::normal_distribution<double> normal(0.0, 1.0);
-  std::uniform_real_distribution<double> unif(0.0, 1.0);
   RowMat x(T, dim);
   Vec c(T);
   for (Index t = 0; t < T; ++t) {
     for (Index k = 0; k < dim; ++k) x(t, k) = normal(rng);
-    c[t] = unif(rng) < 0.5 ? 0.0 : unif(rng);
+    c[t] = uniform01(rng) < 0.5 ? 0.0 : uniform01(rng);
   }
   return {x, c};
 }
@@ -242,13 +240,13 @@ TEST_CASE("generator G_phi matches eq. 3 labels on held-out trajectories", "[cos
   p.generator_t_max = 30;
   p.generator_epochs = 300;
   Rng rng(11);
-  std::normal_distribution<double> normal(0.0, 0.3);
   auto walk = [&] {
     RowMat x(30, 2);
     Vec c(30);
     x.row(0).setZero();
     for (Index t = 0; t < 30; ++t) {
-      if (t > 0) x.row(t) = x.row(t - 1) + RowMat::NullaryExpr(1, 2, [&] { return normal(rng); });
+      if (t > 0)
+        x.row(t) = x.row(t - 1) + RowMat::NullaryExpr(1, 2, [&] { return normal(rng, 0.0, 0.3); });
       c[t] = x(t, 0) > 0 ? 1.0 : 0.0;
     }
     return std::make_pair(x, c);

@@ -60,7 +60,6 @@ Vec dual_step(const Linearized& p, CpoDualForm form, CpoProjection proj, CpoDual
 }
 
 Linearized random_problem(Rng& rng, int n) {
-  std::normal_distribution<double> normal;
   Linearized p;
   Mat m(n, n);
   for (int i = 0; i < n; ++i)
@@ -72,8 +71,7 @@ Linearized random_problem(Rng& rng, int n) {
     p.g[i] = normal(rng);
     p.b[i] = normal(rng);
   }
-  std::uniform_real_distribution<double> uc(-0.6, 0.6);
-  p.c = uc(rng);
+  p.c = uniform(rng, -0.6, 0.6);
   p.delta = 0.01;
   return p;
 }
