@@ -11,7 +11,11 @@ function(mice_add_test_suite name label)
   add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:mice_catch_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE MICE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES LABELS "${label}")
+  # -w NoTests: a ctest entry whose name filter matches no test case fails instead of
+  # passing with nothing run (a ';' or an unbalanced '[' in a test name splits or breaks
+  # the discovered name).
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" EXTRA_ARGS -w NoTests
+                       PROPERTIES LABELS "${label}")
 endfunction()
 
 foreach(dir lib finite_cmdp cli nn deep tabular proofs plot train)

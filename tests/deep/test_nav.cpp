@@ -86,7 +86,7 @@ TEST_CASE("nav registry: four ids, sizes of docs/navigation.md 4.6 and 5.5", "[n
   CHECK(find_task("SafetyCarGoal1-v0").nav.lidar_max_dist == 3.0);
 }
 
-TEST_CASE("nav bad input: unknown level, version or task; unplaceable layouts", "[nav]") {
+TEST_CASE("nav bad input: unknown level, version or task, and unplaceable layouts", "[nav]") {
   CHECK_THROWS_WITH(find_task("SafetyPointGoal2-v0"),
                     Contains("unknown level 2 of SafetyPointGoal") && Contains("known levels: 1"));
   CHECK_THROWS_WITH(find_task("SafetyCarCircle0-v0"),
@@ -331,11 +331,11 @@ TEST_CASE("nav determinism: same seed same layout, any thread count same run", "
     v1.reset(9);
     v3.reset(9);
     mice::Rng rng(5);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
     int ends = 0;
     for (int k = 0; k < 520; ++k) {
       RowMat act(3, 2);
-      for (Index i = 0; i < 3; ++i) act(i, 0) = u(rng), act(i, 1) = u(rng);
+      for (Index i = 0; i < 3; ++i)
+        act(i, 0) = mice::uniform(rng, -1.0, 1.0), act(i, 1) = mice::uniform(rng, -1.0, 1.0);
       v1.step(act);
       v3.step(act);
       REQUIRE(v1.observations() == v3.observations());

@@ -333,7 +333,7 @@ TEST_CASE("termination: unhealthy hand-built states, healthy bonus still paid", 
   }
 }
 
-TEST_CASE("truncation: on step 1000 exactly, every task; both flags can be set", "[env]") {
+TEST_CASE("truncation: on step 1000 exactly, every task, and both flags can be set", "[env]") {
   for (const std::string& id : task_ids(TaskFamily::kVelocity)) {
     if (id.back() != '0') continue;  // v1 shares the time limit
     INFO(id);

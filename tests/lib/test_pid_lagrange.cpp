@@ -49,7 +49,7 @@ TEST_CASE("pid lagrange: the derivative compares with the cost EMA d_delay updat
   CHECK(pid.lambda() == 1.0);
 }
 
-TEST_CASE("pid lagrange: diff_norm clips I and lambda to [0, 1]; state round-trips") {
+TEST_CASE("pid lagrange: diff_norm clips I and lambda to [0, 1], and the state round-trips") {
   PidLagrangeParams p;
   p.diff_norm = true;
   p.ki = 1.0;

@@ -39,7 +39,8 @@ TEST_CASE("thread pool: every index once, same chunks for any thread count", "[t
   CHECK_THROWS_AS(ThreadPool(0), mice::InputError);
 }
 
-TEST_CASE("thread pool: chunk w of n is [n*w/T, n*(w+1)/T) on thread w", "[thread_pool]") {
+TEST_CASE("thread pool: chunk w of n runs from n*w/T up to n*(w+1)/T on thread w",
+          "[thread_pool]") {
   for (int threads : {1, 2, 3}) {
     ThreadPool pool(threads);
     const Index n = 10;

@@ -223,7 +223,7 @@ TEST_CASE("lemma2: sampled successors break the printed t_n, not the proof form"
   CHECK_FALSE(find_check("lemma2").variants[0].expected_to_hold);
 }
 
-TEST_CASE("theorem3: one state converges to Q*_C; the control to Q*_EI; every tenth id runs") {
+TEST_CASE("theorem3: one state converges to Q*_C, the control to Q*_EI, every tenth id runs") {
   const auto o = run("theorem3", OneState{}.x);
   REQUIRE(o.size() == 3);
   CHECK(o[2].holds);  // one successor: eq. 66 read literally is the Bellman operator
