@@ -1,7 +1,9 @@
 #include "deep/algos/mice.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include "lib/error.hpp"
 #include "lib/nn/json_vec.hpp"
@@ -54,10 +56,13 @@ void validate(const MiceParams& p) {
 }
 
 MiceCost::MiceCost(const MiceParams& p, Index num_envs, Index steps_per_env, Index obs_dim,
-                   Index act_dim, Index max_episode_steps, std::uint64_t seed)
+                   Index act_dim, Index max_episode_steps, std::uint64_t seed, Comm& comm,
+                   Index first_env)
     : params_((validate(p), p)),
       obs_dim_(obs_dim),
       act_dim_(act_dim),
+      comm_(&comm),
+      first_env_(first_env),
       projection_(obs_dim + act_dim, p.model.latent_dim,
                   derive_seed(derive_seed(seed, kProjectionStream), p.model.embed_seed)),
       memory_(p.model),
@@ -82,6 +87,69 @@ MiceCost::MiceCost(const MiceParams& p, Index num_envs, Index steps_per_env, Ind
   const Index bins = (std::max<Index>(max_episode_steps, 1) + kStepBin - 1) / kStepBin;
   by_step_.setZero(bins);
   bin_count_.setZero(bins);
+}
+
+void MiceCost::gather(const std::vector<double>& mine) {
+  // Counts per rank, then every rank's values at its offset of one summed array.
+  const int ranks = comm_->size(), rank = comm_->rank();
+  gathered_.assign(static_cast<std::size_t>(ranks), 0.0);
+  gathered_[static_cast<std::size_t>(rank)] = static_cast<double>(mine.size());
+  comm_->allreduce_sum(gathered_.data(), ranks);
+  std::size_t offset = 0, total = 0;
+  for (int r = 0; r < ranks; ++r) {
+    const auto n = static_cast<std::size_t>(gathered_[static_cast<std::size_t>(r)]);
+    if (r < rank) offset += n;
+    total += n;
+  }
+  gathered_.assign(total, 0.0);
+  std::copy(mine.begin(), mine.end(), gathered_.begin() + static_cast<std::ptrdiff_t>(offset));
+  comm_->allreduce_sum(gathered_.data(), static_cast<Index>(total));
+}
+
+void MiceCost::store_unsafe_paths(const RolloutBuffer& buffer, const std::vector<PathSpan>& paths,
+                                  double cost_limit) {
+  // One process: the paths in their own order (by last step, then by environment).
+  if (comm_->size() == 1) {
+    for (const PathSpan& path : paths) {
+      const Index len = path.end - path.begin;
+      if (!memory_.is_unsafe(buffer.costs().segment(path.begin, len).sum(), cost_limit)) continue;
+      embed_path(buffer, path);
+      memory_.insert(x_.topRows(len), buffer.costs().segment(path.begin, len));
+      stored_ += 1.0;
+    }
+    return;
+  }
+  // Several ranks: each sends its unsafe paths as records [last step, global env, length,
+  // embedded steps, costs]; every rank inserts all of them in the one-process order.
+  const Index dim = projection_.output_dim();
+  send_.clear();
+  for (const PathSpan& path : paths) {
+    const Index len = path.end - path.begin;
+    if (!memory_.is_unsafe(buffer.costs().segment(path.begin, len).sum(), cost_limit)) continue;
+    embed_path(buffer, path);
+    send_.push_back(static_cast<double>(path.end - 1 - buffer.row(path.env, 0)));
+    send_.push_back(static_cast<double>(first_env_ + path.env));
+    send_.push_back(static_cast<double>(len));
+    for (Index t = 0; t < len; ++t)
+      for (Index k = 0; k < dim; ++k) send_.push_back(x_(t, k));
+    for (Index t = 0; t < len; ++t) send_.push_back(buffer.costs()[path.begin + t]);
+  }
+  gather(send_);
+  std::vector<std::tuple<double, double, std::size_t>> order;  // (last step, env, offset)
+  for (std::size_t i = 0; i < gathered_.size();) {
+    order.emplace_back(gathered_[i], gathered_[i + 1], i);
+    i += 3 + static_cast<std::size_t>(gathered_[i + 2]) * static_cast<std::size_t>(dim + 1);
+  }
+  std::sort(order.begin(), order.end());
+  for (const auto& [step, env, at] : order) {
+    const auto len = static_cast<Index>(gathered_[at + 2]);
+    const double* x = gathered_.data() + at + 3;
+    for (Index t = 0; t < len; ++t)
+      for (Index k = 0; k < dim; ++k) x_(t, k) = x[t * dim + k];
+    const Eigen::Map<const Vec> costs(x + len * dim, len);
+    memory_.insert(x_.topRows(len), costs);
+    stored_ += 1.0;
+  }
 }
 
 void MiceCost::embed_path(const RolloutBuffer& buffer, const PathSpan& path) {
@@ -119,13 +187,7 @@ double MiceCost::apply(RolloutBuffer& buffer, const std::vector<PathSpan>& paths
 // G_phi), and I_hat_k = the mean over the epoch's paths of sum_t gamma^t c^I_t.
 void MiceCost::apply_paper(RolloutBuffer& buffer, const std::vector<PathSpan>& paths, int epoch,
                            double cost_limit, double gamma) {
-  for (const PathSpan& path : paths) {
-    const Index len = path.end - path.begin;
-    if (!memory_.is_unsafe(buffer.costs().segment(path.begin, len).sum(), cost_limit)) continue;
-    embed_path(buffer, path);
-    memory_.insert(x_.topRows(len), buffer.costs().segment(path.begin, len));
-    stored_ += 1.0;
-  }
+  store_unsafe_paths(buffer, paths, cost_limit);
   cursor_->reset();  // the memory may have changed
   const bool network = generator_ && memory_.size() > 0;
   if (network) generator_loss_ = generator_->train_on_memory(memory_);
@@ -152,7 +214,10 @@ void MiceCost::apply_paper(RolloutBuffer& buffer, const std::vector<PathSpan>& p
       discount *= gamma;
     }
   }
-  offset_ = paths.empty() ? 0.0 : discounted_sum / static_cast<double>(paths.size());
+  // The mean over every rank's paths.
+  double sums[2] = {discounted_sum, static_cast<double>(paths.size())};
+  comm_->allreduce_sum(sums, 2);
+  offset_ = sums[1] == 0.0 ? 0.0 : sums[0] / sums[1];
 }
 
 // The released code (docs/parity.md 7): per environment, every step's embedded state enters
@@ -180,15 +245,29 @@ void MiceCost::apply_release(RolloutBuffer& buffer, const std::vector<PathSpan>&
     intr.segment(path.begin, len) = beta_t.cwiseProduct(ci);
     weighted += static_cast<double>(len) * cost::discounted_weighted_intrinsic(beta_t, ci, gamma);
   }
-  offset_ = weighted / static_cast<double>(buffer.size());
+  // The mean over every rank's rows.
+  double sums[2] = {weighted, static_cast<double>(buffer.size())};
+  comm_->allreduce_sum(sums, 2);
+  offset_ = sums[0] / sums[1];
 }
 
 void MiceCost::summarize(const RolloutBuffer& buffer, const std::vector<PathSpan>& paths) {
   // c^I itself (the release variant's beta_t c^I_t is what the GAE sees; its c^I is ci_).
+  // Sums and counts over every rank's rows; the maximum through one slot per rank.
   const Vec& intr = buffer.intrinsic();
-  ci_mean_ = intr.mean();
+  const int ranks = comm_->size();
+  double sums[2] = {intr.sum(), static_cast<double>((intr.array() > kActive).count())};
+  comm_->allreduce_sum(sums, 2);
+  const double rows = comm_->sum(static_cast<double>(intr.size()));
+  ci_mean_ = sums[0] / rows;
+  active_ = sums[1] / rows;
   ci_max_ = intr.maxCoeff();
-  active_ = static_cast<double>((intr.array() > kActive).count()) / double(intr.size());
+  if (ranks > 1) {
+    gathered_.assign(static_cast<std::size_t>(ranks), 0.0);
+    gathered_[static_cast<std::size_t>(comm_->rank())] = ci_max_;
+    comm_->allreduce_sum(gathered_.data(), ranks);
+    ci_max_ = *std::max_element(gathered_.begin(), gathered_.end());
+  }
   by_step_.setZero();
   bin_count_.setZero();
   for (const PathSpan& path : paths)
@@ -197,6 +276,8 @@ void MiceCost::summarize(const RolloutBuffer& buffer, const std::vector<PathSpan
       by_step_[bin] += intr[path.begin + t];
       bin_count_[bin] += 1.0;
     }
+  comm_->allreduce_sum(by_step_);
+  comm_->allreduce_sum(bin_count_);
   for (Index b = 0; b < by_step_.size(); ++b)
     by_step_[b] =
         bin_count_[b] > 0 ? by_step_[b] / bin_count_[b] : std::numeric_limits<double>::quiet_NaN();
@@ -206,11 +287,16 @@ void MiceCost::log(LogRow& row) const {
   const bool paper = params_.model.variant == cost::Variant::Paper;
   double memory = static_cast<double>(memory_.size()), beta = std::nan("");
   if (!paper) {
-    memory = beta = 0.0;
+    // Means over every rank's environments.
+    const double envs = comm_->sum(static_cast<double>(knn_.size()));
+    double sums[2] = {0.0, 0.0};
     for (std::size_t e = 0; e < knn_.size(); ++e) {
-      memory += static_cast<double>(knn_[e].size()) / double(knn_.size());
-      beta += beta_[e].beta() / double(beta_.size());
+      sums[0] += static_cast<double>(knn_[e].size()) / envs;
+      sums[1] += beta_[e].beta() / envs;
     }
+    comm_->allreduce_sum(sums, 2);
+    memory = sums[0];
+    beta = sums[1];
   }
   row.set("MICE/CiMean", ci_mean_);
   row.set("MICE/CiMax", ci_max_);
@@ -228,10 +314,23 @@ Json MiceCost::state() const {
     j["memory"] = memory_.to_json();
     if (generator_) j["generator"] = generator_->to_json();
   } else {
+    // Per environment, in global order: every rank's block, gathered as text (beta as its
+    // exact double in JSON).
     Json knn = Json::array(), beta = Json::array();
     for (std::size_t e = 0; e < knn_.size(); ++e) {
       knn.push_back(knn_[e].to_json());
       beta.push_back(beta_[e].beta());
+    }
+    if (comm_->size() > 1) {
+      const std::vector<std::string> all =
+          comm_->allgather(Json{{"knn", knn}, {"beta", beta}}.dump());
+      knn = Json::array();
+      beta = Json::array();
+      for (const std::string& text : all) {
+        const Json r = Json::parse(text);
+        for (const Json& k : r.at("knn")) knn.push_back(k);
+        for (const Json& b : r.at("beta")) beta.push_back(b);
+      }
     }
     j["knn"] = knn;
     j["beta"] = beta;
@@ -255,20 +354,25 @@ void MiceCost::load_state(const Json& j, const std::string& where) {
     cursor_->reset();
     return;
   }
-  if (!j.contains("knn") || !j.at("knn").is_array() || j.at("knn").size() != knn_.size() ||
-      !j.contains("beta") || !j.at("beta").is_array() || j.at("beta").size() != beta_.size())
-    throw InputError(where, "needs one knn memory and one beta per environment");
+  // Every environment of the run is in the document; this rank takes its block.
+  const auto envs = static_cast<std::size_t>(comm_->size()) * knn_.size();
+  if (!j.contains("knn") || !j.at("knn").is_array() || j.at("knn").size() != envs ||
+      !j.contains("beta") || !j.at("beta").is_array() || j.at("beta").size() != envs)
+    throw InputError(
+        where, "needs one knn memory and one beta per environment (" + std::to_string(envs) + ")");
   std::vector<cost::KnnMemory> knn = knn_;
   for (std::size_t e = 0; e < knn.size(); ++e) {
-    const std::string at = where + ".knn[" + std::to_string(e) + "]";
-    knn[e].load_json(j.at("knn")[e], at);
-    if (knn[e].size() > 0 && j.at("knn")[e].at("dim").get<Index>() != params_.model.release_dim)
+    const std::size_t g = static_cast<std::size_t>(first_env_) + e;
+    const std::string at = where + ".knn[" + std::to_string(g) + "]";
+    knn[e].load_json(j.at("knn")[g], at);
+    if (knn[e].size() > 0 && j.at("knn")[g].at("dim").get<Index>() != params_.model.release_dim)
       throw InputError(at + ".dim", "differs from release_dim");
-    if (!j.at("beta")[e].is_number() || !std::isfinite(j.at("beta")[e].get<double>()))
-      throw InputError(where + ".beta[" + std::to_string(e) + "]", "expected a finite number");
+    if (!j.at("beta")[g].is_number() || !std::isfinite(j.at("beta")[g].get<double>()))
+      throw InputError(where + ".beta[" + std::to_string(g) + "]", "expected a finite number");
   }
   knn_ = std::move(knn);
-  for (std::size_t e = 0; e < beta_.size(); ++e) beta_[e].set_beta(j.at("beta")[e].get<double>());
+  for (std::size_t e = 0; e < beta_.size(); ++e)
+    beta_[e].set_beta(j.at("beta")[static_cast<std::size_t>(first_env_) + e].get<double>());
 }
 
 }  // namespace mice::deep

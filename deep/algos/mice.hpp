@@ -58,13 +58,23 @@ struct PathSpan {
 /// MICE's run data: the memory (one flashbulb memory, or one kNN memory and one beta per
 /// environment), the generator G_phi, and scratch allocated once. Per epoch: apply(), then
 /// log(). Part of the checkpoint (state / load_state), so a resumed run is bit-exact.
+///
+/// Data parallelism: with several ranks each holds its own block of the environments
+/// (global indices first_env, ..., first_env + num_envs - 1) and its own buffer rows.
+/// The paper variant's memory takes the unsafe paths of every rank in the one-process
+/// order, so every rank holds the same memory and G_phi; the release variant's memories
+/// and betas are per environment and stay with their rank. Offsets and statistics are
+/// sums over the ranks, so every rank computes the same numbers as one process would
+/// (up to the order of the sums).
 class MiceCost {
  public:
   /// For `num_envs` environments of a rollout of `steps_per_env` steps, observations of
   /// `obs_dim` and actions of `act_dim`; episodes of at most `max_episode_steps` (the
   /// c^I-by-step profile); random streams derived from `seed`.
+  /// `comm`: the data-parallel ranks; `first_env`: this rank's first environment.
   MiceCost(const MiceParams& p, Index num_envs, Index steps_per_env, Index obs_dim, Index act_dim,
-           Index max_episode_steps, std::uint64_t seed);
+           Index max_episode_steps, std::uint64_t seed, Comm& comm = serial_comm(),
+           Index first_env = 0);
   // The cursor points into the memory: neither copied nor moved.
   MiceCost(const MiceCost&) = delete;
   MiceCost& operator=(const MiceCost&) = delete;
@@ -85,8 +95,10 @@ class MiceCost {
   const Vec& by_step() const { return by_step_; }
   static constexpr Index kStepBin = 50;
 
+  /// Every rank's state in one document (a collective: every rank calls it).
   Json state() const;
-  /// Restores what state() wrote; throws InputError naming the field otherwise.
+  /// Restores what state() wrote (this rank takes its environments' part); throws
+  /// InputError naming the field otherwise.
   void load_state(const Json& j, const std::string& where);
 
  private:
@@ -97,9 +109,17 @@ class MiceCost {
   // Rows of one path as embedded steps x_t = R [s_t; a_t] into x_ (top rows).
   void embed_path(const RolloutBuffer& buffer, const PathSpan& path);
   void summarize(const RolloutBuffer& buffer, const std::vector<PathSpan>& paths);
+  // Inserts the unsafe paths of every rank into memory_ in the one-process order.
+  void store_unsafe_paths(const RolloutBuffer& buffer, const std::vector<PathSpan>& paths,
+                          double cost_limit);
+  // Every rank's `mine` concatenated in rank order into gathered_ (on every rank).
+  void gather(const std::vector<double>& mine);
 
   MiceParams params_;
   Index obs_dim_ = 0, act_dim_ = 0;
+  Comm* comm_ = nullptr;
+  Index first_env_ = 0;
+  std::vector<double> send_, gathered_;  // scratch of gather(), grown as needed
   // Paper variant.
   cost::Projection projection_;
   cost::FlashbulbMemory memory_;

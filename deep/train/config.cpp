@@ -412,11 +412,6 @@ void validate_ranks(const TrainConfig& c, int ranks) {
     throw InputError("num_envs", "must be a multiple of the number of ranks (" +
                                      std::to_string(ranks) + "), got " +
                                      std::to_string(c.num_envs));
-  if (c.info().mice)
-    throw InputError("ranks", c.algo +
-                                  " runs in one process for now (its memory of unsafe "
-                                  "trajectories is not shared between ranks); start it "
-                                  "without mpirun");
   const bool cpo = c.info().family == Family::kCpo;
   const Index batch = cpo ? c.cpo.critic_batch : c.pidlag.batch_size;
   if (batch % ranks != 0)

@@ -2,7 +2,8 @@
 # mpi_cli.sh MICE: data-parallel training under mpirun. Two ranks on the same global
 # batch take the same update as one process (within round-off of the reductions), a
 # 2-rank run resumes bit for bit with 2 ranks and is refused with another count, bad
-# splits and mismatched ranks exit 2 with one message, and a 2-rank sweep completes.
+# splits and mismatched ranks exit 2 with one message, MICE-CPO and MICE-PIDLag (both
+# variants) on 2 ranks equal one process, and a 2-rank sweep completes.
 # Exits 77 (skipped) when this machine has no mpirun.
 set -u
 mice=$1
@@ -39,6 +40,32 @@ for algo in cpo pidlag; do
   check 'close "$work/$algo-1/progress.csv" "$work/$algo-2/progress.csv" 1e-9' \
     "$algo: 2 ranks equal 1 process within 1e-9 on every progress column"
 done
+
+# MICE: the paper variant's memory takes every rank's unsafe paths in the one-process
+# order (cost_limit=2 so that many paths are unsafe), the release variant keeps one
+# memory per environment on its rank; both equal one process, and a 2-rank release run
+# resumes bit for bit (its per-environment memories gathered into the checkpoint).
+for variant in paper release; do
+  for algo in mice-cpo mice-pidlag; do
+    args=(--algo "$algo" --steps 4800 --seed 4 steps_per_epoch=2400 num_envs=2 batch_size=2400
+      update_iters=2 cost_limit=2 mice.variant=$variant)
+    expect 0 "epochs_done +2" "$mice" train "${args[@]}" --out "$work/$algo-$variant-1"
+    expect 0 "ranks +2" "${mpi2[@]}" "$mice" train "${args[@]}" --out "$work/$algo-$variant-2"
+    check 'close "$work/$algo-$variant-1/progress.csv" "$work/$algo-$variant-2/progress.csv" 1e-9' \
+      "$algo ($variant): 2 ranks equal 1 process within 1e-9 on every progress column"
+  done
+done
+col=$(head -1 "$work/mice-cpo-paper-1/progress.csv" | tr , '\n' | grep -n '^MICE/MemorySize$' | cut -d: -f1)
+check '[ -n "$col" ] && awk -F, -v c="$col" "NR == 3 { exit !(\$c > 0) }" "$work/mice-cpo-paper-1/progress.csv"' \
+  "the MICE memory holds paths after epoch 2"
+args=(--algo mice-pidlag --steps 4800 --seed 2 steps_per_epoch=1200 num_envs=2 update_iters=2
+  cost_limit=2 mice.variant=release)
+"${mpi2[@]}" "$mice" train "${args[@]}" --out "$work/mfull" >/dev/null 2>&1
+"${mpi2[@]}" "$mice" train "${args[@]}" --out "$work/mpart" --stop-after 2 >/dev/null 2>&1
+expect 0 "epochs_done +4" "${mpi2[@]}" "$mice" train --resume "$work/mpart"
+strip_time "$work/mfull/progress.csv" >"$work/mfull.csv"
+strip_time "$work/mpart/progress.csv" >"$work/mpart.csv"
+check 'cmp -s "$work/mfull.csv" "$work/mpart.csv"' "2-rank MICE (release) resume equals the unbroken run"
 
 # Resume with 2 ranks: bit for bit; with 1 rank: refused.
 args=(--algo pidlag --steps 4800 --seed 2 steps_per_epoch=1200 num_envs=2 update_iters=2)
