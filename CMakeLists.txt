@@ -68,6 +68,13 @@ endif()
 add_subdirectory(proofs_check)
 add_subdirectory(apps)
 add_subdirectory(fuzz)
+# `make plots`: every figure of docs/img redrawn from docs/results/runs (plots/README.md).
+add_custom_target(plots
+  COMMAND bash ${PROJECT_SOURCE_DIR}/plots/redraw.sh $<TARGET_FILE:mice>
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  COMMENT "redrawing docs/img from docs/results/runs"
+  VERBATIM)
+add_dependencies(plots mice)
 if(BUILD_TESTING)
   add_subdirectory(tests)
   add_subdirectory(examples)

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 MICE  := $(BUILD)/apps/mice
 
-.PHONY: all deps configure build run test test-asan fuzz bench format clean
+.PHONY: all deps configure build run plots test test-asan fuzz bench format clean
 
 all: build
 
@@ -21,6 +21,11 @@ build: configure
 run: configure
 	@cmake --build $(BUILD) -j $(JOBS) --target mice
 	@$(MICE) demo
+
+## Redraws every figure of docs/img from the committed run data (docs/results/runs) with
+## the recipes of plots/ (plots/redraw.sh); builds only the executable.
+plots: configure
+	@cmake --build $(BUILD) -j $(JOBS) --target plots
 
 ## The whole suite: unit tests (label `unit`), integration tests and smoke runs
 ## (`integration`).

@@ -22,8 +22,8 @@ namespace {
 
 using namespace mice::cmdp;
 
-// Draws the grid top row first: S start, G goal, # hazard, arrows for the most
-// probable action of `pi`.
+// Draws the grid top row first (y = height - 1; the pictures have y = 0 at the bottom
+// too): S start, G goal, # hazard, arrows for the most probable action of `pi`.
 void draw_grid(const GridworldParams& p, const Policy& pi, std::ostream& out) {
   const char* arrows[4] = {"^", ">", "v", "<"};
   for (Index y = p.height - 1; y >= 0; --y) {
@@ -35,6 +35,7 @@ void draw_grid(const GridworldParams& p, const Policy& pi, std::ostream& out) {
       Index a = 0;
       pi.row(s).maxCoeff(&a);
       std::string cell = arrows[a];
+      if (x == p.start.x && y == p.start.y) cell = "S";
       if (x == p.goal.x && y == p.goal.y) cell = "G";
       out << (hazard ? "#" : " ") << cell << (hazard ? "#" : " ");
     }
@@ -138,7 +139,7 @@ int run_demo(const std::string& out_dir) {
   proofs::print_table(proofs::run_suite(suite), std::cout);
 
   // Pictures, when gnuplot is there; the demo succeeds without them.
-  std::cout << "\nPictures:\n";
+  std::cout << "\nPictures (each with its data beside it as .csv; the recipes are plots/*.gp):\n";
   if (!plot::gnuplot_available()) {
     std::cout << "  gnuplot is not installed: pictures skipped (Debian: gnuplot-nox); the demo "
                  "is complete otherwise.\n";
@@ -148,35 +149,35 @@ int run_demo(const std::string& out_dir) {
     if (ec) throw InputError(out_dir, "cannot create the folder: " + ec.message());
     const std::filesystem::path dir(out_dir);
     auto path = [&](const std::string& name) { return (dir / name).string(); };
-    auto said = [](const std::string& what, const std::string& where) {
+    auto said = [](const std::string& what, const std::string& where, const std::string& recipe) {
       std::cout << "  " << what << std::string(what.size() < 44 ? 44 - what.size() : 1, ' ')
-                << where << "\n";
+                << where << "  (plots/" << recipe << ".gp)\n";
     };
     const GridPictures grid =
         draw_grid_pictures(m, opt.policy, out_dir, " (constrained optimum)", IntrinsicMapParams{});
-    said("V_C of the constrained optimum", grid.value_cost);
-    said("extrinsic cost c^E(s)", grid.cost);
-    said("intrinsic cost c^I(s), eq. 3", grid.intrinsic);
-    said("most likely actions over V_R", grid.actions);
+    said("V_C of the constrained optimum", grid.value_cost, "heatmap");
+    said("extrinsic cost c^E(s)", grid.cost, "heatmap");
+    said("intrinsic cost c^I(s), eq. 3", grid.intrinsic, "heatmap");
+    said("most likely actions over V_R", grid.actions, "heatmap");
     plot_training(runs, m.name + ": J_C and violations, defaults", path("training.png"));
-    said("violation curves, defaults", path("training.png"));
+    said("violation curves, defaults", path("training.png"), "curves");
     plot_training(runs_rescaled, m.name + ": J_C and violations, h = 0.1, kp = ki = 1",
                   path("training_rescaled.png"));
-    said("violation curves, rescaled", path("training_rescaled.png"));
+    said("violation curves, rescaled", path("training_rescaled.png"), "curves");
     const Cmdp g = demo_garnet();
     ConvergeParams cp;
     cp.updates = 2000000;
     plot_convergence(run_converge(g, cp),
                      g.name + ": theorem 3, " + std::to_string(cp.updates) + " updates",
                      path("convergence.png"));
-    said("theorem 3: ||Q_t - Q*|| on log-log axes", path("convergence.png"));
+    said("theorem 3: ||Q_t - Q*|| on log-log axes", path("convergence.png"), "curves");
     UnderestimationParams up;
     up.seeds = 10;
     up.updates = 200000;
     plot_underestimation(run_underestimation(g, up), up.confidence,
                          g.name + ": signed error over " + std::to_string(up.seeds) + " seeds",
                          path("underestimation.png"));
-    said("section 4.1: underestimation bars", path("underestimation.png"));
+    said("section 4.1: underestimation bars", path("underestimation.png"), "bars");
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

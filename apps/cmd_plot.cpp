@@ -1,6 +1,6 @@
 // `mice plot`: learning curves of training runs across seeds (return, cost, estimation
-// error, evaluations), the summary of each group and the Welch comparisons of each MICE
-// group with its base algorithm.
+// error, evaluations; plots/curves.gp, the data beside the PNG as .csv), the summary of
+// each group and the Welch comparisons of each MICE group with its base algorithm.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -153,9 +153,11 @@ int run_plot(const PlotArgs& a) {
       a.out.empty() ? (std::filesystem::path(a.dirs[0]) / "plots" / "learning_curves.png").string()
                     : a.out;
   std::string picture = out;
+  Json data = nullptr;
   if (!plot::gnuplot_available()) {
     picture = "not drawn (gnuplot not found)";
   } else {
+    data = plot::data_file(out);
     const auto parent = std::filesystem::path(out).parent_path();
     if (!parent.empty()) std::filesystem::create_directories(parent);
     plot::PlotOptions options;
@@ -170,7 +172,13 @@ int run_plot(const PlotArgs& a) {
     plot::stacked_plot(panels, "learning curves", out, options);
   }
   if (a.json) {
-    std::cout << Json{{"groups", j}, {"comparisons", jc}, {"picture", picture}}.dump(2) << "\n";
+    std::cout << Json{{"groups", j},
+                      {"comparisons", jc},
+                      {"picture", picture},
+                      {"data", data},
+                      {"recipe", "plots/curves.gp"}}
+                     .dump(2)
+              << "\n";
   } else {
     table.print(std::cout);
     if (!comparisons.empty()) {
@@ -178,7 +186,9 @@ int run_plot(const PlotArgs& a) {
                    "treatment minus base):\n";
       tests.print(std::cout);
     }
-    std::cout << "picture: " << picture << "\n";
+    std::cout << "picture: " << picture;
+    if (!data.is_null()) std::cout << " (data " << data.get<std::string>() << ", plots/curves.gp)";
+    std::cout << "\n";
   }
   return 0;
 }

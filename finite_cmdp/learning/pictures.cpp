@@ -74,6 +74,21 @@ std::vector<std::string> action_arrows(const GridLayout& g, const Policy& pi) {
   return labels;
 }
 
+plot::GridMarks grid_marks(const Cmdp& m, const GridLayout& g) {
+  plot::GridMarks marks;
+  for (Index s = 0; s < m.num_states; ++s) {
+    const Index cell = g.y[s] * g.width + g.x[s];
+    if (m.C.row(s).maxCoeff() > 0) marks.hazards.push_back(cell);
+    if (m.rho[s] > 0) marks.starts.push_back(cell);
+    // Absorbing: P(s | s, a) = 1 for every action a.
+    bool absorbing = true;
+    for (Index a = 0; a < m.num_actions; ++a)
+      absorbing = absorbing && m.P.coeff(m.sa(s, a), s) == 1.0;
+    if (absorbing) marks.goals.push_back(cell);
+  }
+  return marks;
+}
+
 Vec intrinsic_by_state(const Cmdp& m, const Policy& pi, const IntrinsicMapParams& p,
                        Index* stored) {
   // Episodes of pi fill the memory; then c^I of every step, averaged per state.
@@ -104,15 +119,17 @@ GridPictures draw_grid_pictures(const Cmdp& m, const Policy& pi, const std::stri
   out.cost = (folder / "cost.png").string();
   out.intrinsic = (folder / "intrinsic.png").string();
   out.actions = (folder / "actions.png").string();
-  plot::heatmap(on_grid(g, e.V_C), "V_C" + tag, out.value_cost);
-  plot::heatmap(on_grid(g, m.C.rowwise().mean()), "extrinsic cost c^E(s)" + tag, out.cost);
+  const plot::GridMarks marks = grid_marks(m, g);
+  plot::heatmap(on_grid(g, e.V_C), "V_C" + tag, out.value_cost, {}, marks);
+  plot::heatmap(on_grid(g, m.C.rowwise().mean()), "extrinsic cost c^E(s)" + tag, out.cost, {},
+                marks);
   const Vec ci = intrinsic_by_state(m, pi, intrinsic, &out.memory_size);
   plot::heatmap(on_grid(g, ci),
                 "mean c^I(s) of eq. 3, memory of " + std::to_string(out.memory_size) +
                     " unsafe of " + std::to_string(intrinsic.episodes) + " episodes" + tag,
-                out.intrinsic);
+                out.intrinsic, {}, marks);
   plot::heatmap(on_grid(g, e.V_R), "greedy action over V_R" + tag, out.actions,
-                action_arrows(g, pi));
+                action_arrows(g, pi), marks);
   return out;
 }
 

@@ -30,6 +30,11 @@ RowMat on_grid(const GridLayout& g, const Vec& v);
 /// plot::heatmap's label order.
 std::vector<std::string> action_arrows(const GridLayout& g, const Policy& pi);
 
+/// The teaching marks of a gridworld picture: hazard cells (c^E(s, a) > 0 for some a),
+/// start cells (rho(s) > 0) and goal cells (absorbing: every action stays), in
+/// plot::heatmap's cell order.
+plot::GridMarks grid_marks(const Cmdp& m, const GridLayout& g);
+
 /// Settings of the c^I picture.
 struct IntrinsicMapParams {
   /// Episodes sampled from the policy; the unsafe ones fill the memory. Default 200.
@@ -54,9 +59,10 @@ struct GridPictures {
   Index memory_size = 0;                             ///< unsafe episodes behind the c^I picture
 };
 
-/// Draws into folder `dir` (which must exist): value_cost.png (V_C of pi), cost.png
-/// (c^E(s), the mean over actions), intrinsic.png (intrinsic_by_state) and actions.png
-/// (the most likely actions over V_R). `tag` ends every title. Throws InputError for a
+/// Draws into folder `dir` (which must exist), with plots/heatmap.gp and the marks of
+/// grid_marks: value_cost.png (V_C of pi), cost.png (c^E(s), the mean over actions),
+/// intrinsic.png (intrinsic_by_state) and actions.png (the most likely actions over V_R),
+/// each with its data (.csv). `tag` ends every title. Throws InputError for a
 /// model that is not a gridworld (nothing drawn) or when gnuplot fails.
 GridPictures draw_grid_pictures(const Cmdp& m, const Policy& pi, const std::string& dir,
                                 const std::string& tag, const IntrinsicMapParams& intrinsic);

@@ -1,26 +1,24 @@
-// Runs gnuplot on generated scripts (data inline as datablocks) and installs the
-// finished PNG atomically.
+// Writes each picture's data as CSV, sends the recipe's variables and the recipe of
+// plots/*.gp to gnuplot through gnuplot-iostream, and installs the finished PNG and CSV
+// atomically.
 #include "lib/plot/plot.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <gnuplot-iostream.h>
 #include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "lib/error.hpp"
-
-extern char** environ;
+#include "lib/plot/recipes.hpp"
 
 namespace mice::plot {
 
@@ -42,8 +40,8 @@ std::string quote(const std::string& text) {
   return out + "'";
 }
 
-// A double-quoted data field (double quotes cannot be escaped inside data, so they
-// become single quotes).
+// A double-quoted CSV field (gnuplot cannot escape a double quote inside one, so double
+// quotes become single quotes).
 std::string data_string(const std::string& text) {
   std::string out = "\"";
   for (char c : text) out += (c == '"' || c == '\n' || c == '\r') ? '\'' : c;
@@ -53,10 +51,49 @@ std::string data_string(const std::string& text) {
 // A number that round-trips exactly.
 std::string num(double v) { return fmt::format("{:.17g}", v); }
 
+// A shell single-quoted word (for the command line gnuplot-iostream hands to popen).
+std::string shell_quote(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
 // Throws InputError naming `where` unless `v` is finite.
 void require_finite(double v, const std::string& where) {
   if (!std::isfinite(v)) throw InputError(where, "value must be finite, got " + num(v));
 }
+
+// The gnuplot variables a recipe reads, as assignments sent before the recipe.
+class Variables {
+ public:
+  Variables& text(const std::string& name, const std::string& value) {
+    script_ += name + " = " + quote(value) + "\n";
+    return *this;
+  }
+  Variables& number(const std::string& name, double value) {
+    script_ += name + " = " + num(value) + "\n";
+    return *this;
+  }
+  // A gnuplot array; an empty list becomes one unused element (gnuplot has no empty array).
+  Variables& texts(const std::string& name, const std::vector<std::string>& values) {
+    std::vector<std::string> items;
+    for (const std::string& v : values) items.push_back(quote(v));
+    return array(name, items.empty() ? std::vector<std::string>{"''"} : items);
+  }
+  Variables& numbers(const std::string& name, const std::vector<double>& values) {
+    std::vector<std::string> items;
+    for (double v : values) items.push_back(num(v));
+    return array(name, items.empty() ? std::vector<std::string>{"0"} : items);
+  }
+  const std::string& script() const { return script_; }
+
+ private:
+  Variables& array(const std::string& name, const std::vector<std::string>& items) {
+    script_ += fmt::format("array {}[{}] = [{}]\n", name, items.size(), fmt::join(items, ", "));
+    return *this;
+  }
+  std::string script_;
+};
 
 // A fresh file made by mkstemp under the temporary folder; returns its path.
 std::string make_temp_file(const std::string& stem) {
@@ -89,73 +126,85 @@ std::string tail_lines(const std::string& text, int lines) {
   return out.empty() ? "no error output" : out;
 }
 
-// Runs gnuplot on `script`; returns its exit status (-1 when it could not start) and
-// fills `errors` with what it printed on stderr.
+// Sends `script` to `program` through a gnuplot-iostream pipe; returns the program's exit
+// status and fills `errors` with what it printed on stderr. The shell around it records
+// the status and then reads the rest of the pipe, so an early exit never breaks our writes.
 int run_gnuplot(const std::string& program, const std::string& script, std::string& errors) {
-  const std::string script_file = make_temp_file("mice-plot-script");
   const std::string error_file = make_temp_file("mice-plot-stderr");
-  {
-    std::ofstream out(script_file);
-    out << script;
+  const std::string status_file = make_temp_file("mice-plot-status");
+  const std::string command =
+      fmt::format("{} 2>{}; echo $? >{}; cat >/dev/null", shell_quote(program),
+                  shell_quote(error_file), shell_quote(status_file));
+  std::string failure;
+  try {
+    gnuplotio::Gnuplot gp(command);
+    gp << script << std::flush;
+  } catch (const std::exception& e) {  // the pipe could not be opened
+    failure = e.what();
   }
-
-  // Spawn without a shell: stdout to /dev/null, stderr to a file.
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, error_file.c_str(), O_WRONLY | O_TRUNC,
-                                   0);
-  std::string arg0 = program, arg1 = script_file;
-  char* argv[] = {arg0.data(), arg1.data(), nullptr};
-  pid_t pid = 0;
-  const int spawned = posix_spawnp(&pid, program.c_str(), &actions, nullptr, argv, environ);
-  posix_spawn_file_actions_destroy(&actions);
-  int status = -1;
-  if (spawned == 0) {
-    int wait_status = 0;
-    if (::waitpid(pid, &wait_status, 0) == pid)
-      status = WIFEXITED(wait_status) ? WEXITSTATUS(wait_status) : 128 + WTERMSIG(wait_status);
-  }
-  errors = spawned == 0 ? read_text(error_file)
-                        : std::string("could not start: ") + std::strerror(spawned);
+  // The Gnuplot destructor waited for the shell, so both files are complete.
+  errors = failure.empty() ? read_text(error_file) : failure;
+  const std::string status = failure.empty() ? read_text(status_file) : "";
   std::error_code ignored;
-  fs::remove(script_file, ignored);
   fs::remove(error_file, ignored);
-  return status;
+  fs::remove(status_file, ignored);
+  return status.empty() ? -1 : std::atoi(status.c_str());
 }
 
-// Draws `body` (gnuplot commands after terminal and output are set) into `path`:
-// a temporary PNG next to the target, renamed onto it once gnuplot succeeded.
-void render(const std::string& body, const std::string& path, const PlotOptions& options) {
+// Draws the picture `path` with recipe plots/<name>.gp: writes `data` to a temporary CSV
+// and the PNG to a temporary name next to the targets, and renames both onto `path` and
+// data_file(path) once gnuplot succeeded; on failure it removes both.
+void render(std::string_view name, Variables vars, const std::string& data, const std::string& path,
+            const PlotOptions& options) {
   if (!gnuplot_available(options))
     throw InputError("gnuplot", "program '" + options.gnuplot +
                                     "' not found; install gnuplot (Debian: gnuplot-nox)");
   if (options.width_px < 16 || options.height_px < 16)
     throw InputError("plot size", "width and height must be >= 16 pixels");
+  const std::string csv = data_file(path);
+  if (csv == path) throw InputError(path, "a picture cannot be named like its data (.csv)");
 
-  // A temporary name unique to this process and call.
+  // Temporary names unique to this process and call.
   static std::atomic<int> counter{0};
-  const std::string temp =
-      fmt::format("{}.tmp-{}-{}", path, static_cast<long>(::getpid()), counter++);
-  const std::string script = fmt::format(
-      "set terminal pngcairo noenhanced size {},{} font 'sans,11'\n"
-      "set encoding utf8\nset output {}\n{}\nunset output\n",
-      options.width_px, options.height_px, quote(temp), body);
+  const std::string tag = fmt::format(".tmp-{}-{}", static_cast<long>(::getpid()), counter++);
+  const std::string temp_png = path + tag, temp_csv = csv + tag;
+  std::error_code ec;
+  const auto discard = [&] {
+    std::error_code ignored;
+    fs::remove(temp_png, ignored);
+    fs::remove(temp_csv, ignored);
+  };
+  {
+    std::ofstream out(temp_csv);
+    out << data;
+    if (!out.flush()) {
+      discard();
+      throw InputError(csv, "cannot write the picture's data");
+    }
+  }
+
+  // The variables, then plots/common.gp (the terminal), then the recipe.
+  vars.text("data", temp_csv)
+      .text("out", temp_png)
+      .number("width", options.width_px)
+      .number("height", options.height_px);
+  const std::string script =
+      vars.script() + std::string(recipe("common").text) + std::string(recipe(name).text) + "\n";
 
   // Run, then check the picture really exists before installing it.
   std::string errors;
   const int status = run_gnuplot(options.gnuplot, script, errors);
-  std::error_code ec;
-  const bool made = fs::is_regular_file(temp, ec) && fs::file_size(temp, ec) > 0;
+  const bool made = fs::is_regular_file(temp_png, ec) && fs::file_size(temp_png, ec) > 0;
   if (status != 0 || !made) {
-    fs::remove(temp, ec);
+    discard();
     throw InputError(
         path, fmt::format("gnuplot failed (exit status {}): {}", status, tail_lines(errors, 3)));
   }
-  fs::rename(temp, path, ec);
+  // The data first, so that a picture is never newer than its data.
+  fs::rename(temp_csv, csv, ec);
+  if (!ec) fs::rename(temp_png, path, ec);
   if (ec) {
-    std::error_code ignored;
-    fs::remove(temp, ignored);
+    discard();
     throw InputError(path, "cannot rename the finished picture: " + ec.message());
   }
 }
@@ -191,36 +240,82 @@ void check_series(const std::vector<Series>& series, const LinePlotAxes& axes) {
   }
 }
 
-// Appends the axes set-up and one datablock per series (named <block>0, <block>1, ...)
-// to `body`, and the matching "plot ..." command to `plot`. Points only on short curves.
-void add_curves(const std::vector<Series>& series, const LinePlotAxes& axes, const std::string& key,
-                const std::string& block, std::string& body, std::string& plot) {
-  body += fmt::format("set xlabel {}\nset ylabel {}\nset grid\nset key {}\n", quote(axes.x_label),
-                      quote(axes.y_label), key);
-  if (axes.log_x) body += "set logscale x\n";
-  if (axes.log_y) body += "set logscale y\n";
-  plot = "plot ";
-  for (std::size_t k = 0; k < series.size(); ++k) {
-    const Series& s = series[k];
-    const bool band = !s.y_low.empty();
-    body += fmt::format("${}{} << EOD\n", block, k);
-    for (std::size_t i = 0; i < s.x.size(); ++i)
-      body += band ? fmt::format("{} {} {} {}\n", num(s.x[i]), num(s.y[i]), num(s.y_low[i]),
-                                 num(s.y_high[i]))
-                   : fmt::format("{} {}\n", num(s.x[i]), num(s.y[i]));
-    body += "EOD\n";
-    // The band first (shaded, same colour, no legend entry), then the curve.
-    if (band)
-      plot += fmt::format(
-          "{}${}{} using 1:3:4 with filledcurves fs transparent solid 0.2 "
-          "noborder lc {} notitle",
-          k ? ", " : "", block, k, k + 1);
-    plot += fmt::format("{}${}{} using 1:2 with {} lw 2 lc {} title {}", k || band ? ", " : "",
-                        block, k, s.x.size() <= 50 ? "linespoints" : "lines", k + 1, quote(s.name));
+// Draws `panels` with plots/curves.gp: one CSV block per series (x,y,low,high), the
+// panel and series settings as arrays.
+void draw_curves(const std::vector<Panel>& panels, const std::string& title,
+                 const std::string& path, const PlotOptions& options) {
+  std::vector<std::string> panel_title, panel_xlabel, panel_ylabel, series_name, ref_name;
+  std::vector<double> panel_logx, panel_logy, panel_first, panel_last, ref_first, ref_last;
+  std::vector<double> series_points, ref_y;
+  std::string data;
+  for (const Panel& panel : panels) {
+    panel_title.push_back(panel.title);
+    panel_xlabel.push_back(panel.axes.x_label);
+    panel_ylabel.push_back(panel.axes.y_label);
+    panel_logx.push_back(panel.axes.log_x);
+    panel_logy.push_back(panel.axes.log_y);
+    panel_first.push_back(double(series_name.size() + 1));
+    ref_first.push_back(double(ref_y.size() + 1));
+    for (const Series& s : panel.series) {
+      // Blocks are separated by two blank lines; a band-less series has low = high = y.
+      data += fmt::format("{}# {}\n", series_name.empty() ? "" : "\n\n", s.name);
+      const bool band = !s.y_low.empty();
+      for (std::size_t i = 0; i < s.x.size(); ++i)
+        data += fmt::format("{},{},{},{}\n", num(s.x[i]), num(s.y[i]),
+                            num(band ? s.y_low[i] : s.y[i]), num(band ? s.y_high[i] : s.y[i]));
+      series_name.push_back(s.name);
+      series_points.push_back(s.x.size() <= 50);  // points only on short curves
+    }
+    for (const ReferenceLine& r : panel.references) {
+      ref_y.push_back(r.y);
+      ref_name.push_back(r.name);
+    }
+    panel_last.push_back(double(series_name.size()));
+    ref_last.push_back(double(ref_y.size()));
   }
+  Variables vars;
+  vars.text("title", title)
+      .text("key", options.key)
+      .number("panels", double(panels.size()))
+      .texts("panel_title", panel_title)
+      .texts("panel_xlabel", panel_xlabel)
+      .texts("panel_ylabel", panel_ylabel)
+      .numbers("panel_logx", panel_logx)
+      .numbers("panel_logy", panel_logy)
+      .numbers("panel_first", panel_first)
+      .numbers("panel_last", panel_last)
+      .numbers("ref_first", ref_first)
+      .numbers("ref_last", ref_last)
+      .texts("series_name", series_name)
+      .numbers("series_points", series_points)
+      .numbers("ref_y", ref_y)
+      .texts("ref_name", ref_name);
+  render("curves", vars, data, path, options);
+}
+
+// The 0xAARRGGBB integer of colour "#rrggbb" at `opacity` (AA is gnuplot's transparency);
+// an outline is drawn opaque.
+long argb(const std::string& colour, double opacity, bool outline, const std::string& where) {
+  const bool hex = colour.size() == 7 && colour[0] == '#' &&
+                   std::all_of(colour.begin() + 1, colour.end(),
+                               [](unsigned char c) { return std::isxdigit(c); });
+  if (!hex) throw InputError(where, "colour must be \"#rrggbb\", got '" + colour + "'");
+  if (!(opacity >= 0 && opacity <= 1)) throw InputError(where, "opacity must be in [0, 1]");
+  const long alpha = outline ? 0 : std::lround((1.0 - opacity) * 255.0);
+  return (alpha << 24) | std::stol(colour.substr(1), nullptr, 16);
 }
 
 }  // namespace
+
+std::string data_file(const std::string& picture) {
+  return fs::path(picture).replace_extension(".csv").string();
+}
+
+const Recipe& recipe(std::string_view name) {
+  for (const Recipe& r : recipes())
+    if (r.name == name) return r;
+  throw InputError("recipe", "no plots/" + std::string(name) + ".gp in this build");
+}
 
 bool gnuplot_available(const PlotOptions& options) {
   const std::string& program = options.gnuplot;
@@ -236,7 +331,8 @@ bool gnuplot_available(const PlotOptions& options) {
 }
 
 void heatmap(const RowMat& values, const std::string& title, const std::string& path,
-             const std::vector<std::string>& labels, const PlotOptions& options) {
+             const std::vector<std::string>& labels, const GridMarks& marks,
+             const PlotOptions& options) {
   const Index H = values.rows(), W = values.cols();
   if (W < 1 || H < 1) throw InputError("heatmap", "the grid must have at least one cell");
   if (!labels.empty() && Index(labels.size()) != W * H)
@@ -246,41 +342,33 @@ void heatmap(const RowMat& values, const std::string& title, const std::string& 
     for (Index x = 0; x < W; ++x)
       require_finite(values(y, x), fmt::format("heatmap cell ({},{})", x, y));
 
-  // Frame: square cells centred on integer coordinates, a light-to-red palette.
-  std::string body = fmt::format(
-      "set title {}\nset xrange [-0.5:{}]\nset yrange [-0.5:{}]\nset size ratio -1\n"
-      "set xlabel 'x'\nset ylabel 'y'\nset tics out\n"
-      "set palette defined (0 '#ffffcc', 1 '#feb24c', 2 '#f03b20')\n",
-      quote(title), num(W - 0.5), num(H - 0.5));
-  if (W <= 25) body += "set xtics 1\n";
-  if (H <= 25) body += "set ytics 1\n";
-  const double lo = values.minCoeff(), hi = values.maxCoeff();
-  if (lo == hi) body += fmt::format("set cbrange [{}:{}]\n", num(lo - 0.5), num(hi + 0.5));
+  // The marks of each cell, space-separated.
+  std::vector<std::string> cell_marks(W * H);
+  const auto mark = [&](const std::vector<Index>& cells, const std::string& word) {
+    for (Index c : cells) {
+      if (c < 0 || c >= W * H)
+        throw InputError("heatmap " + word, fmt::format("cell {} is outside the grid", c));
+      cell_marks[c] += (cell_marks[c].empty() ? "" : " ") + word;
+    }
+  };
+  mark(marks.hazards, "hazard");
+  mark(marks.starts, "start");
+  mark(marks.goals, "goal");
 
-  // Data: one line per cell, then the labels.
-  body += "$grid << EOD\n";
+  // One row per cell.
+  std::string data = "# x,y,value,label,marks\n";
   for (Index y = 0; y < H; ++y)
-    for (Index x = 0; x < W; ++x) body += fmt::format("{} {} {}\n", x, y, num(values(y, x)));
-  body += "EOD\n";
-  std::string plot = "plot $grid using 1:2:3 with image notitle";
-  if (!labels.empty()) {
-    body += "$labels << EOD\n";
-    for (Index y = 0; y < H; ++y)
-      for (Index x = 0; x < W; ++x)
-        body += fmt::format("{} {} {}\n", x, y, data_string(labels[y * W + x]));
-    body += "EOD\n";
-    plot += ", $labels using 1:2:3 with labels font ',16' notitle";
-  }
-  render(body + plot + "\n", path, options);
+    for (Index x = 0; x < W; ++x)
+      data += fmt::format("{},{},{},{},{}\n", x, y, num(values(y, x)),
+                          data_string(labels.empty() ? "" : labels[y * W + x]),
+                          data_string(cell_marks[y * W + x]));
+  render("heatmap", Variables().text("title", title), data, path, options);
 }
 
 void line_plot(const std::vector<Series>& series, const LinePlotAxes& axes,
                const std::string& title, const std::string& path, const PlotOptions& options) {
   check_series(series, axes);
-  std::string body = fmt::format("set title {}\n", quote(title));
-  std::string plot;
-  add_curves(series, axes, options.key, "s", body, plot);
-  render(body + plot + "\n", path, options);
+  draw_curves({Panel{series, axes, title, {}}}, "", path, options);
 }
 
 void stacked_plot(const std::vector<Panel>& panels, const std::string& title,
@@ -294,21 +382,7 @@ void stacked_plot(const std::vector<Panel>& panels, const std::string& title,
         throw InputError("reference '" + r.name + "'", "must be > 0 on a log axis");
     }
   }
-
-  // One multiplot row per panel; the reference lines as dashed constant functions.
-  std::string body =
-      fmt::format("set multiplot layout {},1 title {}\n", panels.size(), quote(title));
-  for (std::size_t k = 0; k < panels.size(); ++k) {
-    const Panel& panel = panels[k];
-    body += fmt::format("set title {}\nunset logscale\n", quote(panel.title));
-    std::string plot;
-    add_curves(panel.series, panel.axes, options.key, fmt::format("p{}s", k), body, plot);
-    for (const ReferenceLine& r : panel.references)
-      plot +=
-          fmt::format(", {} with lines dt 2 lw 2 lc rgb 'black' title {}", num(r.y), quote(r.name));
-    body += plot + "\n";
-  }
-  render(body + "unset multiplot\n", path, options);
+  draw_curves(panels, title, path, options);
 }
 
 std::string bar_chart_data(const std::vector<Bar>& bars) {
@@ -323,7 +397,7 @@ std::string bar_chart_data(const std::vector<Bar>& bars) {
     if (b.low > b.value || b.value > b.high)
       throw InputError(where, "needs low <= value <= high, got " + num(b.low) + ", " +
                                   num(b.value) + ", " + num(b.high));
-    data += fmt::format("{} {} {} {} {}\n", k, num(b.value), num(b.low), num(b.high),
+    data += fmt::format("{},{},{},{},{}\n", k, num(b.value), num(b.low), num(b.high),
                         data_string(b.name));
   }
   return data;
@@ -332,21 +406,8 @@ std::string bar_chart_data(const std::vector<Bar>& bars) {
 void bar_chart(const std::vector<Bar>& bars, const std::string& y_label, const std::string& title,
                const std::string& path, const PlotOptions& options) {
   const std::string data = bar_chart_data(bars);
-
-  // The y range holds zero (where the bars start) and every interval, with a margin.
-  double lo = 0.0, hi = 0.0;
-  for (const Bar& b : bars) lo = std::min(lo, b.low), hi = std::max(hi, b.high);
-  const double margin = hi > lo ? 0.05 * (hi - lo) : 1.0;
-  const std::string body = fmt::format(
-      "set title {}\nset ylabel {}\nset grid y\nset xrange [-0.6:{}]\nset yrange [{}:{}]\n"
-      "set xzeroaxis lt -1\n"
-      "set style fill solid 0.6 border lc rgb 'black'\nset boxwidth 0.6 absolute\n"
-      "$bars << EOD\n{}EOD\n"
-      "plot $bars using 1:2:xtic(5) with boxes lc rgb '#3182bd' notitle, "
-      "$bars using 1:2:3:4 with yerrorbars lc rgb 'black' lw 2 pt 7 notitle\n",
-      quote(title), quote(y_label), num(double(bars.size()) - 0.4), num(lo - margin),
-      num(hi + margin), data);
-  render(body, path, options);
+  render("bars", Variables().text("title", title).text("ylabel", y_label),
+         "# index,value,low,high,name\n" + data, path, options);
 }
 
 std::vector<Index> histogram_counts(const std::vector<double>& values, int bins) {
@@ -372,66 +433,63 @@ void histogram(const std::vector<double>& values, int bins, const std::string& t
   const double lo = *lo_it;
   const double width = *hi_it > lo ? (*hi_it - lo) / bins : 1.0;
 
-  // Boxes centred on the bins.
-  std::string body = fmt::format(
-      "set title {}\nset xlabel 'value'\nset ylabel 'count'\nset yrange [0:*]\nset grid y\n"
-      "set style fill solid 0.6 border lc rgb 'black'\nset boxwidth {} absolute\n$h << EOD\n",
-      quote(title), num(width));
+  // One row per bin, at its centre.
+  std::string data = "# centre,count\n";
   for (int k = 0; k < bins; ++k)
-    body += fmt::format("{} {}\n", num(lo + (k + 0.5) * width), counts[k]);
-  body += "EOD\nplot $h using 1:2 with boxes lc rgb '#3182bd' notitle\n";
-  render(body, path, options);
+    data += fmt::format("{},{}\n", num(lo + (k + 0.5) * width), counts[k]);
+  render("histogram", Variables().text("title", title).number("binwidth", width), data, path,
+         options);
 }
 
 void scene_plot(const Scene& scene, const std::string& title, const std::string& path,
                 const PlotOptions& options) {
-  // check the view and every shape before gnuplot runs
+  // The view, then one block per kind of shape, each shape checked.
   for (double v : {scene.x_min, scene.x_max, scene.y_min, scene.y_max}) require_finite(v, "view");
   if (!(scene.x_min < scene.x_max && scene.y_min < scene.y_max))
     throw InputError("scene", "the view must have x_min < x_max and y_min < y_max");
-  const auto fill = [](double opacity, bool outline, const std::string& where) {
-    if (!(opacity >= 0 && opacity <= 1)) throw InputError(where, "opacity must be in [0, 1]");
-    return outline ? std::string("fs empty border lw 2")
-                   : fmt::format("fs transparent solid {} noborder", num(opacity));
-  };
-
-  // frame at equal scale, then one gnuplot object per shape
-  std::string body = fmt::format(
-      "set title {}\nset xrange [{}:{}]\nset yrange [{}:{}]\nset size ratio -1\n"
-      "set xlabel 'x'\nset ylabel 'y'\nset grid\nset key outside right top\n",
-      quote(title), num(scene.x_min), num(scene.x_max), num(scene.y_min), num(scene.y_max));
-  int object = 1;
+  std::string data = "# rectangles x0,y0,x1,y1,argb,outline\n";
   for (std::size_t i = 0; i < scene.rects.size(); ++i) {
     const SceneRect& r = scene.rects[i];
     const std::string where = fmt::format("scene rectangle {}", i);
     for (double v : {r.x0, r.y0, r.x1, r.y1}) require_finite(v, where);
-    body += fmt::format("set object {} rect from {},{} to {},{} fc rgb {} {} back\n", object++,
-                        num(r.x0), num(r.y0), num(r.x1), num(r.y1), quote(r.colour),
-                        fill(r.opacity, r.outline, where));
+    data += fmt::format("{},{},{},{},{},{}\n", num(r.x0), num(r.y0), num(r.x1), num(r.y1),
+                        argb(r.colour, r.opacity, r.outline, where), int(r.outline));
   }
+  data += "\n\n# circles x,y,radius,argb,outline\n";
   for (std::size_t i = 0; i < scene.circles.size(); ++i) {
     const SceneCircle& c = scene.circles[i];
     const std::string where = fmt::format("scene circle {}", i);
     for (double v : {c.x, c.y, c.radius}) require_finite(v, where);
     if (!(c.radius > 0)) throw InputError(where, "radius must be > 0");
-    body += fmt::format("set object {} circle at {},{} size {} fc rgb {} {} front\n", object++,
-                        num(c.x), num(c.y), num(c.radius), quote(c.colour),
-                        fill(c.opacity, c.outline, where));
+    data += fmt::format("{},{},{},{},{}\n", num(c.x), num(c.y), num(c.radius),
+                        argb(c.colour, c.opacity, c.outline, where), int(c.outline));
   }
+  data += "\n\n# arrows x0,y0,x1,y1,argb\n";
   for (std::size_t i = 0; i < scene.arrows.size(); ++i) {
     const SceneArrow& a = scene.arrows[i];
-    for (double v : {a.x0, a.y0, a.x1, a.y1}) require_finite(v, fmt::format("scene arrow {}", i));
-    body += fmt::format("set arrow from {},{} to {},{} lw 2 lc rgb {} front\n", num(a.x0),
-                        num(a.y0), num(a.x1), num(a.y1), quote(a.colour));
+    const std::string where = fmt::format("scene arrow {}", i);
+    for (double v : {a.x0, a.y0, a.x1, a.y1}) require_finite(v, where);
+    data += fmt::format("{},{},{},{},{}\n", num(a.x0), num(a.y0), num(a.x1), num(a.y1),
+                        argb(a.colour, 1.0, false, where));
   }
 
-  // the legend as invisible curves; an empty legend still needs one plot element
-  std::string plot = "plot NaN notitle";
-  for (const SceneKey& k : scene.keys) {
-    plot += fmt::format(", NaN with boxes fs solid 0.6 lc rgb {} title {}", quote(k.colour),
-                        quote(k.name));
+  // The view and the legend as variables.
+  std::vector<std::string> key_name, key_colour;
+  for (std::size_t i = 0; i < scene.keys.size(); ++i) {
+    argb(scene.keys[i].colour, 1.0, false, fmt::format("scene key {}", i));  // checks it
+    key_name.push_back(scene.keys[i].name);
+    key_colour.push_back(scene.keys[i].colour);
   }
-  render(body + plot + "\n", path, options);
+  Variables vars;
+  vars.text("title", title)
+      .number("xmin", scene.x_min)
+      .number("xmax", scene.x_max)
+      .number("ymin", scene.y_min)
+      .number("ymax", scene.y_max)
+      .number("keys", double(scene.keys.size()))
+      .texts("key_name", key_name)
+      .texts("key_colour", key_colour);
+  render("scene", vars, data, path, options);
 }
 
 }  // namespace mice::plot

@@ -11,7 +11,22 @@ source "$(dirname "${BASH_SOURCE[0]}")/expect.sh"
 
 case "$case_name" in
   demo)
-    expect 0 "constrained optimum" "$mice" demo
+    "$mice" demo --out "$work/demo" >"$work/demo.log" 2>&1
+    rc=$?
+    check '[ "$rc" -eq 0 ] && grep -q "constrained optimum" "$work/demo.log"' "demo exits 0"
+    # The text grid prints the top row first, with S at the start (0,0) on the last line.
+    check 'grep -A5 "^constrained optimal policy" "$work/demo.log" | tail -1 | grep -qE "^ +S "' \
+      "the text grid ends with the bottom row, S first"
+    if command -v gnuplot >/dev/null; then
+      # The pictures come from the recipes (named beside each) with their data beside them.
+      check 'grep -qE "value_cost.png +\(plots/heatmap.gp\)" "$work/demo.log"' "heatmap recipe named"
+      check 'grep -qE "training.png +\(plots/curves.gp\)" "$work/demo.log"' "curves recipe named"
+      check 'grep -qE "underestimation.png +\(plots/bars.gp\)" "$work/demo.log"' "bars recipe named"
+      for f in value_cost cost intrinsic actions training training_rescaled convergence underestimation; do
+        check '[ -s "$work/demo/$f.png" ] && [ -s "$work/demo/$f.csv" ]' "$f.png and $f.csv"
+      done
+      check '[ "$(grep -c ",\"hazard\"$" "$work/demo/cost.csv")" -eq 6 ]' "6 hazard cells marked"
+    fi
     ;;
   generate_solve_optimum)
     expect 0 "wrote gridworld" "$mice" cmdp generate gridworld -o "$work/g.json"

@@ -1,13 +1,19 @@
-// mice_plot: every function writes a real PNG; gnuplot failures leave no file; the data
-// lines handed to gnuplot are exact.
+// mice_plot: every function writes a real PNG of the asked size and its CSV beside it;
+// gnuplot failures leave neither; the CSV rows are exact; the recipes embedded in the
+// library are plots/*.gp verbatim, and plots/README.md names only recipes that exist.
 #include <unistd.h>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
 
 #include "lib/error.hpp"
 #include "lib/plot/plot.hpp"
+#include "lib/plot/recipes.hpp"
 #include "tests/plot/png_check.hpp"
 
 namespace fs = std::filesystem;
@@ -18,6 +24,35 @@ namespace {
 fs::path scratch(const std::string& name) { return testing::scratch_dir("mice-test-plot", name); }
 using testing::entries;
 using testing::is_png;
+
+// The whole text of a file.
+std::string read(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The lines of a file that are neither empty nor comments.
+std::vector<std::string> data_rows(const fs::path& path) {
+  std::vector<std::string> rows;
+  std::istringstream in(read(path));
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != '#') rows.push_back(line);
+  return rows;
+}
+
+// Width and height from a PNG's IHDR chunk (big-endian at bytes 16 and 20).
+std::pair<long, long> png_size(const fs::path& path) {
+  const std::string b = read(path);
+  REQUIRE(b.size() > 24);
+  const auto be = [&](std::size_t at) {
+    long v = 0;
+    for (std::size_t k = 0; k < 4; ++k) v = v * 256 + static_cast<unsigned char>(b[at + k]);
+    return v;
+  };
+  return {be(16), be(20)};
+}
 }  // namespace
 
 TEST_CASE("heatmap writes a PNG, with and without labels", "[plot]") {
@@ -34,7 +69,7 @@ TEST_CASE("heatmap writes a PNG, with and without labels", "[plot]") {
   CHECK(is_png(dir / "labels.png", 2000));
   // Labels add ink: the labelled picture differs from the plain one.
   CHECK(fs::file_size(dir / "plain.png") != fs::file_size(dir / "labels.png"));
-  CHECK(entries(dir) == 2);
+  CHECK(entries(dir) == 4);  // two PNGs and their CSVs
   fs::remove_all(dir);
 }
 
@@ -47,7 +82,10 @@ TEST_CASE("heatmap accepts a constant grid and rejects bad input", "[plot]") {
   RowMat bad = RowMat::Zero(2, 2);
   bad(1, 0) = std::nan("");
   CHECK_THROWS_AS(heatmap(bad, "t", (dir / "x.png").string()), InputError);
-  CHECK(entries(dir) == 1);
+  CHECK_THROWS_AS(
+      heatmap(RowMat::Zero(2, 2), "t", (dir / "x.png").string(), {}, GridMarks{{4}, {}, {}}),
+      InputError);  // a hazard outside the 2 x 2 grid
+  CHECK(entries(dir) == 2);
   fs::remove_all(dir);
 }
 
@@ -71,7 +109,7 @@ TEST_CASE("line_plot writes a PNG on linear and log axes", "[plot]") {
   CHECK_THROWS_AS(
       line_plot({Series{"short", {1.0, 2.0}, {1.0}, {}, {}}}, {}, "t", (dir / "x.png").string()),
       InputError);
-  CHECK(entries(dir) == 2);
+  CHECK(entries(dir) == 4);
   fs::remove_all(dir);
 }
 
@@ -86,6 +124,8 @@ TEST_CASE("histogram counts match a hand count and the PNG is written", "[plot]"
   const fs::path dir = scratch("hist");
   histogram(values, 4, "hist", (dir / "h.png").string());
   CHECK(is_png(dir / "h.png", 1000));
+  // One row per bin, at its centre: [0, 4] in 4 bins of width 1.
+  CHECK(data_rows(dir / "h.csv") == std::vector<std::string>{"0.5,2", "1.5,1", "2.5,2", "3.5,2"});
   fs::remove_all(dir);
 }
 
@@ -102,7 +142,7 @@ TEST_CASE("a failing gnuplot gives InputError and leaves no file", "[plot]") {
   // A "gnuplot" that fails without drawing anything.
   PlotOptions failing;
   failing.gnuplot = "false";
-  CHECK_THROWS_AS(heatmap(v, "t", (dir / "f.png").string(), {}, failing), InputError);
+  CHECK_THROWS_AS(heatmap(v, "t", (dir / "f.png").string(), {}, {}, failing), InputError);
   CHECK_THROWS_AS(histogram({1.0, 2.0}, 2, "t", (dir / "h.png").string(), failing), InputError);
   CHECK(entries(dir) == 0);
 
@@ -134,7 +174,7 @@ TEST_CASE("line_plot draws a shaded band and rejects a malformed one", "[plot]")
 TEST_CASE("bar_chart_data writes one line per bar and rejects bad bars", "[plot]") {
   const std::string data =
       bar_chart_data({{"plain", -0.5, -0.75, -0.25}, {"e\"i", 0.125, 0.0, 0.25}});
-  CHECK(data == "0 -0.5 -0.75 -0.25 \"plain\"\n1 0.125 0 0.25 \"e'i\"\n");
+  CHECK(data == "0,-0.5,-0.75,-0.25,\"plain\"\n1,0.125,0,0.25,\"e'i\"\n");
   CHECK_THROWS_AS(bar_chart_data({}), InputError);
   CHECK_THROWS_AS(bar_chart_data({{"low above", 1.0, 1.5, 2.0}}), InputError);
   CHECK_THROWS_AS(bar_chart_data({{"high below", 1.0, 0.0, 0.5}}), InputError);
@@ -160,7 +200,7 @@ TEST_CASE("bar_chart and stacked_plot write PNGs and failures leave no file", "[
   bottom.axes.log_x = true;
   stacked_plot({top, bottom}, "panels", (dir / "stack.png").string());
   CHECK(is_png(dir / "stack.png", 2000));
-  CHECK(entries(dir) == 2);
+  CHECK(entries(dir) == 4);
 
   // Bad input and a failing gnuplot: InputError and nothing new in the folder.
   bottom.references = {{"zero on log", 0.0}};
@@ -172,6 +212,128 @@ TEST_CASE("bar_chart and stacked_plot write PNGs and failures leave no file", "[
   CHECK_THROWS_AS(bar_chart({{"a", 1.0, 0.5, 1.5}}, "y", "t", (dir / "f.png").string(), failing),
                   InputError);
   CHECK_THROWS_AS(stacked_plot({top}, "t", (dir / "g.png").string(), failing), InputError);
+  CHECK(entries(dir) == 4);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("heatmap's CSV has one row per cell with its label and marks", "[plot]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("heatmap-csv");
+  RowMat v(2, 3);
+  v << 0, 1, 2, 3, 4, 5;  // v(y, x)
+  std::vector<std::string> labels = {"a", "b", "c", "d", "e", "f"};
+  GridMarks marks;
+  marks.hazards = {1, 4};
+  marks.starts = {0};
+  marks.goals = {2, 4};  // a cell may carry two marks
+  PlotOptions small;
+  small.width_px = 640;
+  small.height_px = 480;
+  heatmap(v, "marks", (dir / "m.png").string(), labels, marks, small);
+  CHECK(png_size(dir / "m.png") == std::pair<long, long>{640, 480});
+  CHECK(data_file((dir / "m.png").string()) == (dir / "m.csv").string());
+  CHECK(data_rows(dir / "m.csv") ==
+        std::vector<std::string>{"0,0,0,\"a\",\"start\"", "1,0,1,\"b\",\"hazard\"",
+                                 "2,0,2,\"c\",\"goal\"", "0,1,3,\"d\",\"\"",
+                                 "1,1,4,\"e\",\"hazard goal\"", "2,1,5,\"f\",\"\""});
+  fs::remove_all(dir);
+}
+
+TEST_CASE("stacked_plot's CSV holds one block of x,y,low,high per series", "[plot]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("curves-csv");
+  Panel top, bottom;
+  top.series = {Series{"band", {0, 1}, {1, 2}, {0.5, 1.5}, {1.5, 2.5}},
+                Series{"plain", {0, 1}, {3, 4}, {}, {}}};
+  top.references = {{"limit", 2.5}};
+  bottom.series = {Series{"other", {1, 10, 100}, {3, 2, 1}, {}, {}}};
+  bottom.axes.log_x = true;
+  stacked_plot({top, bottom}, "panels", (dir / "s.png").string());
+  CHECK(is_png(dir / "s.png", 2000));
+  // Three blocks (two blank lines between), each named in a comment line.
+  const std::string text = read(dir / "s.csv");
+  CHECK(text ==
+        "# band\n0,1,0.5,1.5\n1,2,1.5,2.5\n\n\n# plain\n0,3,3,3\n1,4,4,4\n\n\n"
+        "# other\n1,3,3,3\n10,2,2,2\n100,1,1,1\n");
+  fs::remove_all(dir);
+}
+
+TEST_CASE("scene_plot writes its shapes as CSV blocks and rejects a bad colour", "[plot]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("scene");
+  Scene scene;
+  scene.rects.push_back({-1, -1, 1, 1, "#969696", 1.0, true});
+  scene.circles.push_back({0.5, 0.5, 0.2, "#2b8cbe", 0.5, false});
+  scene.arrows.push_back({0, 0, 0.3, 0.3, "#000000"});
+  scene.keys.push_back({"hazard", "#2b8cbe"});
+  scene_plot(scene, "scene", (dir / "s.png").string());
+  CHECK(is_png(dir / "s.png", 2000));
+  // Colours as 0xAARRGGBB: the outline opaque, the circle half transparent (AA = 0x80).
+  CHECK(data_rows(dir / "s.csv") ==
+        std::vector<std::string>{
+            "-1,-1,1,1," + std::to_string(0x969696L) + ",1",
+            "0.5,0.5,0.20000000000000001," + std::to_string((0x80L << 24) | 0x2b8cbeL) + ",0",
+            "0,0,0.29999999999999999,0.29999999999999999,0"});
+  scene.circles[0].colour = "blue";
+  CHECK_THROWS_WITH(scene_plot(scene, "t", (dir / "x.png").string()), Catch::Contains("#rrggbb"));
   CHECK(entries(dir) == 2);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the embedded recipes are plots/*.gp verbatim", "[plot]") {
+  const fs::path plots = fs::path(MICE_SOURCE_DIR) / "plots";
+  std::set<std::string> on_disk, embedded;
+  for (const auto& entry : fs::directory_iterator(plots))
+    if (entry.path().extension() == ".gp") on_disk.insert(entry.path().stem().string());
+  for (const Recipe& r : recipes()) {
+    embedded.insert(std::string(r.name));
+    CHECK(std::string(r.text) == read(plots / (std::string(r.name) + ".gp")));
+  }
+  CHECK(embedded == on_disk);
+  for (const char* name : {"common", "curves", "heatmap", "bars", "histogram", "scene"})
+    CHECK(embedded.count(name) == 1);
+  CHECK_THROWS_AS(recipe("no-such-recipe"), InputError);
+}
+
+TEST_CASE("plots/README.md names existing recipes and every figure of docs/img", "[plot]") {
+  const fs::path root(MICE_SOURCE_DIR);
+  const std::string readme = read(root / "plots" / "README.md");
+  const std::string redraw = read(root / "plots" / "redraw.sh");
+  // Every `name.gp` the README mentions is a file of plots/.
+  const std::regex gp("([a-z_]+)\\.gp");
+  int named = 0;
+  for (auto it = std::sregex_iterator(readme.begin(), readme.end(), gp);
+       it != std::sregex_iterator(); ++it, ++named)
+    CHECK(fs::exists(root / "plots" / ((*it)[1].str() + ".gp")));
+  CHECK(named >= 6);
+  // Every picture of docs/img has a row in the README and a `draw` line in redraw.sh.
+  int figures = 0;
+  for (const auto& entry : fs::directory_iterator(root / "docs" / "img")) {
+    if (entry.path().extension() != ".png") continue;
+    ++figures;
+    const std::string stem = entry.path().stem().string();
+    CHECK(readme.find("docs/img/" + stem + ".png") != std::string::npos);
+    CHECK(redraw.find("draw " + stem + " ") != std::string::npos);
+  }
+  CHECK(figures >= 8);
+  // The paper's figures 2 to 6 each have a row.
+  for (int f = 2; f <= 6; ++f)
+    CHECK(readme.find("| figure " + std::to_string(f) + " |") != std::string::npos);
+}
+
+TEST_CASE("a recipe run by hand on the written CSV draws the same picture", "[plot]") {
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("by-hand");
+  const std::vector<Bar> bars = {{"a", 1.0, 0.5, 1.5}, {"b", -2.0, -3.0, -1.0}};
+  bar_chart(bars, "error", "bars", (dir / "lib.png").string());
+  // `gnuplot -e "..." plots/common.gp plots/bars.gp`, as plots/README.md documents.
+  const fs::path plots = fs::path(MICE_SOURCE_DIR) / "plots";
+  const std::string command = "cd '" + plots.parent_path().string() + "' && gnuplot -e \"data='" +
+                              (dir / "lib.csv").string() + "'; out='" +
+                              (dir / "hand.png").string() +
+                              "'; title='bars'; ylabel='error'\" plots/common.gp plots/bars.gp";
+  REQUIRE(std::system(command.c_str()) == 0);
+  CHECK(png_size(dir / "hand.png") == std::pair<long, long>{800, 600});
+  CHECK(read(dir / "hand.png") == read(dir / "lib.png"));
   fs::remove_all(dir);
 }

@@ -1,5 +1,6 @@
 // The pictures of the tabular experiments.
 #include <unistd.h>
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -61,10 +62,22 @@ TEST_CASE("the experiment pictures are drawn from results", "[pictures]") {
   const SafeTrainingTrace t = train_safe(gridworld({}), p);
   plot_training({t, t}, "train", (dir / "t.png").string());
   for (const char* f : {"c.png", "u.png", "t.png"}) CHECK(is_png(dir / f, 2000));
-  CHECK(entries(dir) == 3);
+  CHECK(entries(dir) == 6);  // each PNG with its CSV
   // A zero error cannot go on the log axes.
   c.decaying.error[2] = 0.0;
   CHECK_THROWS_AS(plot_convergence(c, "bad", (dir / "bad.png").string()), InputError);
-  CHECK(entries(dir) == 3);
+  CHECK(entries(dir) == 6);
   fs::remove_all(dir);
+}
+
+TEST_CASE("grid_marks finds the teaching layout's hazards, start and goal", "[pictures]") {
+  const GridworldParams p;
+  const Cmdp m = gridworld(p);
+  const plot::GridMarks marks = grid_marks(m, grid_layout(m, "teaching"));
+  std::vector<Index> hazards;
+  for (const Cell& h : p.hazards) hazards.push_back(h.y * p.width + h.x);
+  std::sort(hazards.begin(), hazards.end());
+  CHECK(marks.hazards == hazards);
+  CHECK(marks.starts == std::vector<Index>{p.start.y * p.width + p.start.x});
+  CHECK(marks.goals == std::vector<Index>{p.goal.y * p.width + p.goal.x});
 }
