@@ -2,6 +2,7 @@
 // MPI in it: a one-process implementation here, the MPI one in deep/dist.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,11 @@ class Comm {
     allreduce_sum(&x, 1);
     return x;
   }
+  /// Every process's `mine` concatenated in rank order into `all` (resized; it keeps its
+  /// capacity between calls), on every process: the counts are summed, then copies of
+  /// `mine` zero-padded to their offsets, so every process gets the same bits. Returns
+  /// the offset of this process's values in `all`.
+  std::size_t gather_concat(const std::vector<double>& mine, std::vector<double>& all);
 };
 
 /// The group of one process: every collective is the identity.

@@ -89,23 +89,6 @@ MiceCost::MiceCost(const MiceParams& p, Index num_envs, Index steps_per_env, Ind
   bin_count_.setZero(bins);
 }
 
-void MiceCost::gather(const std::vector<double>& mine) {
-  // Counts per rank, then every rank's values at its offset of one summed array.
-  const int ranks = comm_->size(), rank = comm_->rank();
-  gathered_.assign(static_cast<std::size_t>(ranks), 0.0);
-  gathered_[static_cast<std::size_t>(rank)] = static_cast<double>(mine.size());
-  comm_->allreduce_sum(gathered_.data(), ranks);
-  std::size_t offset = 0, total = 0;
-  for (int r = 0; r < ranks; ++r) {
-    const auto n = static_cast<std::size_t>(gathered_[static_cast<std::size_t>(r)]);
-    if (r < rank) offset += n;
-    total += n;
-  }
-  gathered_.assign(total, 0.0);
-  std::copy(mine.begin(), mine.end(), gathered_.begin() + static_cast<std::ptrdiff_t>(offset));
-  comm_->allreduce_sum(gathered_.data(), static_cast<Index>(total));
-}
-
 void MiceCost::store_unsafe_paths(const RolloutBuffer& buffer, const std::vector<PathSpan>& paths,
                                   double cost_limit) {
   // One process: the paths in their own order (by last step, then by environment).
@@ -134,7 +117,7 @@ void MiceCost::store_unsafe_paths(const RolloutBuffer& buffer, const std::vector
       for (Index k = 0; k < dim; ++k) send_.push_back(x_(t, k));
     for (Index t = 0; t < len; ++t) send_.push_back(buffer.costs()[path.begin + t]);
   }
-  gather(send_);
+  comm_->gather_concat(send_, gathered_);
   std::vector<std::tuple<double, double, std::size_t>> order;  // (last step, env, offset)
   for (std::size_t i = 0; i < gathered_.size();) {
     order.emplace_back(gathered_[i], gathered_[i + 1], i);
@@ -253,7 +236,7 @@ void MiceCost::apply_release(RolloutBuffer& buffer, const std::vector<PathSpan>&
 
 void MiceCost::summarize(const RolloutBuffer& buffer, const std::vector<PathSpan>& paths) {
   // c^I itself (the release variant's beta_t c^I_t is what the GAE sees; its c^I is ci_).
-  // Sums and counts over every rank's rows; the maximum through one slot per rank.
+  // Sums and counts over every rank's rows; the maximum over every rank's maximum.
   const Vec& intr = buffer.intrinsic();
   const int ranks = comm_->size();
   double sums[2] = {intr.sum(), static_cast<double>((intr.array() > kActive).count())};
@@ -263,9 +246,8 @@ void MiceCost::summarize(const RolloutBuffer& buffer, const std::vector<PathSpan
   active_ = sums[1] / rows;
   ci_max_ = intr.maxCoeff();
   if (ranks > 1) {
-    gathered_.assign(static_cast<std::size_t>(ranks), 0.0);
-    gathered_[static_cast<std::size_t>(comm_->rank())] = ci_max_;
-    comm_->allreduce_sum(gathered_.data(), ranks);
+    send_.assign(1, ci_max_);
+    comm_->gather_concat(send_, gathered_);
     ci_max_ = *std::max_element(gathered_.begin(), gathered_.end());
   }
   by_step_.setZero();

@@ -112,14 +112,12 @@ class MiceCost {
   // Inserts the unsafe paths of every rank into memory_ in the one-process order.
   void store_unsafe_paths(const RolloutBuffer& buffer, const std::vector<PathSpan>& paths,
                           double cost_limit);
-  // Every rank's `mine` concatenated in rank order into gathered_ (on every rank).
-  void gather(const std::vector<double>& mine);
 
   MiceParams params_;
   Index obs_dim_ = 0, act_dim_ = 0;
   Comm* comm_ = nullptr;
   Index first_env_ = 0;
-  std::vector<double> send_, gathered_;  // scratch of gather(), grown as needed
+  std::vector<double> send_, gathered_;  // scratch of Comm::gather_concat, grown as needed
   // Paper variant.
   cost::Projection projection_;
   cost::FlashbulbMemory memory_;

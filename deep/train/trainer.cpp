@@ -143,7 +143,8 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
   finished_.reserve(static_cast<std::size_t>(config.steps_per_epoch));  // every rank's, merged
   if (comm.size() > 1) {
     global_obs_.setZero(config.num_envs, env_.obs_dim());
-    gathered_.setZero(5 * config.steps_per_epoch + comm.size());
+    send_.reserve(static_cast<std::size_t>(5 * config.steps_per_epoch));
+    gathered_.reserve(static_cast<std::size_t>(5 * config.steps_per_epoch + comm.size()));
   }
 
   // The same initial parameters on every rank (they are drawn from the same stream;
@@ -228,25 +229,13 @@ void Trainer::push_episodes() {
     for (const Finished& f : finished_) window_.push(f.episode);
     return;
   }
-  // Counts per rank, then every rank's episodes at its offset of one summed array.
-  const int ranks = comm_->size(), rank = comm_->rank();
-  auto counts = gathered_.head(ranks);
-  counts.setZero();
-  counts[rank] = static_cast<double>(finished_.size());
-  comm_->allreduce_sum(counts.data(), ranks);
-  Index offset = 0, total = 0;
-  for (int r = 0; r < ranks; ++r) {
-    if (r < rank) offset += static_cast<Index>(counts[r]);
-    total += static_cast<Index>(counts[r]);
-  }
-  auto data = gathered_.segment(ranks, 5 * total);
-  data.setZero();
-  for (std::size_t i = 0; i < finished_.size(); ++i) {
-    const Finished& f = finished_[i];
-    const Index k = 5 * (offset + static_cast<Index>(i));
-    data.segment(k, 5) << f.step, f.env, f.episode.ret, f.episode.cost, f.episode.len;
-  }
-  comm_->allreduce_sum(data.data(), data.size());
+  // Every rank's episodes as records [step, env, return, cost, length], in rank order.
+  send_.clear();
+  for (const Finished& f : finished_)
+    send_.insert(send_.end(), {f.step, f.env, f.episode.ret, f.episode.cost, f.episode.len});
+  comm_->gather_concat(send_, gathered_);
+  const std::vector<double>& data = gathered_;
+  const auto total = static_cast<Index>(data.size() / 5);
 
   // The order of a one-process run: by step, then by environment.
   finished_.clear();

@@ -159,7 +159,8 @@ class Trainer {
   std::vector<char> est_done_;
   Vec twin_r_, twin_c_;  // the twin cost critic's pass (td3_cost_critic)
   RowMat global_obs_;    // every rank's observations of a step (several ranks only)
-  Vec gathered_;         // every rank's finished episodes (several ranks only)
+  std::vector<double> send_,
+      gathered_;  // this rank's and every rank's finished episodes (several ranks only)
 };
 
 /// Observations normalized with frozen statistics (or copied when normalization is off).
