@@ -13,6 +13,9 @@ using Vec = Eigen::VectorXd;
 using Mat = Eigen::MatrixXd;
 /// Dense row-major matrix (tables indexed [state][action], batches [sample][feature]).
 using RowMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+/// Single-precision vector and row-major batch (the networks' float compute path).
+using VecF = Eigen::VectorXf;
+using RowMatF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 /// Compressed sparse row matrix with 32-bit indices (up to 2^31 non-zeros): fast row
 /// access, and less memory traffic per non-zero in the solvers' products.
 using SpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;

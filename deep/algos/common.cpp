@@ -55,9 +55,14 @@ void Agent::load_json(const Json& j, const std::string& where) {
     nn::Adam co2 = nn::Adam::from_json(field(j, "cost_opt2", where), where + ".cost_opt2");
     same_size(c2.num_params(), cost_critic2.num_params(), where + ".cost_critic2");
     same_size(co2.num_params(), c2.num_params(), where + ".cost_opt2");
+    c2.set_precision(cost_critic2.precision());
     cost_critic2 = std::move(c2);
     cost_opt2 = std::move(co2);
   }
+  // The precision is the run's setting, not part of the checkpoint.
+  p.set_precision(policy.precision());
+  r.set_precision(reward_critic.precision());
+  c.set_precision(cost_critic.precision());
   policy = std::move(p);
   reward_critic = std::move(r);
   cost_critic = std::move(c);

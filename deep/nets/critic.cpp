@@ -7,8 +7,8 @@
 
 namespace mice::deep {
 
-CriticWorkspace::CriticWorkspace(const nn::Mlp& net, Index max_batch)
-    : mlp_(net, max_batch), dvalue_(RowMat::Zero(max_batch, 1)) {}
+CriticWorkspace::CriticWorkspace(const nn::Mlp& net, Index max_batch, nn::Precision precision)
+    : mlp_(net, max_batch, precision), dvalue_(RowMat::Zero(max_batch, 1)) {}
 
 Critic::Critic(Index obs_dim, const CriticParams& params)
     : init_(params.init), weight_decay_(params.weight_decay) {

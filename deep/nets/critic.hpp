@@ -26,7 +26,8 @@ struct CriticParams {
 class CriticWorkspace {
  public:
   CriticWorkspace() = default;
-  CriticWorkspace(const nn::Mlp& mlp, Index max_batch);
+  CriticWorkspace(const nn::Mlp& mlp, Index max_batch,
+                  nn::Precision precision = nn::Precision::kDouble);
   Index max_batch() const { return mlp_.max_batch(); }
 
  private:
@@ -57,8 +58,15 @@ class Critic {
   const Vec& grad() const { return grad_; }
   void zero_grad() { grad_.setZero(); }
 
-  /// Buffers for batches of up to `max_batch` observations.
-  CriticWorkspace workspace(Index max_batch) const { return CriticWorkspace(mlp_, max_batch); }
+  /// Precision of the passes on workspaces made from now on (nn::Precision; not part of
+  /// to_json: the run's configuration sets it).
+  nn::Precision precision() const { return precision_; }
+  void set_precision(nn::Precision p) { precision_ = p; }
+
+  /// Buffers for batches of up to `max_batch` observations, in precision().
+  CriticWorkspace workspace(Index max_batch) const {
+    return CriticWorkspace(mlp_, max_batch, precision_);
+  }
 
   /// V(s_i) for every row (a view into ws, batch long).
   Eigen::Map<const Vec> values(const nn::ConstBatchRef& obs, CriticWorkspace& ws) const;
@@ -81,6 +89,7 @@ class Critic {
   Vec params_, grad_;
   nn::InitParams init_;
   double weight_decay_ = 1e-3;
+  nn::Precision precision_ = nn::Precision::kDouble;
 };
 
 }  // namespace mice::deep

@@ -33,8 +33,8 @@ KlReduction kl_reduction_from_string(const std::string& name, const std::string&
                               "' (expected mean_over_actions or sum_over_actions)");
 }
 
-PolicyWorkspace::PolicyWorkspace(const nn::Mlp& net, Index max_batch)
-    : mlp_(net, max_batch),
+PolicyWorkspace::PolicyWorkspace(const nn::Mlp& net, Index max_batch, nn::Precision precision)
+    : mlp_(net, max_batch, precision),
       z_(RowMat::Zero(max_batch, net.output_dim())),
       dmean_(RowMat::Zero(max_batch, net.output_dim())),
       inv_std_(Vec::Ones(net.output_dim())) {}

@@ -46,7 +46,8 @@ class PolicyWorkspace {
  public:
   PolicyWorkspace() = default;
   /// Sizes every buffer; see GaussianPolicy::workspace.
-  PolicyWorkspace(const nn::Mlp& mlp, Index max_batch);
+  PolicyWorkspace(const nn::Mlp& mlp, Index max_batch,
+                  nn::Precision precision = nn::Precision::kDouble);
   Index max_batch() const { return mlp_.max_batch(); }
   /// Means of the last evaluated batch (batch x act_dim).
   ConstBatchRef mean() const { return mlp_.output(); }
@@ -88,8 +89,15 @@ class GaussianPolicy {
   /// The log-std segment of params().
   Eigen::VectorBlock<const Vec> log_std() const { return params_.tail(act_dim()); }
 
-  /// Buffers for batches of up to `max_batch` observations.
-  PolicyWorkspace workspace(Index max_batch) const { return PolicyWorkspace(mlp_, max_batch); }
+  /// Precision of the MLP's passes on workspaces made from now on (nn::Precision; not
+  /// part of to_json: the run's configuration sets it).
+  nn::Precision precision() const { return precision_; }
+  void set_precision(nn::Precision p) { precision_ = p; }
+
+  /// Buffers for batches of up to `max_batch` observations, in precision().
+  PolicyWorkspace workspace(Index max_batch) const {
+    return PolicyWorkspace(mlp_, max_batch, precision_);
+  }
 
   /// Deterministic action: the means mu(obs) (batch x act_dim, a view into ws).
   ConstBatchRef mean(const ConstBatchRef& obs, PolicyWorkspace& ws) const;
@@ -157,6 +165,7 @@ class GaussianPolicy {
   double init_log_std_ = 0.0;
   nn::InitParams init_;
   KlReduction kl_reduction_ = KlReduction::kMeanOverActions;
+  nn::Precision precision_ = nn::Precision::kDouble;
 };
 
 }  // namespace mice::deep

@@ -105,6 +105,13 @@ const std::vector<Key>& keys() {
             MICE_REF(std::int64_t, c.num_envs)),
       field("threads", Group::kAll, "threads stepping them; results do not depend on it",
             MICE_REF(std::int64_t, c.threads)),
+      Key{"precision", Type::kString, Group::kAll,
+          "network arithmetic: float (layers in float; parameters, Adam and CPO's solve in "
+          "double; OmniSafe's float32, about 2x faster) or double",
+          [](const TrainConfig& c) { return Json(nn::to_string(c.precision)); },
+          [](TrainConfig& c, const Json& v, const std::string& w) {
+            c.precision = nn::precision_from_string(json_value<std::string>(v, w), w);
+          }},
       field("cost_limit", Group::kAll, "the constraint threshold d (25)",
             MICE_REF(double, c.cost_limit)),
       field("gamma", Group::kAll, "discount of reward and cost (0.99)",

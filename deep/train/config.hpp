@@ -12,6 +12,7 @@
 #include "deep/algos/pidlag.hpp"
 #include "deep/algos/registry.hpp"
 #include "lib/json_io.hpp"
+#include "lib/nn/mlp.hpp"
 
 namespace mice::deep {
 
@@ -24,7 +25,11 @@ struct TrainConfig {
   std::int64_t total_steps = 10'000'000;        ///< train_cfgs.total_steps (docs/parity.md 1.6)
   std::int64_t steps_per_epoch = 20'000;        ///< algo_cfgs.steps_per_epoch (docs/parity.md 1.6)
   std::int64_t num_envs = 1;                    ///< vector_env_nums (docs/parity.md 1.6)
-  std::int64_t threads = 1;        ///< env-stepping threads; results do not depend on it
+  std::int64_t threads = 1;  ///< env-stepping threads; results do not depend on it
+  /// Arithmetic of the networks' passes (nn::Precision; parameters, Adam and CPO's
+  /// conjugate gradient stay double). Float: OmniSafe's networks are PyTorch float32, and
+  /// it halves the update time here (docs/benchmarks.md); double for exact comparisons.
+  nn::Precision precision = nn::Precision::kFloat;
   double cost_limit = 25.0;        ///< d (docs/parity.md 2.1 / 3.1: cost_limit 25)
   GaeParams gae = {};              ///< gamma, lam, lam_c, advantage normalization
   bool obs_normalize = true;       ///< docs/parity.md 1.2: obs_normalize True

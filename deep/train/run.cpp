@@ -404,6 +404,9 @@ TrainConfig load_run_config(const std::string& dir) {
     throw InputError(path, "not a mice run configuration (field 'format' is not \"mice-run\")");
   TrainConfig c = TrainConfig::for_algorithm(json_get<std::string>(j, "algo", path));
   if (!j.contains("params")) throw InputError(path, "missing field 'params'");
+  // Runs of builds before the precision key computed in double: they continue so.
+  if (j.at("params").is_object() && !j.at("params").contains("precision"))
+    c.precision = nn::Precision::kDouble;
   apply_json(c, j, path);
   validate(c);
   return c;

@@ -99,6 +99,10 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
     agent_.cost_critic2.init(init);
     agent_.cost_opt2 = nn::Adam(agent_.cost_critic2.num_params(), adam);
   }
+  // Every workspace made from here on computes in the run's precision.
+  for (Critic* critic : {&agent_.reward_critic, &agent_.cost_critic, &agent_.cost_critic2})
+    critic->set_precision(config.precision);
+  agent_.policy.set_precision(config.precision);
 
   // Rollout scratch. A path ends at most once per step of each environment; a
   // bootstrap observation is needed per truncation (at most one per max_episode_steps
@@ -514,8 +518,11 @@ void Trainer::restore(const Json& j, const std::string& where) {
   if (json_get<std::int64_t>(j, "version", where) != kCheckpointVersion)
     throw InputError(where + ".version", "unsupported checkpoint version (this build reads " +
                                              std::to_string(kCheckpointVersion) + ")");
-  if (json_get<std::string>(j, "algo", where) != config_.algo || !j.contains("params") ||
-      j.at("params") != params_to_json(config_))
+  // A checkpoint of a build before the precision key was computed in double.
+  Json params = j.contains("params") ? j.at("params") : Json();
+  if (params.is_object() && !params.contains("precision")) params["precision"] = "double";
+  if (json_get<std::string>(j, "algo", where) != config_.algo || !params.is_object() ||
+      params != params_to_json(config_))
     throw InputError(where, "belongs to another configuration than the run's config.json");
   const std::int64_t ranks = json_get<std::int64_t>(j, "ranks", where);
   if (ranks != comm_->size())

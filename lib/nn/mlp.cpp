@@ -10,46 +10,68 @@ namespace mice::nn {
 
 namespace {
 
-using ConstWeights = Eigen::Map<const RowMat>;
 using Weights = Eigen::Map<RowMat>;
-using ConstBias = Eigen::Map<const Vec>;
 using Bias = Eigen::Map<Vec>;
 
+template <typename S>
+using BatchRefT = Eigen::Ref<Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+template <typename S>
+using ConstBatchRefT =
+    Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+
 // Applies the activation in place to a batch of pre-activations.
-void activate(Activation a, BatchRef z) {
+template <typename S>
+void activate(Activation a, BatchRefT<S> z) {
   switch (a) {
     case Activation::kIdentity:
       break;
     case Activation::kTanh:
       // tanh z = 1 - 2 / (exp(2z) + 1): Eigen vectorizes exp for doubles but not tanh
       // (tens of times faster); absolute error within a few ulps of 1, exact limits.
-      z.array() = 1.0 - 2.0 / ((2.0 * z.array()).exp() + 1.0);
+      z.array() = S(1) - S(2) / ((S(2) * z.array()).exp() + S(1));
       break;
     case Activation::kRelu:
-      z.array() = z.array().max(0.0);
+      z.array() = z.array().max(S(0));
       break;
     case Activation::kSigmoid:
-      z.array() = 1.0 / (1.0 + (-z.array()).exp());
+      z.array() = S(1) / (S(1) + (-z.array()).exp());
       break;
   }
 }
 
 // Multiplies t elementwise by the activation's derivative, written in terms of the
 // activation's output y (tanh' = 1 - y^2, sigmoid' = y (1 - y), relu' = [y > 0]).
-void times_derivative(Activation a, const ConstBatchRef& y, BatchRef t) {
+template <typename S>
+void times_derivative(Activation a, const ConstBatchRefT<S>& y, BatchRefT<S> t) {
   switch (a) {
     case Activation::kIdentity:
       break;
     case Activation::kTanh:
-      t.array() *= 1.0 - y.array().square();
+      t.array() *= S(1) - y.array().square();
       break;
     case Activation::kRelu:
-      t.array() *= (y.array() > 0.0).cast<double>();
+      t.array() *= (y.array() > S(0)).template cast<S>();
       break;
     case Activation::kSigmoid:
-      t.array() *= y.array() * (1.0 - y.array());
+      t.array() *= y.array() * (S(1) - y.array());
       break;
   }
+}
+
+// Sizes one precision's buffers for `mlp` and batches of up to `max_batch` rows.
+template <typename S>
+void size_buffers(detail::MlpBuffers<S>& buf, const Mlp& mlp, Index max_batch) {
+  using Batch = typename detail::MlpBuffers<S>::Batch;
+  buf.act.emplace_back(Batch::Zero(max_batch, mlp.input_dim()));
+  for (Index l = 0; l < mlp.num_layers(); ++l) {
+    buf.act.emplace_back(Batch::Zero(max_batch, mlp.fan_out(l)));
+    buf.delta.emplace_back(Batch::Zero(max_batch, mlp.fan_out(l)));
+    buf.tangent.emplace_back(Batch::Zero(max_batch, mlp.fan_out(l)));
+    buf.forward.emplace_back(max_batch, mlp.fan_out(l), mlp.fan_in(l));
+    buf.down.emplace_back(max_batch, mlp.fan_in(l), mlp.fan_out(l));
+    buf.weight_grad.emplace_back(mlp.fan_out(l), mlp.fan_in(l), max_batch);
+  }
+  buf.input_grad = Batch::Zero(max_batch, mlp.input_dim());
 }
 
 // Fills an out x in matrix with orthonormal rows or columns (whichever are fewer),
@@ -95,27 +117,43 @@ Activation activation_from_string(const std::string& name, const std::string& wh
                    "unknown activation '" + name + "' (expected identity, tanh, relu or sigmoid)");
 }
 
-// ---- workspace ----
+std::string to_string(Precision p) { return p == Precision::kFloat ? "float" : "double"; }
 
-MlpWorkspace::MlpWorkspace(const Mlp& mlp, Index max_batch) : max_batch_(max_batch) {
-  if (max_batch < 1) throw InputError("max_batch", "must be >= 1");
-  act_.emplace_back(RowMat::Zero(max_batch, mlp.input_dim()));
-  for (Index l = 0; l < mlp.num_layers(); ++l) {
-    act_.emplace_back(RowMat::Zero(max_batch, mlp.fan_out(l)));
-    delta_.emplace_back(RowMat::Zero(max_batch, mlp.fan_out(l)));
-    tangent_.emplace_back(RowMat::Zero(max_batch, mlp.fan_out(l)));
-    forward_.emplace_back(max_batch, mlp.fan_out(l), mlp.fan_in(l));
-    down_.emplace_back(max_batch, mlp.fan_in(l), mlp.fan_out(l));
-    weight_grad_.emplace_back(mlp.fan_out(l), mlp.fan_in(l), max_batch);
-  }
-  input_grad_ = RowMat::Zero(max_batch, mlp.input_dim());
+Precision precision_from_string(const std::string& name, const std::string& where) {
+  if (name == "double") return Precision::kDouble;
+  if (name == "float") return Precision::kFloat;
+  throw InputError(where, "unknown precision '" + name + "' (expected double or float)");
 }
 
-ConstBatchRef MlpWorkspace::output() const { return act_.back().topRows(batch_); }
+// ---- workspace ----
 
-ConstBatchRef MlpWorkspace::tangent() const { return tangent_.back().topRows(batch_); }
+MlpWorkspace::MlpWorkspace(const Mlp& mlp, Index max_batch, Precision precision)
+    : max_batch_(max_batch), precision_(precision) {
+  if (max_batch < 1) throw InputError("max_batch", "must be >= 1");
+  if (precision == Precision::kDouble) {
+    size_buffers(d_, mlp, max_batch);
+    return;
+  }
+  size_buffers(f_, mlp, max_batch);
+  theta_f_.setZero(mlp.num_params());
+  v_f_.setZero(mlp.num_params());
+  grad_f_.setZero(mlp.num_params());
+  output_ = RowMat::Zero(max_batch, mlp.output_dim());
+  tangent_out_ = RowMat::Zero(max_batch, mlp.output_dim());
+  input_grad_out_ = RowMat::Zero(max_batch, mlp.input_dim());
+}
 
-ConstBatchRef MlpWorkspace::input_grad() const { return input_grad_.topRows(batch_); }
+ConstBatchRef MlpWorkspace::output() const {
+  return (precision_ == Precision::kDouble ? d_.act.back() : output_).topRows(batch_);
+}
+
+ConstBatchRef MlpWorkspace::tangent() const {
+  return (precision_ == Precision::kDouble ? d_.tangent.back() : tangent_out_).topRows(batch_);
+}
+
+ConstBatchRef MlpWorkspace::input_grad() const {
+  return (precision_ == Precision::kDouble ? d_.input_grad : input_grad_out_).topRows(batch_);
+}
 
 // ---- architecture ----
 
@@ -144,11 +182,14 @@ Mlp::Mlp(const MlpSpec& spec) : spec_(spec) {
 
 void Mlp::check_workspace(const MlpWorkspace& ws, const char* what) const {
   // The products write through raw pointers: the buffers must have this MLP's widths.
-  bool ok = static_cast<Index>(ws.act_.size()) == num_layers() + 1 &&
-            ws.act_[0].cols() == spec_.input_dim;
-  for (Index l = 0; ok && l < num_layers(); ++l) {
-    ok = ws.act_[l + 1].cols() == layers_[l].out;
-  }
+  const auto widths_match = [this](const auto& act) {
+    bool ok = static_cast<Index>(act.size()) == num_layers() + 1 && act[0].cols() == input_dim();
+    for (Index l = 0; ok && l < num_layers(); ++l) ok = act[l + 1].cols() == layers_[l].out;
+    return ok;
+  };
+  const bool ok = ws.precision_ == Precision::kDouble
+                      ? widths_match(ws.d_.act)
+                      : widths_match(ws.f_.act) && ws.theta_f_.size() == num_params_;
   if (!ok) throw InputError(what, "workspace was made for a different MLP");
 }
 
@@ -203,22 +244,88 @@ void Mlp::init(VecRef theta, const InitParams& params, Rng& rng) const {
 
 // ---- forward, backward, jvp ----
 
+template <typename S>
+void Mlp::forward_pass(const S* theta, detail::MlpBuffers<S>& buf, Index b) const {
+  using ConstW = Eigen::Map<const typename detail::MlpBuffers<S>::Batch>;
+  using ConstB = Eigen::Map<const Eigen::Matrix<S, Eigen::Dynamic, 1>>;
+  // Each layer: y = f(x W^T + b) on the whole batch.
+  for (Index l = 0; l < num_layers(); ++l) {
+    const Layer& layer = layers_[l];
+    const ConstW w(theta + layer.weight_offset, layer.out, layer.in);
+    const ConstB bias(theta + layer.bias_offset, layer.out);
+    auto y = buf.act[l + 1].topRows(b);
+    y.rowwise() = bias.transpose();
+    gemm_abt(buf.act[l].topRows(b), w, y, buf.forward[l]);
+    activate<S>(layer.activation, y);
+  }
+}
+
+template <typename S>
+void Mlp::backward_pass(const S* theta, detail::MlpBuffers<S>& buf, Index b, S* grad,
+                        bool input_grad) const {
+  using ConstW = Eigen::Map<const typename detail::MlpBuffers<S>::Batch>;
+  using W = Eigen::Map<typename detail::MlpBuffers<S>::Batch>;
+  using B = Eigen::Map<Eigen::Matrix<S, Eigen::Dynamic, 1>>;
+  // Output layer: dL/dz = dL/dy * f'(z) (buf.delta[last] holds dL/dy).
+  const Index last = num_layers() - 1;
+  times_derivative<S>(layers_[last].activation, buf.act[last + 1].topRows(b),
+                      buf.delta[last].topRows(b));
+
+  // Walk back: accumulate dW = delta^T x and db = column sums, then pass delta down.
+  for (Index l = last; l >= 0; --l) {
+    const Layer& layer = layers_[l];
+    const auto delta = buf.delta[l].topRows(b);
+    W gw(grad + layer.weight_offset, layer.out, layer.in);
+    B gb(grad + layer.bias_offset, layer.out);
+    gemm_atb(delta, buf.act[l].topRows(b), gw, buf.weight_grad[l]);
+    gb += delta.colwise().sum().transpose();
+
+    const ConstW w(theta + layer.weight_offset, layer.out, layer.in);
+    if (l > 0) {
+      auto below = buf.delta[l - 1].topRows(b);
+      below.setZero();
+      gemm_ab(delta, w, below, buf.down[l]);
+      times_derivative<S>(layers_[l - 1].activation, buf.act[l].topRows(b), below);
+    } else if (input_grad) {
+      auto dx = buf.input_grad.topRows(b);
+      dx.setZero();
+      gemm_ab(delta, w, dx, buf.down[l]);
+    }
+  }
+}
+
+template <typename S>
+void Mlp::tangent_pass(const S* theta, const S* v, detail::MlpBuffers<S>& buf, Index b) const {
+  using ConstW = Eigen::Map<const typename detail::MlpBuffers<S>::Batch>;
+  using ConstB = Eigen::Map<const Eigen::Matrix<S, Eigen::Dynamic, 1>>;
+  // Each layer: dy = f'(z) (dx W^T + x dW^T + db), with x and y from the forward pass.
+  for (Index l = 0; l < num_layers(); ++l) {
+    const Layer& layer = layers_[l];
+    const ConstW w(theta + layer.weight_offset, layer.out, layer.in);
+    const ConstW dw(v + layer.weight_offset, layer.out, layer.in);
+    const ConstB dbias(v + layer.bias_offset, layer.out);
+    auto t = buf.tangent[l].topRows(b);
+    t.rowwise() = dbias.transpose();
+    gemm_abt(buf.act[l].topRows(b), dw, t, buf.forward[l]);
+    if (l > 0) gemm_abt(buf.tangent[l - 1].topRows(b), w, t, buf.forward[l]);
+    times_derivative<S>(layer.activation, buf.act[l + 1].topRows(b), t);
+  }
+}
+
 void Mlp::forward(const ConstVecRef& theta, const ConstBatchRef& x, MlpWorkspace& ws) const {
   check_batch(theta, x, ws, "forward");
   const Index b = x.rows();
   ws.batch_ = b;
-  ws.act_[0].topRows(b) = x;
-
-  // Each layer: y = f(x W^T + b) on the whole batch.
-  for (Index l = 0; l < num_layers(); ++l) {
-    const Layer& layer = layers_[l];
-    const ConstWeights w(theta.data() + layer.weight_offset, layer.out, layer.in);
-    const ConstBias bias(theta.data() + layer.bias_offset, layer.out);
-    auto y = ws.act_[l + 1].topRows(b);
-    y.rowwise() = bias.transpose();
-    gemm_abt(ws.act_[l].topRows(b), w, y, ws.forward_[l]);
-    activate(layer.activation, y);
+  if (ws.precision_ == Precision::kDouble) {
+    ws.d_.act[0].topRows(b) = x;
+    forward_pass(theta.data(), ws.d_, b);
+    return;
   }
+  // Float: round the parameters and the input, run the layers, widen the output.
+  ws.theta_f_ = theta.cast<float>();
+  ws.f_.act[0].topRows(b) = x.cast<float>();
+  forward_pass(ws.theta_f_.data(), ws.f_, b);
+  ws.output_.topRows(b) = ws.f_.act.back().topRows(b).cast<double>();
 }
 
 void Mlp::backward(const ConstVecRef& theta, const ConstBatchRef& dy, MlpWorkspace& ws, VecRef grad,
@@ -234,63 +341,27 @@ void Mlp::backward(const ConstVecRef& theta, const ConstBatchRef& dy, MlpWorkspa
   }
   if (grad.size() != num_params_) throw InputError("backward", "gradient has wrong length");
 
-  // Output layer: dL/dz = dL/dy * f'(z).
   const Index last = num_layers() - 1;
-  ws.delta_[last].topRows(b) = dy;
-  times_derivative(layers_[last].activation, ws.act_[last + 1].topRows(b),
-                   ws.delta_[last].topRows(b));
-
-  // Walk back: accumulate dW = delta^T x and db = column sums, then pass delta down.
-  for (Index l = last; l >= 0; --l) {
-    const Layer& layer = layers_[l];
-    const auto delta = ws.delta_[l].topRows(b);
-    Weights gw(grad.data() + layer.weight_offset, layer.out, layer.in);
-    Bias gb(grad.data() + layer.bias_offset, layer.out);
-    gemm_atb(delta, ws.act_[l].topRows(b), gw, ws.weight_grad_[l]);
-    gb += delta.colwise().sum().transpose();
-
-    const ConstWeights w(theta.data() + layer.weight_offset, layer.out, layer.in);
-    if (l > 0) {
-      auto below = ws.delta_[l - 1].topRows(b);
-      below.setZero();
-      gemm_ab(delta, w, below, ws.down_[l]);
-      times_derivative(layers_[l - 1].activation, ws.act_[l].topRows(b), below);
-    } else if (input_grad) {
-      auto dx = ws.input_grad_.topRows(b);
-      dx.setZero();
-      gemm_ab(delta, w, dx, ws.down_[l]);
-    }
+  if (ws.precision_ == Precision::kDouble) {
+    ws.d_.delta[last].topRows(b) = dy;
+    backward_pass(theta.data(), ws.d_, b, grad.data(), input_grad);
+    return;
   }
+  // Float: the gradient of this call in float, then added to the double gradient.
+  ws.theta_f_ = theta.cast<float>();
+  ws.f_.delta[last].topRows(b) = dy.cast<float>();
+  ws.grad_f_.setZero();
+  backward_pass(ws.theta_f_.data(), ws.f_, b, ws.grad_f_.data(), input_grad);
+  grad += ws.grad_f_.cast<double>();
+  if (input_grad) ws.input_grad_out_.topRows(b) = ws.f_.input_grad.topRows(b).cast<double>();
 }
 
 void Mlp::jvp(const ConstVecRef& theta, const ConstVecRef& v, const ConstBatchRef& x,
               MlpWorkspace& ws) const {
-  check_batch(theta, x, ws, "jvp");
-  if (v.size() != num_params_) throw InputError("jvp", "direction has wrong length");
-  const Index b = x.rows();
-  ws.batch_ = b;
-  ws.act_[0].topRows(b) = x;
-
-  // Each layer: y = f(z), z = x W^T + b, and dy = f'(z) (dx W^T + x dW^T + db).
-  for (Index l = 0; l < num_layers(); ++l) {
-    const Layer& layer = layers_[l];
-    const ConstWeights w(theta.data() + layer.weight_offset, layer.out, layer.in);
-    const ConstBias bias(theta.data() + layer.bias_offset, layer.out);
-    const ConstWeights dw(v.data() + layer.weight_offset, layer.out, layer.in);
-    const ConstBias dbias(v.data() + layer.bias_offset, layer.out);
-    const auto x_in = ws.act_[l].topRows(b);
-    auto y = ws.act_[l + 1].topRows(b);
-    auto t = ws.tangent_[l].topRows(b);
-
-    y.rowwise() = bias.transpose();
-    gemm_abt(x_in, w, y, ws.forward_[l]);
-    activate(layer.activation, y);
-
-    t.rowwise() = dbias.transpose();
-    gemm_abt(x_in, dw, t, ws.forward_[l]);
-    if (l > 0) gemm_abt(ws.tangent_[l - 1].topRows(b), w, t, ws.forward_[l]);
-    times_derivative(layer.activation, y, t);
-  }
+  // The forward pass, then the tangent along v on it: y = f(z), z = x W^T + b, and
+  // dy = f'(z) (dx W^T + x dW^T + db).
+  forward(theta, x, ws);
+  tangent(theta, v, ws);
 }
 
 void Mlp::tangent(const ConstVecRef& theta, const ConstVecRef& v, MlpWorkspace& ws) const {
@@ -298,19 +369,14 @@ void Mlp::tangent(const ConstVecRef& theta, const ConstVecRef& v, MlpWorkspace& 
   if (theta.size() != num_params_) throw InputError("tangent", "parameter vector has wrong length");
   if (v.size() != num_params_) throw InputError("tangent", "direction has wrong length");
   const Index b = ws.batch_;
-
-  // Each layer: dy = f'(z) (dx W^T + x dW^T + db), with x and y from the forward pass.
-  for (Index l = 0; l < num_layers(); ++l) {
-    const Layer& layer = layers_[l];
-    const ConstWeights w(theta.data() + layer.weight_offset, layer.out, layer.in);
-    const ConstWeights dw(v.data() + layer.weight_offset, layer.out, layer.in);
-    const ConstBias dbias(v.data() + layer.bias_offset, layer.out);
-    auto t = ws.tangent_[l].topRows(b);
-    t.rowwise() = dbias.transpose();
-    gemm_abt(ws.act_[l].topRows(b), dw, t, ws.forward_[l]);
-    if (l > 0) gemm_abt(ws.tangent_[l - 1].topRows(b), w, t, ws.forward_[l]);
-    times_derivative(layer.activation, ws.act_[l + 1].topRows(b), t);
+  if (ws.precision_ == Precision::kDouble) {
+    tangent_pass(theta.data(), v.data(), ws.d_, b);
+    return;
   }
+  ws.theta_f_ = theta.cast<float>();
+  ws.v_f_ = v.cast<float>();
+  tangent_pass(ws.theta_f_.data(), ws.v_f_.data(), ws.f_, b);
+  ws.tangent_out_.topRows(b) = ws.f_.tangent.back().topRows(b).cast<double>();
 }
 
 // ---- serialization ----

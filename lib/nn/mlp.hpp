@@ -61,21 +61,52 @@ struct InitParams {
   double output_scale = 1.0;  ///< multiplies the last layer's weights (OmniSafe: 1, no rescale)
 };
 
+/// Arithmetic of the forward, backward and jvp passes. Parameters, gradients and
+/// every input and output of the calls stay double; with kFloat the layers compute in
+/// float (the weights are rounded to float at each call, the gradient is accumulated in
+/// float and added to the double gradient). Float halves the GEMM time (docs/benchmarks.md)
+/// and is what OmniSafe's PyTorch networks compute in; double is exact to ~1e-16 and is
+/// what the finite-difference and explicit-Fisher tests check.
+enum class Precision { kDouble, kFloat };
+
+/// "double" or "float".
+std::string to_string(Precision p);
+/// Parses a name written by to_string; throws InputError naming `where` otherwise.
+Precision precision_from_string(const std::string& name, const std::string& where);
+
 class Mlp;
+
+namespace detail {
+/// One precision's per-layer buffers of a workspace.
+template <typename S>
+struct MlpBuffers {
+  using Batch = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  std::vector<Batch> act;      // act[0] input copy, act[l] output of layer l
+  std::vector<Batch> delta;    // delta[l]: dL/d(pre-activation) of layer l (backward)
+  std::vector<Batch> tangent;  // tangent[l]: d(act[l]) along the direction (jvp)
+  Batch input_grad;            // dL/dX
+  std::vector<BasicGemmBlocking<S>> forward;      // per layer: x W^T (forward, jvp)
+  std::vector<BasicGemmBlocking<S>> down;         // per layer: delta W (to the layer below)
+  std::vector<BasicGemmBlocking<S>> weight_grad;  // per layer: delta^T x (weight gradient)
+};
+}  // namespace detail
 
 /// Mutable per-call buffers of one MLP, sized for batches of up to `max_batch` rows.
 /// Forward, backward and jvp with batch <= max_batch only write into these buffers.
-/// A workspace belongs to one thread at a time.
+/// The workspace fixes the precision of the passes run on it. A workspace belongs to
+/// one thread at a time.
 class MlpWorkspace {
  public:
   MlpWorkspace() = default;
   /// Allocates every buffer `mlp` needs for batches of up to `max_batch` samples.
-  MlpWorkspace(const Mlp& mlp, Index max_batch);
+  MlpWorkspace(const Mlp& mlp, Index max_batch, Precision precision = Precision::kDouble);
 
   /// Largest batch these buffers hold.
   Index max_batch() const { return max_batch_; }
   /// Rows of the last forward or jvp.
   Index batch() const { return batch_; }
+  /// The precision of the passes.
+  Precision precision() const { return precision_; }
   /// Output of the last forward or jvp (batch x output_dim).
   ConstBatchRef output() const;
   /// J_theta(output) v from the last jvp (batch x output_dim).
@@ -87,13 +118,13 @@ class MlpWorkspace {
   friend class Mlp;
   Index max_batch_ = 0;
   Index batch_ = 0;
-  std::vector<RowMat> act_;                // act_[0] input copy, act_[l] output of layer l
-  std::vector<RowMat> delta_;              // delta_[l]: dL/d(pre-activation) of layer l (backward)
-  std::vector<RowMat> tangent_;            // tangent_[l]: d(act_[l]) along the direction (jvp)
-  RowMat input_grad_;                      // dL/dX
-  std::vector<GemmBlocking> forward_;      // per layer: x W^T (forward, jvp)
-  std::vector<GemmBlocking> down_;         // per layer: delta W (backward to the layer below)
-  std::vector<GemmBlocking> weight_grad_;  // per layer: delta^T x (weight gradient)
+  Precision precision_ = Precision::kDouble;
+  detail::MlpBuffers<double> d_;  // the passes in double
+  detail::MlpBuffers<float> f_;   // the passes in float (empty in double)
+  // Float only: the rounded parameters and direction, the float gradient, and the
+  // double copies of what output(), tangent() and input_grad() return.
+  VecF theta_f_, v_f_, grad_f_;
+  RowMat output_, tangent_out_, input_grad_out_;
 };
 
 /// The architecture of an MLP and the computations on it. Parameters are not owned:
@@ -157,6 +188,14 @@ class Mlp {
     Index weight_offset = 0, bias_offset = 0;
     Activation activation = Activation::kIdentity;
   };
+  // One precision's passes on raw parameter pointers (theta, v, grad of num_params()).
+  template <typename S>
+  void forward_pass(const S* theta, detail::MlpBuffers<S>& buf, Index b) const;
+  template <typename S>
+  void backward_pass(const S* theta, detail::MlpBuffers<S>& buf, Index b, S* grad,
+                     bool input_grad) const;
+  template <typename S>
+  void tangent_pass(const S* theta, const S* v, detail::MlpBuffers<S>& buf, Index b) const;
   void check_workspace(const MlpWorkspace& ws, const char* what) const;
   void check_batch(const ConstVecRef& theta, const ConstBatchRef& x, const MlpWorkspace& ws,
                    const char* what) const;

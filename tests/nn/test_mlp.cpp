@@ -262,6 +262,51 @@ TEST_CASE("bad MLP JSON gives InputError naming the field", "[nn][mlp]") {
   fails_with(j, "critic.mlp.input_dim: must be >= 1");
 }
 
+TEST_CASE("float passes agree with double ones to float rounding", "[nn][mlp][precision]") {
+  for (Activation h : kAll) {
+    Rng rng(23);
+    const Mlp mlp(spec_of(11, {64, 64}, 3, h, Activation::kIdentity));
+    Vec theta(mlp.num_params());
+    mlp.init(theta, {}, rng);
+    const Vec v = random_vector(mlp.num_params(), rng);
+    const RowMat x = random_matrix(50, 11, rng), dy = random_matrix(50, 3, rng);
+
+    // The same calls in each precision.
+    struct Result {
+      RowMat out, tangent, dx;
+      Vec grad;
+    };
+    const auto run = [&](Precision p) {
+      MlpWorkspace ws(mlp, 64, p);
+      Result r;
+      mlp.jvp(theta, v, x, ws);
+      r.out = ws.output();
+      r.tangent = ws.tangent();
+      r.grad = Vec::Constant(mlp.num_params(), 0.5);  // backward adds to what is there
+      mlp.backward(theta, dy, ws, r.grad, true);
+      r.dx = ws.input_grad();
+      return r;
+    };
+    const Result d = run(Precision::kDouble), f = run(Precision::kFloat);
+
+    // Float rounding (2^-24 ~ 6e-8 per operation, 64-term sums) and no more; and not
+    // bit-identical, so the float path really ran.
+    INFO("hidden " << to_string(h));
+    CHECK(rel_error(flat(f.out), flat(d.out)) < 1e-5);
+    CHECK(rel_error(flat(f.tangent), flat(d.tangent)) < 1e-5);
+    CHECK(rel_error(f.grad, d.grad) < 1e-5);
+    CHECK(rel_error(flat(f.dx), flat(d.dx)) < 1e-5);
+    CHECK(flat(f.out) != flat(d.out));
+  }
+}
+
+TEST_CASE("precision names round-trip and bad ones are rejected", "[nn][mlp][precision]") {
+  for (Precision p : {Precision::kDouble, Precision::kFloat})
+    CHECK(precision_from_string(to_string(p), "precision") == p);
+  CHECK_THROWS_WITH(precision_from_string("half", "key precision"),
+                    Catch::Contains("key precision") && Catch::Contains("double or float"));
+}
+
 TEST_CASE("forward, backward and jvp allocate nothing for batches up to the workspace size",
           "[nn][mlp][alloc]") {
   // The counter sees allocations at all (so the test below can fail).
@@ -279,15 +324,22 @@ TEST_CASE("forward, backward and jvp allocate nothing for batches up to the work
   MlpWorkspace ws(mlp, max_batch);
   const double* out_data = ws.output().data();
 
+  MlpWorkspace wsf(mlp, max_batch, Precision::kFloat);
+  const double* out_data_f = wsf.output().data();
+
   for (Index b : {Index(1), Index(10), Index(64), Index(1000), max_batch}) {
     AllocationCounter::start();
     mlp.forward(theta, x.topRows(b), ws);
     mlp.backward(theta, dy.topRows(b), ws, grad, true);
     mlp.jvp(theta, v, x.topRows(b), ws);
+    mlp.forward(theta, x.topRows(b), wsf);
+    mlp.backward(theta, dy.topRows(b), wsf, grad, true);
+    mlp.jvp(theta, v, x.topRows(b), wsf);
     const long count = AllocationCounter::stop();
     INFO("batch " << b);
     CHECK(count == 0);
     CHECK(ws.output().data() == out_data);
+    CHECK(wsf.output().data() == out_data_f);
   }
 }
 

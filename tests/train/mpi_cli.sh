@@ -32,13 +32,22 @@ close() {
 }
 
 # The same global batch: 2 environments (one per rank) and one minibatch of the whole
-# epoch, so the ranks' shares add up to exactly the one-process batch.
+# epoch, so the ranks' shares add up to exactly the one-process batch. In double: the
+# ranks' partial sums then differ from one process's only in the last bits (float
+# networks round each rank's half-batch GEMM on its own, checked separately below).
 for algo in cpo pidlag; do
-  args=(--algo "$algo" --steps 4800 --seed 4 steps_per_epoch=2400 num_envs=2 batch_size=2400 update_iters=2)
+  args=(--algo "$algo" --steps 4800 --seed 4 steps_per_epoch=2400 num_envs=2 batch_size=2400
+    update_iters=2 precision=double)
   expect 0 "epochs_done +2" "$mice" train "${args[@]}" --out "$work/$algo-1"
   expect 0 "ranks +2" "${mpi2[@]}" "$mice" train "${args[@]}" --out "$work/$algo-2"
   check 'close "$work/$algo-1/progress.csv" "$work/$algo-2/progress.csv" 1e-9' \
     "$algo: 2 ranks equal 1 process within 1e-9 on every progress column"
+  # Float networks (the default): the same within float rounding (measured: 2e-7).
+  args=("${args[@]/precision=double/precision=float}")
+  expect 0 "epochs_done +2" "$mice" train "${args[@]}" --out "$work/$algo-f1"
+  expect 0 "ranks +2" "${mpi2[@]}" "$mice" train "${args[@]}" --out "$work/$algo-f2"
+  check 'close "$work/$algo-f1/progress.csv" "$work/$algo-f2/progress.csv" 1e-5' \
+    "$algo (float): 2 ranks equal 1 process within 1e-5 on every progress column"
 done
 
 # MICE: the paper variant's memory takes every rank's unsafe paths in the one-process
@@ -48,7 +57,7 @@ done
 for variant in paper release; do
   for algo in mice-cpo mice-pidlag; do
     args=(--algo "$algo" --steps 4800 --seed 4 steps_per_epoch=2400 num_envs=2 batch_size=2400
-      update_iters=2 cost_limit=2 mice.variant=$variant)
+      update_iters=2 cost_limit=2 mice.variant=$variant precision=double)
     expect 0 "epochs_done +2" "$mice" train "${args[@]}" --out "$work/$algo-$variant-1"
     expect 0 "ranks +2" "${mpi2[@]}" "$mice" train "${args[@]}" --out "$work/$algo-$variant-2"
     check 'close "$work/$algo-$variant-1/progress.csv" "$work/$algo-$variant-2/progress.csv" 1e-9' \

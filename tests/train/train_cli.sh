@@ -33,6 +33,21 @@ for algo in cpo pidlag; do
   expect 0 '"cost_mean"' "$mice" eval "$work/$algo-a" --episodes 1 --deterministic --json
 done
 
+# Precision: double differs from the float default; a run directory without the key
+# (written before it existed, in double) resumes in double, bit for bit.
+args=(--algo cpo --env SafetyHopperVelocity-v1 --steps 1200 --seed 5 steps_per_epoch=400 update_iters=3)
+expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/dbl" precision=double
+strip_time "$work/dbl/progress.csv" >"$work/dbl.csv"
+if cmp -s "$work/cpo-a.csv" "$work/dbl.csv"; then echo "FAIL: precision ignored"; failures=$((failures + 1)); fi
+expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/dbl-old" precision=double --stop-after 1
+sed -i '/"precision": "double",/d' "$work/dbl-old/config.json"
+sed -i 's/"precision":"double",//' "$work/dbl-old/checkpoints/latest.json"
+check '! grep -q precision "$work/dbl-old/config.json" "$work/dbl-old/checkpoints/latest.json"' \
+  "config.json and checkpoint without the precision key"
+expect 0 "epochs_done +3" "$mice" train --resume "$work/dbl-old"
+strip_time "$work/dbl-old/progress.csv" >"$work/dbl-old.csv"
+same "$work/dbl.csv" "$work/dbl-old.csv"
+
 # The evaluation protocol (docs/deep.md "Evaluation"): eval.csv and eval.json after the
 # last epoch by default and every eval_every epochs; it does not change training.
 args=(--algo cpo --env SafetyHopperVelocity-v1 --steps 1200 --seed 5 steps_per_epoch=400 update_iters=3)
