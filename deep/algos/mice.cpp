@@ -57,11 +57,12 @@ void validate(const MiceParams& p) {
 
 MiceCost::MiceCost(const MiceParams& p, Index num_envs, Index steps_per_env, Index obs_dim,
                    Index act_dim, Index max_episode_steps, std::uint64_t seed, Comm& comm,
-                   Index first_env)
+                   Index first_env, ThreadPool* pool, nn::Precision precision)
     : params_((validate(p), p)),
       obs_dim_(obs_dim),
       act_dim_(act_dim),
       comm_(&comm),
+      pool_(pool),
       first_env_(first_env),
       projection_(obs_dim + act_dim, p.model.latent_dim,
                   derive_seed(derive_seed(seed, kProjectionStream), p.model.embed_seed)),
@@ -73,7 +74,7 @@ MiceCost::MiceCost(const MiceParams& p, Index num_envs, Index steps_per_env, Ind
     cursor_ = std::make_unique<cost::IntrinsicCursor>(p.model, memory_);
     if (p.model.generator == cost::Generator::Network)
       generator_ = std::make_unique<cost::IntrinsicGenerator>(seeded(p.model, seed),
-                                                              projection_.output_dim());
+                                                              projection_.output_dim(), precision);
     raw_.resize(steps_per_env, obs_dim + act_dim);
     x_.resize(steps_per_env, projection_.output_dim());
   } else {
@@ -173,7 +174,7 @@ void MiceCost::apply_paper(RolloutBuffer& buffer, const std::vector<PathSpan>& p
   store_unsafe_paths(buffer, paths, cost_limit);
   cursor_->reset();  // the memory may have changed
   const bool network = generator_ && memory_.size() > 0;
-  if (network) generator_loss_ = generator_->train_on_memory(memory_);
+  if (network) generator_loss_ = generator_->train_on_memory(memory_, pool_);
 
   const double k = epoch;
   double discounted_sum = 0.0;

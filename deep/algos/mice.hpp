@@ -72,9 +72,12 @@ class MiceCost {
   /// `obs_dim` and actions of `act_dim`; episodes of at most `max_episode_steps` (the
   /// c^I-by-step profile); random streams derived from `seed`.
   /// `comm`: the data-parallel ranks; `first_env`: this rank's first environment.
+  /// `pool`: threads for the labels of eq. 5's memory (none: this thread);
+  /// `precision`: G_phi's passes (nn::Precision).
   MiceCost(const MiceParams& p, Index num_envs, Index steps_per_env, Index obs_dim, Index act_dim,
            Index max_episode_steps, std::uint64_t seed, Comm& comm = serial_comm(),
-           Index first_env = 0);
+           Index first_env = 0, ThreadPool* pool = nullptr,
+           nn::Precision precision = nn::Precision::kDouble);
   // The cursor points into the memory: neither copied nor moved.
   MiceCost(const MiceCost&) = delete;
   MiceCost& operator=(const MiceCost&) = delete;
@@ -116,6 +119,7 @@ class MiceCost {
   MiceParams params_;
   Index obs_dim_ = 0, act_dim_ = 0;
   Comm* comm_ = nullptr;
+  ThreadPool* pool_ = nullptr;  // for G_phi's labels, or none
   Index first_env_ = 0;
   std::vector<double> send_, gathered_;  // scratch of Comm::gather_concat, grown as needed
   // Paper variant.

@@ -171,10 +171,10 @@ void Trainer::critic_values(ChunkedBatch& batch, const RowMat& obs, Index n, Vec
 }
 
 std::unique_ptr<MiceCost> Trainer::make_mice() const {
-  return std::make_unique<MiceCost>(config_.mice, env_.num_envs(), buffer_.steps_per_env(),
-                                    env_.obs_dim(), env_.act_dim(),
-                                    std::max(1, env_.task().spec().max_episode_steps),
-                                    derive_seed(config_.seed, kMiceStream), *comm_, first_env_);
+  return std::make_unique<MiceCost>(
+      config_.mice, env_.num_envs(), buffer_.steps_per_env(), env_.obs_dim(), env_.act_dim(),
+      std::max(1, env_.task().spec().max_episode_steps), derive_seed(config_.seed, kMiceStream),
+      *comm_, first_env_, pool_.get(), config_.precision);
 }
 
 void Trainer::check_finite(const LogRow& row) const {

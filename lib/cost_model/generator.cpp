@@ -33,7 +33,7 @@ nn::MlpSpec generator_spec(const CostModelParams& p, Index dim) {
 }
 }  // namespace
 
-IntrinsicGenerator::IntrinsicGenerator(const CostModelParams& p, Index dim)
+IntrinsicGenerator::IntrinsicGenerator(const CostModelParams& p, Index dim, nn::Precision precision)
     : params_(p), mlp_(generator_spec(p, dim)), rng_(p.generator_seed) {
   validate(p);
   theta_.resize(mlp_.num_params());
@@ -42,7 +42,7 @@ IntrinsicGenerator::IntrinsicGenerator(const CostModelParams& p, Index dim)
   nn::AdamParams ap;
   ap.lr = p.generator_lr;
   adam_ = nn::Adam(mlp_.num_params(), ap);
-  ws_ = nn::MlpWorkspace(mlp_, p.generator_batch);
+  ws_ = nn::MlpWorkspace(mlp_, p.generator_batch, precision);
   batch_x_.resize(p.generator_batch, mlp_.input_dim());
   dy_.resize(p.generator_batch, 1);
 }
@@ -110,19 +110,26 @@ void IntrinsicGenerator::load_json(const Json& j, const std::string& where) {
   adam_ = std::move(adam);
 }
 
-double IntrinsicGenerator::train_on_memory(const FlashbulbMemory& memory) {
-  // Stack every stored step's summary with its exact eq. 3 label.
-  Index rows = 0;
-  for (const MemoryEntry& e : memory.entries()) rows += e.x.rows();
-  RowMat summaries(rows, mlp_.input_dim());
-  Vec labels(rows);
-  Index at = 0;
-  for (const MemoryEntry& e : memory.entries()) {
-    summaries.middleRows(at, e.x.rows()) =
-        prefix_summaries(e.x, params_.generator_ema, params_.generator_t_max);
-    labels.segment(at, e.x.rows()) = generator_labels(params_, memory, e.x);
-    at += e.x.rows();
-  }
+double IntrinsicGenerator::train_on_memory(const FlashbulbMemory& memory, ThreadPool* pool) {
+  // Stack every stored step's summary with its exact eq. 3 label, entry by entry.
+  const std::vector<MemoryEntry>& entries = memory.entries();
+  const auto n = static_cast<Index>(entries.size());
+  std::vector<Index> first(entries.size() + 1, 0);
+  for (Index i = 0; i < n; ++i) first[i + 1] = first[i] + entries[i].x.rows();
+  RowMat summaries(first[n], mlp_.input_dim());
+  Vec labels(first[n]);
+  auto stack = [&](Index begin, Index end) {
+    for (Index i = begin; i < end; ++i) {
+      const RowMat& x = entries[i].x;
+      summaries.middleRows(first[i], x.rows()) =
+          prefix_summaries(x, params_.generator_ema, params_.generator_t_max);
+      labels.segment(first[i], x.rows()) = generator_labels(params_, memory, x);
+    }
+  };
+  if (pool != nullptr)
+    pool->parallel_for(n, stack);
+  else
+    stack(0, n);
   return train(summaries, labels);
 }
 

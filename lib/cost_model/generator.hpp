@@ -7,6 +7,7 @@
 #include "lib/nn/adam.hpp"
 #include "lib/nn/mlp.hpp"
 #include "lib/rng.hpp"
+#include "lib/thread_pool.hpp"
 
 namespace mice::cost {
 
@@ -18,8 +19,10 @@ RowMat prefix_summaries(const RowMat& x, double ema_rate, double t_max);
 /// so G lies in (0, 1/2] like the label. Owns its parameters, Adam state and workspaces.
 class IntrinsicGenerator {
  public:
-  /// A generator for embedded steps of dimension `dim`, initialized from generator_seed.
-  IntrinsicGenerator(const CostModelParams& p, Index dim);
+  /// A generator for embedded steps of dimension `dim`, initialized from generator_seed;
+  /// its passes run in `precision` (nn::Precision: parameters and Adam stay double).
+  IntrinsicGenerator(const CostModelParams& p, Index dim,
+                     nn::Precision precision = nn::Precision::kDouble);
 
   /// G for every step of trajectory x (T x dim).
   Vec predict(const RowMat& x);
@@ -33,7 +36,9 @@ class IntrinsicGenerator {
 
   /// Trains on every step of every trajectory in `memory`, labelled exactly by eq. 3
   /// against the same memory (the paper's targets). Returns the final mean squared error.
-  double train_on_memory(const FlashbulbMemory& memory);
+  /// With `pool`, the entries' summaries and labels are computed on its threads (each
+  /// entry's on one thread, so the result does not depend on the number of threads).
+  double train_on_memory(const FlashbulbMemory& memory, ThreadPool* pool = nullptr);
 
   /// Input dimension of the network (2 dim + 1).
   Index input_dim() const { return mlp_.input_dim(); }

@@ -280,3 +280,38 @@ TEST_CASE("generator G_phi matches eq. 3 labels on held-out trajectories", "[cos
   const RowMat x = walk().first;
   REQUIRE((gen.intrinsic_costs(x, 2) - p.h * 0.99 * 0.99 * gen.predict(x)).norm() < 1e-14);
 }
+
+TEST_CASE("G_phi: labels on a thread pool train bit for bit alike; float passes fit as well",
+          "[cost]") {
+  // Walks of uneven lengths, so the pool's chunks hold unequal work.
+  CostModelParams p;
+  p.generator_t_max = 40;
+  p.generator_epochs = 50;
+  Rng rng(12);
+  FlashbulbMemory mem(p);
+  for (int i = 0; i < 9; ++i) {
+    const Index len = 10 + 3 * i;
+    RowMat x(len, 3);
+    Vec c(len);
+    for (Index t = 0; t < len; ++t) {
+      for (Index k = 0; k < 3; ++k) x(t, k) = normal(rng);
+      c[t] = x(t, 0) > 0 ? 1.0 : 0.0;
+    }
+    mem.insert(x, c);
+  }
+  IntrinsicGenerator serial(p, 3);
+  const double mse = serial.train_on_memory(mem);
+  for (int threads : {2, 3}) {
+    ThreadPool pool(threads);
+    IntrinsicGenerator pooled(p, 3);
+    INFO(threads << " threads");
+    REQUIRE(pooled.train_on_memory(mem, &pool) == mse);
+    REQUIRE(pooled.to_json() == serial.to_json());
+  }
+  // Float passes: another rounding, the same fit within a few percent of the loss.
+  IntrinsicGenerator single(p, 3, nn::Precision::kFloat);
+  const double mse_f = single.train_on_memory(mem);
+  INFO("mse double " << mse << ", float " << mse_f);
+  REQUIRE(mse_f != mse);
+  REQUIRE(std::abs(mse_f - mse) < 0.05 * mse);
+}
