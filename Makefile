@@ -28,9 +28,13 @@ plots: configure
 	@cmake --build $(BUILD) -j $(JOBS) --target plots
 
 ## The whole suite: unit tests (label `unit`), integration tests and smoke runs
-## (`integration`).
-test: build
-	@cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+## (`integration`), built in $(BUILD)-test with assertions on (-O2 without NDEBUG:
+## Eigen checks every index and size; the timed commands use the Release build).
+test: deps
+	@cmake -S . -B $(BUILD)-test -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2"
+	@cmake --build $(BUILD)-test -j $(JOBS)
+	@cd $(BUILD)-test && ctest --output-on-failure -j $(JOBS)
 
 ## The unit tests (label `unit`) built with AddressSanitizer, UndefinedBehaviorSanitizer
 ## and assertions on (no NDEBUG: Eigen checks every index and size).

@@ -35,7 +35,9 @@ TEST_CASE("random instances are deterministic, valid and keep c^I in [0, h/2]") 
     CHECK(a.intrinsic.minCoeff() >= 0.0);
     CHECK(a.intrinsic.maxCoeff() <= a.h / 2);
   }
-  CHECK_FALSE(random_instance(3, 0).pi == random_instance(4, 0).pi);
+  // Other seeds, other policies (of other sizes, too: compare shapes before entries).
+  const RowMat p3 = random_instance(3, 0).pi, p4 = random_instance(4, 0).pi;
+  CHECK_FALSE((p3.rows() == p4.rows() && p3.cols() == p4.cols() && p3 == p4));
 }
 
 TEST_CASE("built-in instances use the gridworld and the chain") {

@@ -281,7 +281,7 @@ TEST_CASE("generator G_phi matches eq. 3 labels on held-out trajectories", "[cos
   REQUIRE((gen.intrinsic_costs(x, 2) - p.h * 0.99 * 0.99 * gen.predict(x)).norm() < 1e-14);
 }
 
-TEST_CASE("G_phi: labels on a thread pool train bit for bit alike; float passes fit as well",
+TEST_CASE("G_phi: labels on a thread pool train bit for bit alike, float passes fit as well",
           "[cost]") {
   // Walks of uneven lengths, so the pool's chunks hold unequal work.
   CostModelParams p;
