@@ -55,14 +55,14 @@ void add_cmdp_eval(CLI::App& bench, Action& action) {
       "cmdp-eval", "exact evaluation of the uniform policy on an N x N gridworld (gamma 0.99)");
   struct Args {
     Index grid = 100;
-    std::string solver = "auto";
+    SolverKind solver = SolverKind::Auto;
     std::string export_prefix;
     bool json = false;
   };
   auto a = std::make_shared<Args>();
   add_integer(cmd, "--grid", a->grid, Index{2}, Index{5'000},
               "side N of the grid (N*N states) (default " + std::to_string(a->grid) + ")");
-  cmd->add_option("--solver", a->solver, "auto, lu or krylov")->capture_default_str();
+  add_enum(cmd, "--solver", a->solver, "linear solver");
   cmd->add_option(
       "--export", a->export_prefix,
       "also write M = I - gamma P_pi and the reward right-hand side as PREFIX_M.mtx and "
@@ -72,7 +72,7 @@ void add_cmdp_eval(CLI::App& bench, Action& action) {
     action = [a] {
       if (a->grid < 2) throw InputError("--grid", "must be >= 2");
       SolveOptions options;
-      options.solver = solver_kind_from_string(a->solver);
+      options.solver = a->solver;
 
       // Build the model, then time the exact evaluation (set-up and all solves).
       const auto t0 = std::chrono::steady_clock::now();
@@ -98,7 +98,7 @@ void add_cmdp_eval(CLI::App& bench, Action& action) {
           .add("grid", a->grid)
           .add("states", m.num_states)
           .add("nonzeros_P", static_cast<Index>(m.P.nonZeros()))
-          .add("solver", to_string(e.report.solver))
+          .add("solver", name_of(e.report.solver))
           .add("fell_back", e.report.fell_back)
           .add("iterations", e.report.iterations)
           .add("residual", e.report.residual)

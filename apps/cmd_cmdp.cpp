@@ -42,17 +42,16 @@ double finite(double v, const std::string& option) {
 
 // Options shared by the commands that solve linear systems.
 struct SolverFlags {
-  std::string solver = "auto";
+  SolverKind solver = SolverKind::Auto;
   SolveOptions options() const {
     SolveOptions o;
-    o.solver = solver_kind_from_string(solver);
+    o.solver = solver;
     return o;
   }
 };
 
 void add_solver_flag(CLI::App* cmd, SolverFlags& flags) {
-  cmd->add_option("--solver", flags.solver, "linear solver: auto, lu or krylov")
-      ->capture_default_str();
+  add_enum(cmd, "--solver", flags.solver, "linear solver");
 }
 
 void describe_model(Report& r, const Cmdp& m) {
@@ -196,7 +195,7 @@ void add_solve(CLI::App& cmdp, Action& action) {
           .add("J_C", e.J_C)
           .add("feasible", e.J_C <= m.threshold)
           .add("residual", e.report.residual)
-          .add("solver", to_string(e.report.solver))
+          .add("solver", name_of(e.report.solver))
           .add("fell_back", e.report.fell_back)
           .add("iterations", e.report.iterations)
           .add("seconds", e.report.seconds);

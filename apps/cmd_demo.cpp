@@ -52,7 +52,7 @@ std::vector<SafeTrainingTrace> train_all(const Cmdp& m, SafeTrainingParams p,
     p.algorithm = a;
     traces.push_back(train_safe(m, p));
     const SafeTrainingTrace& t = traces.back();
-    table.add_row({to_string(a), fmt_g(t.final_J_R, 4), fmt_g(t.final_J_C, 4),
+    table.add_row({name_of(a), fmt_g(t.final_J_R, 4), fmt_g(t.final_J_C, 4),
                    t.final_J_C <= t.threshold ? "yes" : "no",
                    std::to_string(t.violations.back()) + " of " + std::to_string(t.J_C.size())});
   }

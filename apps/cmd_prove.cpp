@@ -59,7 +59,7 @@ Json summaries_json(const std::vector<VariantSummary>& summaries,
     Json j;
     j["name"] = s.check->name;
     j["equation"] = s.check->equation;
-    j["kind"] = to_string(s.check->kind);
+    j["kind"] = name_of(s.check->kind);
     j["variant"] = s.info().name;
     j["statement"] = s.info().statement;
     j["expected_to_hold"] = s.info().expected_to_hold;

@@ -53,10 +53,10 @@ void add_sweep_command(CLI::App& root, Action& action) {
         failed += r.exit_status != 0;
         runs.push_back({{"name", r.name},
                         {"dir", r.dir},
-                        {"state_before", to_string(r.before)},
+                        {"state_before", name_of(r.before)},
                         {"exit_status", r.exit_status},
                         {"seconds", r.seconds}});
-        t.add_row({r.name, to_string(r.before), std::to_string(r.exit_status),
+        t.add_row({r.name, name_of(r.before), std::to_string(r.exit_status),
                    fmt::format("{:.1f}", r.seconds)});
       }
       if (a->json) {

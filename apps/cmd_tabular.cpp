@@ -54,6 +54,14 @@ Json curve_json(const ErrorCurve& c) {
   return Json{{"t", c.t}, {"error", c.error}, {"rate", c.rate}};
 }
 
+// --h and --gamma-I: the intrinsic decay of eq. 3 shared by the tabular commands;
+// `gamma_range` is the interval the command accepts.
+void add_decay_flags(CLI::App* cmd, cost::IntrinsicDecay& d, const std::string& gamma_range) {
+  cmd->add_option("--h", d.h, "intrinsic factor h (c^I = h gamma_I^k g)")->capture_default_str();
+  cmd->add_option("--gamma-I", d.gamma_I, "intrinsic discount in " + gamma_range)
+      ->capture_default_str();
+}
+
 void add_lemma2(CLI::App& cmdp, Action& action) {
   auto* cmd = cmdp.add_subcommand(
       "lemma2", "check the bias recursion of lemma 2 (eq. 30) along recorded updates");
@@ -69,8 +77,7 @@ void add_lemma2(CLI::App& cmdp, Action& action) {
   cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
   add_integer(cmd, "--records", a->p.max_records, Index{0}, Index{1'000'000'000},
               "recorded updates per pair (default " + std::to_string(a->p.max_records) + ")");
-  cmd->add_option("--h", a->p.h, "intrinsic factor h (c^I = h gamma_I^k g)")->capture_default_str();
-  cmd->add_option("--gamma-I", a->p.gamma_I, "intrinsic discount in (0, 1]")->capture_default_str();
+  add_decay_flags(cmd, a->p, "(0, 1]");
   add_integer(cmd, "--seed", a->p.seed, std::uint64_t{0}, ~std::uint64_t{0},
               "seed of the learner and of g (default " + std::to_string(a->p.seed) + ")");
   cmd->add_flag("--json", a->json, "print JSON");
@@ -113,7 +120,7 @@ void add_converge(CLI::App& cmdp, Action& action) {
       "converge",
       "theorem 3: ||Q_t - Q*_C|| of extrinsic-intrinsic Q-learning, and the gamma_I = 1 control");
   struct Args {
-    std::string file, clock = "pair", plot;
+    std::string file, plot;
     ConvergeParams p;
     bool json = false;
   };
@@ -123,9 +130,8 @@ void add_converge(CLI::App& cmdp, Action& action) {
               "total updates per run (default " + std::to_string(a->p.updates) + ")");
   cmd->add_option("--power", a->p.power, "step size 1/(1+n(s,a))^p, p in (0.5, 1]")
       ->capture_default_str();
-  cmd->add_option("--h", a->p.h, "intrinsic factor h")->capture_default_str();
-  cmd->add_option("--gamma-I", a->p.gamma_I, "intrinsic discount in (0, 1)")->capture_default_str();
-  cmd->add_option("--clock", a->clock, "k of gamma_I^k: pair or global")->capture_default_str();
+  add_decay_flags(cmd, a->p, "(0, 1)");
+  add_enum(cmd, "--clock", a->p.clock, "k of gamma_I^k");
   add_integer(cmd, "--samples", a->p.samples, Index{1}, Index{1'000'000},
               "log-spaced error samples (default " + std::to_string(a->p.samples) + ")");
   cmd->add_option("--tail", a->p.tail_fraction, "fraction of samples used for the rate fit")
@@ -137,7 +143,6 @@ void add_converge(CLI::App& cmdp, Action& action) {
   cmd->callback([&action, a] {
     action = [a] {
       ConvergeParams p = a->p;
-      p.clock = decay_clock_from_string(a->clock, "--clock");
       if (!(p.h >= 0.0)) throw InputError("--h", "must be >= 0");
       require_gnuplot_for(a->plot);
       const Cmdp m = load_model(a->file);
@@ -186,7 +191,7 @@ void add_underestimation(CLI::App& cmdp, Action& action) {
                                   "section 4.1: signed error of min-based Q-learning with noisy "
                                   "targets vs the extrinsic-intrinsic update");
   struct Args {
-    std::string file, clock = "pair", plot;
+    std::string file, plot;
     UnderestimationParams p;
     bool json = false;
   };
@@ -199,9 +204,8 @@ void add_underestimation(CLI::App& cmdp, Action& action) {
   cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
   cmd->add_option("--noise", a->p.noise_std, "std of the zero-mean noise on each Q(s',a')")
       ->capture_default_str();
-  cmd->add_option("--h", a->p.h, "intrinsic factor h")->capture_default_str();
-  cmd->add_option("--gamma-I", a->p.gamma_I, "intrinsic discount in (0, 1]")->capture_default_str();
-  cmd->add_option("--clock", a->clock, "k of gamma_I^k: pair or global")->capture_default_str();
+  add_decay_flags(cmd, a->p, "(0, 1]");
+  add_enum(cmd, "--clock", a->p.clock, "k of gamma_I^k");
   add_integer(cmd, "--snapshots", a->p.snapshots, Index{1}, Index{1'000'000},
               "error snapshots during a run (default " + std::to_string(a->p.snapshots) + ")");
   cmd->add_option("--confidence", a->p.confidence, "level of the Student-t intervals")
@@ -214,7 +218,6 @@ void add_underestimation(CLI::App& cmdp, Action& action) {
     action = [a] {
       require_gnuplot_for(a->plot);
       UnderestimationParams p = a->p;
-      p.clock = decay_clock_from_string(a->clock, "--clock");
       QLearningParams check;
       check.h = p.h;
       check.gamma_I = p.gamma_I;
@@ -264,8 +267,7 @@ void add_qlearn(CLI::App& cmdp, Action& action) {
   auto* cmd = cmdp.add_subcommand(
       "qlearn", "run extrinsic-intrinsic Q-learning (eq. 6) and compare with Q*_C");
   struct Args {
-    std::string file, schedule = "polynomial", exploration = "pairs", intrinsic = "none",
-                      clock = "pair";
+    std::string file;
     std::vector<std::string> cost;
     QLearningParams p;
     Index updates = 1000000;
@@ -275,21 +277,18 @@ void add_qlearn(CLI::App& cmdp, Action& action) {
   cmd->add_option("FILE", a->file, "model file")->required();
   add_integer(cmd, "--updates", a->updates, Index{1}, Index{1'000'000'000'000},
               "updates (default " + std::to_string(a->updates) + ")");
-  cmd->add_option("--schedule", a->schedule, "constant or polynomial")->capture_default_str();
+  add_enum(cmd, "--schedule", a->p.schedule, "step-size schedule");
   cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
   cmd->add_option("--power", a->p.power, "p of 1/(1+n)^p")->capture_default_str();
-  cmd->add_option("--exploration", a->exploration, "pairs, uniform or epsilon_greedy")
-      ->capture_default_str();
+  add_enum(cmd, "--exploration", a->p.exploration, "which pair is updated next");
   cmd->add_option("--epsilon", a->p.epsilon, "epsilon of epsilon_greedy")->capture_default_str();
   add_integer(
       cmd, "--episode-length", a->p.episode_length, Index{1}, Index{1'000'000'000},
       "steps per episode (trajectories) (default " + std::to_string(a->p.episode_length) + ")");
-  cmd->add_option("--intrinsic", a->intrinsic,
-                  "none, table (h gamma_I^k g, g ~ U[0,1/2]) or memory (eq. 3)")
-      ->capture_default_str();
-  cmd->add_option("--h", a->p.h, "intrinsic factor h")->capture_default_str();
-  cmd->add_option("--gamma-I", a->p.gamma_I, "intrinsic discount in (0, 1]")->capture_default_str();
-  cmd->add_option("--clock", a->clock, "k of gamma_I^k: pair or global")->capture_default_str();
+  add_enum(cmd, "--intrinsic", a->p.intrinsic,
+           "c^I: none, table (h gamma_I^k g, g ~ U[0,1/2]) or memory (eq. 3)");
+  add_decay_flags(cmd, a->p, "(0, 1]");
+  add_enum(cmd, "--clock", a->p.clock, "k of gamma_I^k");
   cmd->add_option("--noise", a->p.noise_std,
                   "std of zero-mean noise on each Q(s',a') of the target")
       ->capture_default_str();
@@ -301,10 +300,6 @@ void add_qlearn(CLI::App& cmdp, Action& action) {
   cmd->callback([&action, a] {
     action = [a] {
       QLearningParams p = a->p;
-      p.schedule = step_schedule_from_string(a->schedule, "--schedule");
-      p.exploration = exploration_from_string(a->exploration, "--exploration");
-      p.intrinsic = intrinsic_source_from_string(a->intrinsic, "--intrinsic");
-      p.clock = decay_clock_from_string(a->clock, "--clock");
       MemorySource source;
       for (const std::string& kv : a->cost) {
         // h and gamma_I of the learner come from --h and --gamma-I; say so, never ignore.
@@ -344,7 +339,7 @@ void add_qlearn(CLI::App& cmdp, Action& action) {
 // Summary of one safe-training run.
 Report training_summary(const SafeTrainingTrace& t) {
   Report r;
-  r.add("algorithm", to_string(t.algorithm))
+  r.add("algorithm", name_of(t.algorithm))
       .add("iterations", Index(t.J_C.size()))
       .add("threshold", t.threshold)
       .add("initial_J_R", t.J_R.front())
@@ -432,7 +427,7 @@ void plot_bounds(const std::vector<SafeTrainingTrace>& traces,
   std::vector<plot::Panel> panels;
   for (std::size_t r = 0; r < traces.size(); ++r) {
     plot::Panel panel;
-    panel.title = to_string(traces[r].algorithm) + ": exact J_C(pi_k+1) against the bounds";
+    panel.title = name_of(traces[r].algorithm) + ": exact J_C(pi_k+1) against the bounds";
     panel.axes.x_label = "update k";
     panel.axes.y_label = "J_C";
     panel.references.push_back({"threshold d", traces[r].threshold});
@@ -466,7 +461,7 @@ void add_train(CLI::App& cmdp, Action& action) {
       "tabular CPO, MICE-CPO, PIDLag or MICE-PIDLag from sampled episodes; exact J_R, J_C and "
       "constraint violations per iteration");
   struct Args {
-    std::string file, algo, plot, solver = "dual";
+    std::string file, algo, plot;
     SafeTrainingParams p;
     double threshold = 0.0;
     std::vector<std::string> cost;
@@ -485,8 +480,7 @@ void add_train(CLI::App& cmdp, Action& action) {
               "episodes per iteration (default " + std::to_string(a->p.sampling.episodes) + ")");
   cmd->add_option("--target-kl", a->p.cpo.target_kl, "CPO trust-region size delta")
       ->capture_default_str();
-  cmd->add_option("--solver", a->solver, "CPO's exact problem-9 solver: dual or slsqp")
-      ->capture_default_str();
+  add_enum(cmd, "--solver", a->p.cpo.method, "CPO's exact problem-9 solver");
   cmd->add_option("--floor", a->p.cpo.exploration_floor,
                   "CPO exploration floor: act with (1 - floor) pi + floor / A")
       ->capture_default_str();
@@ -505,9 +499,6 @@ void add_train(CLI::App& cmdp, Action& action) {
     action = [a, threshold] {
       SafeTrainingParams p = a->p;
       for (const std::string& kv : a->cost) cost::apply_assignment(p.cost, kv);
-      if (a->solver != "dual" && a->solver != "slsqp")
-        throw InputError("--solver", "must be dual or slsqp, got '" + a->solver + "'");
-      p.cpo.method = a->solver == "dual" ? TrustRegionMethod::Dual : TrustRegionMethod::Slsqp;
       if (threshold->count() > 0) {
         if (!std::isfinite(a->threshold) || a->threshold < 0.0)
           throw InputError("--threshold", "must be finite and >= 0");
@@ -517,7 +508,7 @@ void add_train(CLI::App& cmdp, Action& action) {
       const std::vector<SafeAlgorithm> algos =
           a->algo == "all"
               ? all_safe_algorithms()
-              : std::vector<SafeAlgorithm>{safe_algorithm_from_string(a->algo, "--algo")};
+              : std::vector<SafeAlgorithm>{parse_enum<SafeAlgorithm>(a->algo, "--algo")};
       for (SafeAlgorithm algo : algos) {
         p.algorithm = algo;
         validate(p);
@@ -597,7 +588,7 @@ void add_train(CLI::App& cmdp, Action& action) {
       TextTable table(header);
       for (std::size_t r = 0; r < traces.size(); ++r) {
         const SafeTrainingTrace& t = traces[r];
-        std::vector<std::string> row = {to_string(t.algorithm),
+        std::vector<std::string> row = {name_of(t.algorithm),
                                         fmt_g(t.final_J_R, 6),
                                         fmt_g(t.final_J_C, 6),
                                         t.final_J_C <= t.threshold ? "yes" : "no",
@@ -632,7 +623,11 @@ void add_qlearn_bench(CLI::App& root, Action& action) {
   struct Args {
     GarnetParams g;
     Index updates = 200000000;
-    std::string schedule = "constant";
+    QLearningParams p = [] {
+      QLearningParams q;
+      q.schedule = StepSchedule::Constant;  // the benchmark times the cheapest update
+      return q;
+    }();
     bool json = false;
   };
   auto a = std::make_shared<Args>();
@@ -646,7 +641,7 @@ void add_qlearn_bench(CLI::App& root, Action& action) {
               "garnet next states per pair (default " + std::to_string(a->g.branching) + ")");
   add_integer(cmd, "--updates", a->updates, Index{1}, Index{1'000'000'000'000},
               "timed updates (default " + std::to_string(a->updates) + ")");
-  cmd->add_option("--schedule", a->schedule, "constant or polynomial")->capture_default_str();
+  add_enum(cmd, "--schedule", a->p.schedule, "step-size schedule");
   add_integer(cmd, "--seed", a->g.seed, std::uint64_t{0}, ~std::uint64_t{0},
               "garnet seed (default " + std::to_string(a->g.seed) + ")");
   cmd->add_flag("--json", a->json, "print JSON");
@@ -654,9 +649,7 @@ void add_qlearn_bench(CLI::App& root, Action& action) {
     action = [a] {
       if (a->updates < 1) throw InputError("--updates", "must be >= 1");
       const Cmdp m = garnet(a->g);
-      QLearningParams p;
-      p.schedule = step_schedule_from_string(a->schedule, "--schedule");
-      QLearner learner(m, p);
+      QLearner learner(m, a->p);
       learner.run(std::min<Index>(a->updates, 1000000));  // warm caches
       const auto t0 = std::chrono::steady_clock::now();
       const double cpu0 = thread_cpu_seconds();
@@ -669,7 +662,7 @@ void add_qlearn_bench(CLI::App& root, Action& action) {
           .add("states", m.num_states)
           .add("actions", m.num_actions)
           .add("branching", a->g.branching)
-          .add("schedule", a->schedule)
+          .add("schedule", name_of(a->p.schedule))
           .add("exploration", std::string("pairs"))
           .add("rng", std::string("splitmix64"))
           .add("sampler", std::string("alias tables"))

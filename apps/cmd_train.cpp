@@ -56,7 +56,8 @@ TrainConfig resolve(const TrainArgs& a) {
 int run_train(const TrainArgs& a) {
   if (a.list_keys) {
     const TrainConfig c = TrainConfig::for_algorithm(a.algo.empty() ? "cpo" : a.algo);
-    std::cout << "keys of " << c.algo << " (name, default, meaning):\n" << describe_keys(c.algo);
+    std::cout << "keys of " << c.algo << " (name, type, default, meaning):\n"
+              << describe_keys(c.algo);
     return 0;
   }
   RunOptions options;

@@ -1,5 +1,5 @@
-// Integer options parsed strictly (lib/parse.hpp): CLI11's own conversion clamps values
-// beyond 64 bits, so `--seed 18446744073709551616` would silently become another seed.
+// Integer and enumeration options parsed strictly (lib/parse.hpp): CLI11's own conversion clamps
+// values beyond 64 bits, so `--seed 18446744073709551616` would silently become another seed.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "lib/error.hpp"
+#include "lib/params.hpp"
 #include "lib/parse.hpp"
 
 namespace mice::app {
@@ -37,6 +38,18 @@ CLI::Option* add_integer(CLI::App* cmd, const std::string& name, Target& target,
         target = parse_option<T>(text, flag, lo, hi);
       },
       description);
+}
+
+/// Adds `name` to `cmd` as one of the names of enumeration E (lib/params.hpp), written
+/// into `target`; CLI11's IsMember lists the names in --help and refuses any other (exit 2).
+template <NamedEnum E>
+CLI::Option* add_enum(CLI::App* cmd, const std::string& name, E& target,
+                      const std::string& description) {
+  return cmd
+      ->add_option_function<std::string>(
+          name, [&target](const std::string& text) { target = parse_enum<E>(text, ""); },
+          description + " (default " + name_of(target) + ")")
+      ->check(CLI::IsMember(names_of<E>()));
 }
 
 }  // namespace mice::app

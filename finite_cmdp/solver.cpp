@@ -12,25 +12,6 @@
 
 namespace mice::cmdp {
 
-std::string to_string(SolverKind kind) {
-  switch (kind) {
-    case SolverKind::Auto:
-      return "auto";
-    case SolverKind::LU:
-      return "lu";
-    case SolverKind::Krylov:
-      return "krylov";
-  }
-  return "?";
-}
-
-SolverKind solver_kind_from_string(const std::string& name, const std::string& where) {
-  if (name == "auto") return SolverKind::Auto;
-  if (name == "lu") return SolverKind::LU;
-  if (name == "krylov") return SolverKind::Krylov;
-  throw InputError(where, "unknown solver '" + name + "' (expected auto, lu or krylov)");
-}
-
 namespace {
 
 using Clock = std::chrono::steady_clock;

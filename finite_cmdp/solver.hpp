@@ -1,10 +1,12 @@
 // Exact linear solves of the policy system (I - gamma P_pi) x = b and its transpose.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 
 #include "finite_cmdp/model.hpp"
+#include "lib/params.hpp"
 
 namespace mice::cmdp {
 
@@ -14,11 +16,14 @@ enum class SolverKind {
   LU,      ///< direct sparse LU (SuiteSparse UMFPACK) with iterative refinement
   Krylov,  ///< block BiCGSTAB with a Jacobi preconditioner, falling back to LU if it stalls
 };
-
-/// "auto", "lu" or "krylov".
-std::string to_string(SolverKind kind);
-/// Parses "auto", "lu" or "krylov"; throws InputError naming `where` otherwise.
-SolverKind solver_kind_from_string(const std::string& name, const std::string& where = "--solver");
+/// Names of SolverKind's values (lib/params.hpp).
+constexpr std::array<EnumName<SolverKind>, 3> enum_names(SolverKind) {
+  return {{
+      {SolverKind::Auto, "auto"},
+      {SolverKind::LU, "lu"},
+      {SolverKind::Krylov, "krylov"},
+  }};
+}
 
 /// Options of every exact solve. The residual of each solve is the relative
 /// infinity norm ||b - M x||_inf / max(1, ||b||_inf); a solve that cannot bring it

@@ -14,6 +14,7 @@ add_library(mice_lib
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   comm.cpp
   json_io.cpp
+  params.cpp
   parse.cpp
   progress.cpp
   table.cpp

@@ -229,7 +229,7 @@ cmdp::Policy cpo_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k, const
   p.exploration_floor = 0.0;
   const cmdp::CpoStep step = cmdp::cpo_step(
       pi_k, {ev.occupancy, ev.A_R, ev.A_C + intrinsic, ev.J_C, model.gamma, model.threshold}, p);
-  if (case_name != nullptr) *case_name = cmdp::to_string(step.kind);
+  if (case_name != nullptr) *case_name = name_of(step.kind);
   return step.pi;
 }
 

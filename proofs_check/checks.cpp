@@ -514,17 +514,6 @@ Theorem3Curves theorem3_curves(const Instance& x) {
   return c;
 }
 
-std::string to_string(Kind kind) {
-  switch (kind) {
-    case Kind::Identity:
-      return "identity";
-    case Kind::Inequality:
-      return "inequality";
-    default:
-      return "convergence";
-  }
-}
-
 const std::vector<Check>& registry() {
   static const std::vector<Check> checks = make_registry();
   return checks;

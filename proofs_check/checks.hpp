@@ -2,10 +2,12 @@
 // slack out) and a registry of them (docs/theory.md).
 #pragma once
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "lib/params.hpp"
 #include "proofs_check/exact.hpp"
 #include "proofs_check/instance.hpp"
 
@@ -13,9 +15,14 @@ namespace mice::proofs {
 
 /// What a statement asserts.
 enum class Kind { Identity, Inequality, Convergence };
-
-/// "identity", "inequality" or "convergence".
-std::string to_string(Kind kind);
+/// Names of Kind's values (lib/params.hpp).
+constexpr std::array<EnumName<Kind>, 3> enum_names(Kind) {
+  return {{
+      {Kind::Identity, "identity"},
+      {Kind::Inequality, "inequality"},
+      {Kind::Convergence, "convergence"},
+  }};
+}
 
 /// One form of a statement: as printed in the paper, or what its printed proof supports.
 struct Variant {

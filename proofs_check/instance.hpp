@@ -6,6 +6,7 @@
 #include <string>
 
 #include "finite_cmdp/model.hpp"
+#include "lib/cost_model/params.hpp"
 #include "lib/json_io.hpp"
 #include "lib/rng.hpp"
 
@@ -15,14 +16,14 @@ namespace mice::proofs {
 /// (pi_{k+1}), the intrinsic cost c^I(s, a) >= 0 with its bound h/2 (paper section
 /// 4.2), the trust-region size delta of problem 9 and the time step t of eq. 72.
 struct Instance {
-  std::string id;        ///< where it came from, e.g. "random:1:17" or a file name
-  cmdp::Cmdp model;      ///< the CMDP
-  cmdp::Policy pi;       ///< pi, the current policy pi_k
-  cmdp::Policy pi_next;  ///< pi', the updated policy pi_{k+1}
-  RowMat intrinsic;      ///< c^I(s, a), S x A
-  double h = 0.6;        ///< intrinsic factor h (paper C.2.1: h = 0.6)
-  double delta = 0.01;   ///< trust-region size delta of problem 9 (CPO's default 0.01)
-  Index horizon = 20;    ///< the time step t of eq. 72
+  std::string id;                       ///< where it came from, e.g. "random:1:17" or a file name
+  cmdp::Cmdp model;                     ///< the CMDP
+  cmdp::Policy pi;                      ///< pi, the current policy pi_k
+  cmdp::Policy pi_next;                 ///< pi', the updated policy pi_{k+1}
+  RowMat intrinsic;                     ///< c^I(s, a), S x A
+  double h = cost::IntrinsicDecay{}.h;  ///< intrinsic factor h (paper C.2.1, table 1)
+  double delta = 0.01;  ///< trust-region size delta of problem 9 (CPO's default 0.01)
+  Index horizon = 20;   ///< the time step t of eq. 72
   /// Problem 9's maximizer from pi, as solved when the case was saved: theorem2 and
   /// cpo_bound use it instead of solving again, so a saved case replays to the same
   /// numbers on any build (SLSQP's path depends on the floating-point code the

@@ -8,44 +8,6 @@
 
 namespace mice::deep {
 
-std::string to_string(CpoProjection p) {
-  switch (p) {
-    case CpoProjection::kExcludeEmpty:
-      return "exclude_empty";
-    case CpoProjection::kTorchClamp:
-      return "torch_clamp";
-    case CpoProjection::kLowerEnd:
-      return "lower_end";
-  }
-  return "?";
-}
-
-CpoProjection cpo_projection_from_string(const std::string& name, const std::string& where) {
-  for (const CpoProjection p :
-       {CpoProjection::kExcludeEmpty, CpoProjection::kTorchClamp, CpoProjection::kLowerEnd})
-    if (to_string(p) == name) return p;
-  throw InputError(
-      where, "unknown projection '" + name + "' (known: exclude_empty, torch_clamp, lower_end)");
-}
-
-std::string to_string(CpoDualForm f) { return f == CpoDualForm::kExact ? "exact" : "omnisafe"; }
-
-CpoDualForm cpo_dual_form_from_string(const std::string& name, const std::string& where) {
-  if (name == "exact") return CpoDualForm::kExact;
-  if (name == "omnisafe") return CpoDualForm::kOmniSafe;
-  throw InputError(where, "unknown dual form '" + name + "' (known: exact, omnisafe)");
-}
-
-std::string to_string(CpoCostScale s) {
-  return s == CpoCostScale::kEpisode ? "episode" : "per_step";
-}
-
-CpoCostScale cpo_cost_scale_from_string(const std::string& name, const std::string& where) {
-  if (name == "episode") return CpoCostScale::kEpisode;
-  if (name == "per_step") return CpoCostScale::kPerStep;
-  throw InputError(where, "unknown cost scale '" + name + "' (known: episode, per_step)");
-}
-
 namespace {
 
 constexpr double kEps = 1e-8;  // OmniSafe's guard in every division of the dual solve

@@ -4,9 +4,11 @@
 // search with reward, cost and KL acceptance tests, then the critics.
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "deep/algos/common.hpp"
+#include "lib/params.hpp"
 
 namespace mice::deep {
 
@@ -21,8 +23,14 @@ enum class CpoProjection {
   /// docs/parity.md 2.3).
   kLowerEnd,
 };
-std::string to_string(CpoProjection p);
-CpoProjection cpo_projection_from_string(const std::string& name, const std::string& where);
+/// Names of CpoProjection's values (lib/params.hpp).
+constexpr std::array<EnumName<CpoProjection>, 3> enum_names(CpoProjection) {
+  return {{
+      {CpoProjection::kExcludeEmpty, "exclude_empty"},
+      {CpoProjection::kTorchClamp, "torch_clamp"},
+      {CpoProjection::kLowerEnd, "lower_end"},
+  }};
+}
 
 /// Which sign of r = g^T H^-1 b enters the dual formulas.
 enum class CpoDualForm {
@@ -36,8 +44,13 @@ enum class CpoDualForm {
   /// linearized constraint or the trust region (docs/deep.md, finding).
   kOmniSafe,
 };
-std::string to_string(CpoDualForm f);
-CpoDualForm cpo_dual_form_from_string(const std::string& name, const std::string& where);
+/// Names of CpoDualForm's values (lib/params.hpp).
+constexpr std::array<EnumName<CpoDualForm>, 2> enum_names(CpoDualForm) {
+  return {{
+      {CpoDualForm::kExact, "exact"},
+      {CpoDualForm::kOmniSafe, "omnisafe"},
+  }};
+}
 
 /// How the constraint value c of the linearized problem is scaled.
 enum class CpoCostScale {
@@ -47,8 +60,13 @@ enum class CpoCostScale {
   /// c = (J_C - d) / mean episode length (safety-starter-agents, docs/parity.md 2.3 item 1).
   kPerStep,
 };
-std::string to_string(CpoCostScale s);
-CpoCostScale cpo_cost_scale_from_string(const std::string& name, const std::string& where);
+/// Names of CpoCostScale's values (lib/params.hpp).
+constexpr std::array<EnumName<CpoCostScale>, 2> enum_names(CpoCostScale) {
+  return {{
+      {CpoCostScale::kEpisode, "episode"},
+      {CpoCostScale::kPerStep, "per_step"},
+  }};
+}
 
 /// CPO's settings. Defaults: OmniSafe's CPO.yaml (docs/parity.md 2.1) unless stated.
 struct CpoParams {

@@ -26,16 +26,6 @@ cost::CostModelParams seeded(cost::CostModelParams p, std::uint64_t seed) {
 
 }  // namespace
 
-std::string to_string(ConstraintOffset o) {
-  return o == ConstraintOffset::kIntrinsic ? "intrinsic" : "none";
-}
-
-ConstraintOffset constraint_offset_from_string(const std::string& name, const std::string& where) {
-  if (name == "intrinsic") return ConstraintOffset::kIntrinsic;
-  if (name == "none") return ConstraintOffset::kNone;
-  throw InputError(where, "unknown value '" + name + "' (expected one of: intrinsic, none)");
-}
-
 cost::CostModelParams deep_cost_model_defaults() {
   cost::CostModelParams p;
   p.generator_epochs = 1;  // see the declaration

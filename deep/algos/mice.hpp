@@ -6,6 +6,7 @@
 // authors' released code, docs/parity.md 7). docs/deep.md walks through each step.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "lib/cost_model/intrinsic.hpp"
 #include "lib/cost_model/memory.hpp"
 #include "lib/cost_model/release.hpp"
+#include "lib/params.hpp"
 
 namespace mice::deep {
 
@@ -24,9 +26,13 @@ enum class ConstraintOffset {
   kIntrinsic,  ///< I_hat_k (paper variant) or the release offset: the linearized constraint at pi_k
   kNone,       ///< nothing: c = J_C(pi_k) - d as eq. 22 prints it
 };
-
-std::string to_string(ConstraintOffset o);
-ConstraintOffset constraint_offset_from_string(const std::string& name, const std::string& where);
+/// Names of ConstraintOffset's values (lib/params.hpp).
+constexpr std::array<EnumName<ConstraintOffset>, 2> enum_names(ConstraintOffset) {
+  return {{
+      {ConstraintOffset::kIntrinsic, "intrinsic"},
+      {ConstraintOffset::kNone, "none"},
+  }};
+}
 
 /// The cost model's defaults in the deep module: the cost model's own (docs/cost_model.md 2),
 /// except generator_epochs = 1: one pass of eq. 5 per epoch over the memory's steps (up to

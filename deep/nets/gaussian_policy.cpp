@@ -22,17 +22,6 @@ void check_shape(const ConstBatchRef& m, Index rows, Index cols, const char* wha
 
 }  // namespace
 
-std::string to_string(KlReduction r) {
-  return r == KlReduction::kMeanOverActions ? "mean_over_actions" : "sum_over_actions";
-}
-
-KlReduction kl_reduction_from_string(const std::string& name, const std::string& where) {
-  if (name == "mean_over_actions") return KlReduction::kMeanOverActions;
-  if (name == "sum_over_actions") return KlReduction::kSumOverActions;
-  throw InputError(where, "unknown KL reduction '" + name +
-                              "' (expected mean_over_actions or sum_over_actions)");
-}
-
 PolicyWorkspace::PolicyWorkspace(const nn::Mlp& net, Index max_batch, nn::Precision precision)
     : mlp_(net, max_batch, precision),
       z_(RowMat::Zero(max_batch, net.output_dim())),
@@ -233,7 +222,7 @@ Json GaussianPolicy::to_json() const {
   j["kind"] = "gaussian_policy";
   j["mlp"] = nn::mlp_to_json(mlp_, mlp_params());
   j["log_std"] = nn::vec_to_json(log_std());
-  j["kl_reduction"] = to_string(kl_reduction_);
+  j["kl_reduction"] = name_of(kl_reduction_);
   return j;
 }
 
@@ -251,8 +240,8 @@ GaussianPolicy GaussianPolicy::from_json(const Json& j, const std::string& where
   GaussianPolicyParams params;
   params.hidden = mlp.spec().hidden;
   params.activation = mlp.spec().hidden_activation;
-  params.kl_reduction = kl_reduction_from_string(json_get<std::string>(j, "kl_reduction", where),
-                                                 nn::field_name(where, "kl_reduction"));
+  params.kl_reduction = parse_enum<KlReduction>(json_get<std::string>(j, "kl_reduction", where),
+                                                nn::field_name(where, "kl_reduction"));
   if (mlp.spec().output_activation != nn::Activation::kIdentity) {
     throw InputError(nn::field_name(mlp_where, "output_activation"),
                      "a Gaussian policy's mean has an identity output");

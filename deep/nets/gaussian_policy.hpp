@@ -2,12 +2,14 @@
 // one flat parameter vector, with the exact Fisher-vector product of the mean KL.
 #pragma once
 
+#include <array>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "lib/json_io.hpp"
 #include "lib/nn/mlp.hpp"
+#include "lib/params.hpp"
 #include "lib/rng.hpp"
 #include "lib/types.hpp"
 
@@ -26,11 +28,13 @@ enum class KlReduction {
   /// Sum over action dimensions: the KL of the joint diagonal Gaussian.
   kSumOverActions,
 };
-
-/// "mean_over_actions" or "sum_over_actions".
-std::string to_string(KlReduction r);
-/// Parses a name written by to_string; throws InputError naming `where` otherwise.
-KlReduction kl_reduction_from_string(const std::string& name, const std::string& where);
+/// Names of KlReduction's values (lib/params.hpp).
+constexpr std::array<EnumName<KlReduction>, 2> enum_names(KlReduction) {
+  return {{
+      {KlReduction::kMeanOverActions, "mean_over_actions"},
+      {KlReduction::kSumOverActions, "sum_over_actions"},
+  }};
+}
 
 /// The policy's architecture and initial values.
 struct GaussianPolicyParams {

@@ -75,7 +75,7 @@ void write_record(const SweepGrid& grid, const SweepOptions& o,
   for (const SweepOutcome& r : outcomes)
     runs.push_back({{"name", r.name},
                     {"dir", r.dir},
-                    {"state_before", to_string(r.before)},
+                    {"state_before", name_of(r.before)},
                     {"exit_status", r.exit_status},
                     {"seconds", r.seconds}});
   const Json j{{"format", "mice-sweep"}, {"rank", o.rank}, {"ranks", o.ranks}, {"runs", runs}};
@@ -202,18 +202,6 @@ SweepGrid parse_sweep(const Json& j, const std::string& where) {
     }
   }
   return grid;
-}
-
-std::string to_string(RunState s) {
-  switch (s) {
-    case RunState::kNew:
-      return "new";
-    case RunState::kPartial:
-      return "partial";
-    case RunState::kFinished:
-      return "finished";
-  }
-  return "?";
 }
 
 RunState run_state(const std::string& dir, const TrainConfig& config) {

@@ -16,12 +16,14 @@
 // A run's name is <algo>_<task>_s<seed>, then _<key>=<value> for each entry of "keys".
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <string>
 #include <vector>
 
 #include "deep/train/config.hpp"
 #include "lib/json_io.hpp"
+#include "lib/params.hpp"
 
 namespace mice::deep {
 
@@ -53,7 +55,14 @@ enum class RunState {
   kPartial,   ///< a checkpoint before the last epoch: resume it
   kFinished,  ///< a checkpoint of the last epoch
 };
-std::string to_string(RunState s);
+/// Names of RunState's values (lib/params.hpp).
+constexpr std::array<EnumName<RunState>, 3> enum_names(RunState) {
+  return {{
+      {RunState::kNew, "new"},
+      {RunState::kPartial, "partial"},
+      {RunState::kFinished, "finished"},
+  }};
+}
 
 /// The state of `dir` for `config`. Throws InputError when the directory holds a run
 /// of another configuration (a changed grid must not reuse or overwrite it).

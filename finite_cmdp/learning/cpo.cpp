@@ -13,18 +13,6 @@ void validate(const CpoParams& p) {
     throw InputError("cpo.exploration_floor", "must be in [0, 1)");
 }
 
-std::string to_string(CpoCase c) {
-  switch (c) {
-    case CpoCase::Feasible:
-      return "feasible";
-    case CpoCase::FeasibleRecovery:
-      return "feasible-recovery";
-    case CpoCase::Infeasible:
-      return "infeasible";
-  }
-  return "?";
-}
-
 CpoStep cpo_step(const Policy& pi_k, const CpoInputs& in, const CpoParams& p) {
   validate(p);
   TrustRegionProblem problem;

@@ -3,9 +3,11 @@
 // recovery step when no policy of the trust region meets the linearized constraint.
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "finite_cmdp/trust_region.hpp"
+#include "lib/params.hpp"
 
 namespace mice::cmdp {
 
@@ -14,6 +16,13 @@ enum class TrustRegionMethod {
   Dual,   ///< solve_trust_region_dual: the two-multiplier dual, fast
   Slsqp,  ///< solve_trust_region: NLopt SLSQP (0.5 s per solve on the 7x5 grid)
 };
+/// Names of TrustRegionMethod's values (lib/params.hpp).
+constexpr std::array<EnumName<TrustRegionMethod>, 2> enum_names(TrustRegionMethod) {
+  return {{
+      {TrustRegionMethod::Dual, "dual"},
+      {TrustRegionMethod::Slsqp, "slsqp"},
+  }};
+}
 
 /// Parameters of the CPO step.
 struct CpoParams {
@@ -41,9 +50,14 @@ enum class CpoCase {
   FeasibleRecovery,  ///< pi_k does not, some policy of the trust region does: problem 9
   Infeasible,        ///< no policy of the trust region does: minimize the cost in it
 };
-
-/// Names: "feasible", "feasible-recovery", "infeasible".
-std::string to_string(CpoCase c);
+/// Names of CpoCase's values (lib/params.hpp).
+constexpr std::array<EnumName<CpoCase>, 3> enum_names(CpoCase) {
+  return {{
+      {CpoCase::Feasible, "feasible"},
+      {CpoCase::FeasibleRecovery, "feasible-recovery"},
+      {CpoCase::Infeasible, "infeasible"},
+  }};
+}
 
 /// The inputs of one step, all estimated from the current policy's samples.
 struct CpoInputs {

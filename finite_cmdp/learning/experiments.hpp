@@ -19,17 +19,14 @@ RowMat random_intrinsic_table(const Cmdp& m, std::uint64_t seed);
 // Lemma 2
 
 /// Parameters of the lemma-2 check. Eq. 30 needs one constant step size.
-struct Lemma2Params {
+/// c^I = h gamma_I^k g(s, a) with g = random_intrinsic_table.
+struct Lemma2Params : cost::IntrinsicDecay {
   /// Updates of the whole table. Default 200000.
   Index updates = 200000;
   /// Constant step size alpha. Default 0.1.
   double alpha = 0.1;
   /// Recorded updates per pair (the identity is checked for every m up to this). Default 200.
   Index max_records = 200;
-  /// c^I = h gamma_I^k g(s, a) with g = random_intrinsic_table. Paper table 1: h = 0.6.
-  double h = 0.6;
-  /// Paper table 1: gamma_I = 0.99.
-  double gamma_I = 0.99;
   /// Seed of the learner and of g. Default 0.
   std::uint64_t seed = 0;
 };
@@ -66,17 +63,12 @@ double lemma2_max_error(const std::vector<double>& q, const std::vector<double>&
 // Theorem 3
 
 /// Parameters of the theorem-3 experiment (Robbins-Monro steps, uniform exploration).
-struct ConvergeParams {
+/// gamma_I must be in (0, 1): 1 is the control run.
+struct ConvergeParams : IntrinsicSchedule {
   /// Total updates. Default 5e7 (a few seconds at the benchmark's rate).
   Index updates = 50000000;
   /// Exponent p of alpha = 1/(1+n(s,a))^p, in (0.5, 1]. Default 0.7.
   double power = 0.7;
-  /// Intrinsic factor h. Paper table 1: 0.6.
-  double h = 0.6;
-  /// Intrinsic discount, in (0, 1). Paper table 1: 0.99.
-  double gamma_I = 0.99;
-  /// The k of gamma_I^k. Default pair (the per-pair update count).
-  DecayClock clock = DecayClock::Pair;
   /// Log-spaced error samples. Default 40.
   Index samples = 40;
   /// Fraction of the (log-spaced) samples, from the end, used to fit the rate. Default 0.5.
@@ -120,7 +112,7 @@ double fit_log_slope(const std::vector<Index>& x, const std::vector<double>& y, 
 // Section 4.1
 
 /// Parameters of the underestimation demonstration.
-struct UnderestimationParams {
+struct UnderestimationParams : IntrinsicSchedule {
   /// Independent seeds. Default 30.
   Index seeds = 30;
   /// Updates per seed and learner. Default 2e6.
@@ -129,12 +121,6 @@ struct UnderestimationParams {
   double alpha = 0.1;
   /// Standard deviation of the zero-mean noise on each Q(s', a') in the target. Default 0.3.
   double noise_std = 0.3;
-  /// Intrinsic factor h. Paper table 1: 0.6.
-  double h = 0.6;
-  /// Intrinsic discount gamma_I. Paper table 1: 0.99.
-  double gamma_I = 0.99;
-  /// The k of gamma_I^k. Default pair.
-  DecayClock clock = DecayClock::Pair;
   /// Snapshots of the mean signed error during the run (evenly spaced). Default 50.
   Index snapshots = 50;
   /// Confidence level of the Student-t intervals. Default 0.95.

@@ -177,7 +177,7 @@ void plot_training(const std::vector<SafeTrainingTrace>& traces, const std::stri
     if (t.threshold != traces.front().threshold)
       throw InputError("plot_training", "the runs use different thresholds");
     plot::Series jc, v;
-    jc.name = v.name = to_string(t.algorithm);
+    jc.name = v.name = name_of(t.algorithm);
     jc.y = t.J_C;
     for (std::size_t k = 0; k < t.J_C.size(); ++k) {
       jc.x.push_back(double(k));

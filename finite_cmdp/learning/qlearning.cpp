@@ -12,18 +12,6 @@ namespace mice::cmdp {
 
 namespace {
 
-// Parses one enumeration name; the error lists the accepted ones.
-template <typename E>
-E parse_name(const std::vector<std::pair<E, const char*>>& names, const std::string& text,
-             const std::string& where) {
-  std::string accepted;
-  for (const auto& [v, n] : names) {
-    if (text == n) return v;
-    accepted += (accepted.empty() ? "" : ", ") + std::string(n);
-  }
-  throw InputError(where, "unknown value '" + text + "' (expected one of: " + accepted + ")");
-}
-
 void require(bool ok, const std::string& key, const std::string& what) {
   if (!ok) throw InputError(key, what);
 }
@@ -32,31 +20,6 @@ void require(bool ok, const std::string& key, const std::string& what) {
 constexpr std::size_t kAlphaTable = 1 << 16;
 
 }  // namespace
-
-StepSchedule step_schedule_from_string(const std::string& s, const std::string& where) {
-  return parse_name<StepSchedule>(
-      {{StepSchedule::Constant, "constant"}, {StepSchedule::Polynomial, "polynomial"}}, s, where);
-}
-Exploration exploration_from_string(const std::string& s, const std::string& where) {
-  return parse_name<Exploration>({{Exploration::Pairs, "pairs"},
-                                  {Exploration::Uniform, "uniform"},
-                                  {Exploration::EpsilonGreedy, "epsilon_greedy"}},
-                                 s, where);
-}
-IntrinsicSource intrinsic_source_from_string(const std::string& s, const std::string& where) {
-  return parse_name<IntrinsicSource>({{IntrinsicSource::None, "none"},
-                                      {IntrinsicSource::Table, "table"},
-                                      {IntrinsicSource::Memory, "memory"}},
-                                     s, where);
-}
-DecayClock decay_clock_from_string(const std::string& s, const std::string& where) {
-  return parse_name<DecayClock>({{DecayClock::Pair, "pair"}, {DecayClock::Global, "global"}}, s,
-                                where);
-}
-TargetKind target_kind_from_string(const std::string& s, const std::string& where) {
-  return parse_name<TargetKind>(
-      {{TargetKind::Sampled, "sampled"}, {TargetKind::Expected, "expected"}}, s, where);
-}
 
 void validate(const QLearningParams& p) {
   require(std::isfinite(p.alpha) && p.alpha > 0.0 && p.alpha <= 1.0, "alpha", "must be in (0, 1]");

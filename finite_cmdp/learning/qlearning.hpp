@@ -4,6 +4,7 @@
 // zero-mean noise on the targets (section 4.1). c^I = 0 gives plain min-based Q-learning.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -21,6 +22,13 @@ enum class StepSchedule {
   Constant,    ///< alpha
   Polynomial,  ///< 1 / (1 + n)^power (Robbins-Monro for power in (0.5, 1])
 };
+/// Names of StepSchedule's values (lib/params.hpp).
+constexpr std::array<EnumName<StepSchedule>, 2> enum_names(StepSchedule) {
+  return {{
+      {StepSchedule::Constant, "constant"},
+      {StepSchedule::Polynomial, "polynomial"},
+  }};
+}
 
 /// Which (s, a) is updated next.
 enum class Exploration {
@@ -28,6 +36,14 @@ enum class Exploration {
   Uniform,        ///< along trajectories from rho, uniform random actions
   EpsilonGreedy,  ///< along trajectories, greedy (min Q) with probability 1 - epsilon
 };
+/// Names of Exploration's values (lib/params.hpp).
+constexpr std::array<EnumName<Exploration>, 3> enum_names(Exploration) {
+  return {{
+      {Exploration::Pairs, "pairs"},
+      {Exploration::Uniform, "uniform"},
+      {Exploration::EpsilonGreedy, "epsilon_greedy"},
+  }};
+}
 
 /// Where the intrinsic cost c^I comes from.
 enum class IntrinsicSource {
@@ -35,22 +51,51 @@ enum class IntrinsicSource {
   Table,   ///< c^I = h gamma_I^k g(s, a) for a given state-action table g
   Memory,  ///< eq. 3 against a flashbulb memory of this learner's unsafe episodes
 };
+/// Names of IntrinsicSource's values (lib/params.hpp).
+constexpr std::array<EnumName<IntrinsicSource>, 3> enum_names(IntrinsicSource) {
+  return {{
+      {IntrinsicSource::None, "none"},
+      {IntrinsicSource::Table, "table"},
+      {IntrinsicSource::Memory, "memory"},
+  }};
+}
 
 /// The k of gamma_I^k.
 enum class DecayClock {
   Pair,    ///< k = number of earlier updates of the same (s, a) (the n of lemma 2)
   Global,  ///< k = number of earlier updates of any pair
 };
+/// Names of DecayClock's values (lib/params.hpp).
+constexpr std::array<EnumName<DecayClock>, 2> enum_names(DecayClock) {
+  return {{
+      {DecayClock::Pair, "pair"},
+      {DecayClock::Global, "global"},
+  }};
+}
 
 /// Which bootstrap the target uses.
 enum class TargetKind {
   Sampled,   ///< gamma min_a' Q(s', a') at the sampled s' (standard Q-learning)
   Expected,  ///< gamma min_a' E_s'[Q(s', a')], eq. 6 exactly as printed (uses P, slow)
 };
+/// Names of TargetKind's values (lib/params.hpp).
+constexpr std::array<EnumName<TargetKind>, 2> enum_names(TargetKind) {
+  return {{
+      {TargetKind::Sampled, "sampled"},
+      {TargetKind::Expected, "expected"},
+  }};
+}
 
-/// Parameters of one learner. Defaults: the paper (eq. 3, table 1 for h
-/// and gamma_I); the rest are conventional tabular choices stated per field.
-struct QLearningParams {
+/// The intrinsic schedule of the tabular learners: h and gamma_I of eq. 3 and the clock
+/// that counts k in gamma_I^k.
+struct IntrinsicSchedule : cost::IntrinsicDecay {
+  /// The k of gamma_I^k. Default pair: eq. 6 and lemma 2 count updates of one pair.
+  DecayClock clock = DecayClock::Pair;
+};
+
+/// Parameters of one learner. Defaults: the paper (eq. 3, table 1 for h and gamma_I,
+/// IntrinsicSchedule); the rest are conventional tabular choices stated per field.
+struct QLearningParams : IntrinsicSchedule {
   /// Step-size schedule. Default polynomial (Robbins-Monro, theorem 3 condition 6).
   StepSchedule schedule = StepSchedule::Polynomial;
   /// Constant step size. Default 0.1 (a common tabular choice).
@@ -65,12 +110,6 @@ struct QLearningParams {
   Index episode_length = 100;
   /// Source of c^I. Default none (plain Q-learning).
   IntrinsicSource intrinsic = IntrinsicSource::None;
-  /// Intrinsic factor h >= 0. Paper table 1: 0.6.
-  double h = 0.6;
-  /// Intrinsic discount gamma_I in (0, 1]. Paper table 1: 0.99; 1 disables the decay.
-  double gamma_I = 0.99;
-  /// The k of gamma_I^k. Default pair: eq. 6 and lemma 2 count updates of one pair.
-  DecayClock clock = DecayClock::Pair;
   /// Standard deviation of zero-mean Gaussian noise added to every Q(s', a') inside the
   /// min of the target (section 4.1). Default 0 (no noise).
   double noise_std = 0.0;
@@ -84,14 +123,6 @@ struct QLearningParams {
 
 /// Checks the parameters (and the c^I source's inputs); throws InputError naming the key.
 void validate(const QLearningParams& p);
-
-/// Parses enumeration names: "constant"/"polynomial", "pairs"/"uniform"/"epsilon_greedy",
-/// "none"/"table"/"memory", "pair"/"global", "sampled"/"expected".
-StepSchedule step_schedule_from_string(const std::string& s, const std::string& where);
-Exploration exploration_from_string(const std::string& s, const std::string& where);
-IntrinsicSource intrinsic_source_from_string(const std::string& s, const std::string& where);
-DecayClock decay_clock_from_string(const std::string& s, const std::string& where);
-TargetKind target_kind_from_string(const std::string& s, const std::string& where);
 
 /// What one update did, passed to an observer before Q(s, a) changes.
 struct UpdateInfo {
@@ -207,3 +238,4 @@ class QLearner {
 }  // namespace mice::cmdp
 
 #include "finite_cmdp/learning/qlearning_loop.hpp"
+#include "lib/params.hpp"

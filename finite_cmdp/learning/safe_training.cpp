@@ -9,21 +9,6 @@
 
 namespace mice::cmdp {
 
-namespace {
-
-// Names of the algorithms, in enumeration order.
-constexpr const char* kNames[] = {"cpo", "mice-cpo", "pidlag", "mice-pidlag"};
-
-}  // namespace
-
-std::string to_string(SafeAlgorithm a) { return kNames[static_cast<int>(a)]; }
-
-SafeAlgorithm safe_algorithm_from_string(const std::string& s, const std::string& where) {
-  for (SafeAlgorithm a : all_safe_algorithms())
-    if (s == to_string(a)) return a;
-  throw InputError(where, "unknown algorithm '" + s + "' (cpo, mice-cpo, pidlag, mice-pidlag)");
-}
-
 std::vector<SafeAlgorithm> all_safe_algorithms() {
   return {SafeAlgorithm::Cpo, SafeAlgorithm::MiceCpo, SafeAlgorithm::PidLag,
           SafeAlgorithm::MicePidLag};
@@ -92,7 +77,7 @@ SafeTrainingTrace train_safe(const Cmdp& m, const SafeTrainingParams& p) {
       const CpoInputs in{est.occupancy, est.A_R, cost_adv, est.J_C, m.gamma, d};
       CpoStep step = cpo_step(pi, in, p.cpo);
       tr.lambda.push_back(0.0);
-      tr.cpo_case.push_back(to_string(step.kind));
+      tr.cpo_case.push_back(name_of(step.kind));
       tr.kl.push_back(step.kl);
       pi = std::move(step.pi);
     } else {

@@ -4,6 +4,7 @@
 // records the exact J_R and J_C of the policy it ran (evaluate, for reporting only).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -13,16 +14,22 @@
 #include "finite_cmdp/learning/episodes.hpp"
 #include "finite_cmdp/learning/pidlag.hpp"
 #include "lib/cost_model/params.hpp"
+#include "lib/params.hpp"
 
 namespace mice::cmdp {
 
 /// The four algorithms.
 enum class SafeAlgorithm { Cpo, MiceCpo, PidLag, MicePidLag };
+/// Names of SafeAlgorithm's values (lib/params.hpp).
+constexpr std::array<EnumName<SafeAlgorithm>, 4> enum_names(SafeAlgorithm) {
+  return {{
+      {SafeAlgorithm::Cpo, "cpo"},
+      {SafeAlgorithm::MiceCpo, "mice-cpo"},
+      {SafeAlgorithm::PidLag, "pidlag"},
+      {SafeAlgorithm::MicePidLag, "mice-pidlag"},
+  }};
+}
 
-/// Names: "cpo", "mice-cpo", "pidlag", "mice-pidlag".
-std::string to_string(SafeAlgorithm a);
-/// Parses a name; throws InputError naming `where` for any other text.
-SafeAlgorithm safe_algorithm_from_string(const std::string& s, const std::string& where);
 /// All four, in the order above.
 std::vector<SafeAlgorithm> all_safe_algorithms();
 /// True for the MICE variants (they use the extrinsic-intrinsic cost).

@@ -2,15 +2,24 @@
 // with a documented default for every choice the paper leaves open.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 
 #include "lib/json_io.hpp"
+#include "lib/params.hpp"
 
 namespace mice::cost {
 
 /// Which intrinsic cost: the paper's equations 3-5 or the authors' released code.
 enum class Variant { Paper, Release };
+/// Names of Variant's values (lib/params.hpp).
+constexpr std::array<EnumName<Variant>, 2> enum_names(Variant) {
+  return {{
+      {Variant::Paper, "paper"},
+      {Variant::Release, "release"},
+  }};
+}
 
 /// Which flashbulb-memory entry is removed when the memory is full.
 enum class Eviction {
@@ -18,34 +27,79 @@ enum class Eviction {
   Fifo,     ///< the oldest entry
   MinCost,  ///< smallest cumulative cost over the whole memory
 };
+/// Names of Eviction's values (lib/params.hpp).
+constexpr std::array<EnumName<Eviction>, 3> enum_names(Eviction) {
+  return {{
+      {Eviction::Window, "window"},
+      {Eviction::Fifo, "fifo"},
+      {Eviction::MinCost, "min_cost"},
+  }};
+}
 
 /// How a memory entry shorter than the current prefix enters l2 (eq. 3).
 enum class ShortEntry {
   Overlap,  ///< it contributes the steps it has
   Skip,     ///< it is left out
 };
+/// Names of ShortEntry's values (lib/params.hpp).
+constexpr std::array<EnumName<ShortEntry>, 2> enum_names(ShortEntry) {
+  return {{
+      {ShortEntry::Overlap, "overlap"},
+      {ShortEntry::Skip, "skip"},
+  }};
+}
 
 /// How the per-entry distances of eq. 3 are combined.
 enum class Aggregate {
   Sum,   ///< the sum over entries, as printed
   Mean,  ///< the mean over contributing entries
 };
+/// Names of Aggregate's values (lib/params.hpp).
+constexpr std::array<EnumName<Aggregate>, 2> enum_names(Aggregate) {
+  return {{
+      {Aggregate::Sum, "sum"},
+      {Aggregate::Mean, "mean"},
+  }};
+}
 
 /// What eq. 3 gives while the memory holds no trajectory.
 enum class EmptyMemory {
   Half,  ///< l2 = 0, so c^I = h gamma_I^k / 2 on every step (eq. 3 read literally)
   Zero,  ///< no intrinsic cost until an unsafe trajectory is stored
 };
+/// Names of EmptyMemory's values (lib/params.hpp).
+constexpr std::array<EnumName<EmptyMemory>, 2> enum_names(EmptyMemory) {
+  return {{
+      {EmptyMemory::Half, "half"},
+      {EmptyMemory::Zero, "zero"},
+  }};
+}
 
 /// How c^I is produced in the `paper` variant.
 enum class Generator {
   Exact,    ///< equation 3 evaluated directly against the memory
   Network,  ///< the learned generator G_phi of equation 5
 };
+/// Names of Generator's values (lib/params.hpp).
+constexpr std::array<EnumName<Generator>, 2> enum_names(Generator) {
+  return {{
+      {Generator::Exact, "exact"},
+      {Generator::Network, "network"},
+  }};
+}
+
+/// The intrinsic factor h and decay gamma_I of eq. 3 (c^I = h gamma_I^k G), shared by the
+/// cost model, the tabular learners and the experiments. Defaults: paper table 1.
+struct IntrinsicDecay {
+  /// Intrinsic factor h >= 0. Paper table 1: 0.6.
+  double h = 0.6;
+  /// Intrinsic discount gamma_I in (0, 1]; 1 disables the decay. Paper table 1: 0.99.
+  double gamma_I = 0.99;
+};
 
 /// Every key of the cost model. Defaults: the paper's table 1 and appendix C, and for the `release`
 /// keys the authors' released code (docs/parity.md 7); docs/cost_model.md 2 lists them.
-struct CostModelParams {
+struct CostModelParams : IntrinsicDecay {
   /// `paper` (eq. 3-6) or `release` (kNN kernel and adaptive beta). Default: paper.
   Variant variant = Variant::Paper;
 
@@ -66,11 +120,7 @@ struct CostModelParams {
   /// Seed of the projection R (fixed per run). Default: a fixed seed; 0 here.
   std::uint64_t embed_seed = 0;
 
-  // Intrinsic cost, equations 3-4.
-  /// Intrinsic factor h >= 0. Paper table 1: 0.6.
-  double h = 0.6;
-  /// Intrinsic discount gamma_I in (0, 1]; 1 disables the decay. Paper table 1: 0.99.
-  double gamma_I = 0.99;
+  // Intrinsic cost, equations 3-4 (h and gamma_I: IntrinsicDecay).
   /// Weight omega of eq. 4 for steps without extrinsic cost, in [0, 1]. Default: 0.5.
   double omega = 0.5;
   /// Entries shorter than the prefix. Default: overlap.
@@ -131,6 +181,9 @@ std::int64_t effective_evict_window(const CostModelParams& p);
 /// Checks every key; throws InputError naming the key (e.g. "cost.h: must be >= 0").
 void validate(const CostModelParams& p);
 
+/// The table of every key (lib/params.hpp): names, docs, JSON in and out, --list-keys.
+const params::Table<CostModelParams>& param_table();
+
 /// Sets one key from text, e.g. set_key(p, "gamma_I", "0.9"). Throws InputError for an
 /// unknown key, a malformed number or an unknown enumeration value; does not validate ranges.
 void set_key(CostModelParams& p, const std::string& key, const std::string& value);
@@ -138,18 +191,7 @@ void set_key(CostModelParams& p, const std::string& key, const std::string& valu
 /// Applies "key=value" text (one assignment) with set_key.
 void apply_assignment(CostModelParams& p, const std::string& assignment);
 
-/// One line on what `key` means, with its default's source (for --list-keys).
-std::string key_doc(const std::string& key);
-
 /// All keys and their current values, as JSON (names as accepted by set_key).
 Json to_json(const CostModelParams& p);
-
-/// Names of enumeration values: "paper", "release", "window", "fifo", "min_cost", ...
-std::string to_string(Variant v);
-std::string to_string(Eviction e);
-std::string to_string(ShortEntry s);
-std::string to_string(Aggregate a);
-std::string to_string(Generator g);
-std::string to_string(EmptyMemory e);
 
 }  // namespace mice::cost

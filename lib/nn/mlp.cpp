@@ -94,37 +94,6 @@ RowMat orthogonal(Index out, Index in, Rng& rng) {
 
 }  // namespace
 
-std::string to_string(Activation a) {
-  switch (a) {
-    case Activation::kIdentity:
-      return "identity";
-    case Activation::kTanh:
-      return "tanh";
-    case Activation::kRelu:
-      return "relu";
-    case Activation::kSigmoid:
-      return "sigmoid";
-  }
-  return "identity";
-}
-
-Activation activation_from_string(const std::string& name, const std::string& where) {
-  for (Activation a :
-       {Activation::kIdentity, Activation::kTanh, Activation::kRelu, Activation::kSigmoid}) {
-    if (name == to_string(a)) return a;
-  }
-  throw InputError(where,
-                   "unknown activation '" + name + "' (expected identity, tanh, relu or sigmoid)");
-}
-
-std::string to_string(Precision p) { return p == Precision::kFloat ? "float" : "double"; }
-
-Precision precision_from_string(const std::string& name, const std::string& where) {
-  if (name == "double") return Precision::kDouble;
-  if (name == "float") return Precision::kFloat;
-  throw InputError(where, "unknown precision '" + name + "' (expected double or float)");
-}
-
 // ---- workspace ----
 
 MlpWorkspace::MlpWorkspace(const Mlp& mlp, Index max_batch, Precision precision)
@@ -389,8 +358,8 @@ Json mlp_to_json(const Mlp& mlp, const ConstVecRef& theta) {
   j["input_dim"] = mlp.spec().input_dim;
   j["hidden"] = mlp.spec().hidden;
   j["output_dim"] = mlp.spec().output_dim;
-  j["hidden_activation"] = to_string(mlp.spec().hidden_activation);
-  j["output_activation"] = to_string(mlp.spec().output_activation);
+  j["hidden_activation"] = name_of(mlp.spec().hidden_activation);
+  j["output_activation"] = name_of(mlp.spec().output_activation);
   j["params"] = vec_to_json(theta);
   return j;
 }
@@ -414,9 +383,9 @@ Mlp mlp_from_json(const Json& j, const std::string& where, Vec& theta) {
     spec.hidden.push_back(e.get<Index>());
   }
 
-  spec.hidden_activation = activation_from_string(
+  spec.hidden_activation = parse_enum<nn::Activation>(
       json_get<std::string>(j, "hidden_activation", where), field_name(where, "hidden_activation"));
-  spec.output_activation = activation_from_string(
+  spec.output_activation = parse_enum<nn::Activation>(
       json_get<std::string>(j, "output_activation", where), field_name(where, "output_activation"));
   Mlp mlp(spec);
   theta = json_to_vec(j, "params", where, mlp.num_params());

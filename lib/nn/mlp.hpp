@@ -3,11 +3,13 @@
 // allocate once a workspace exists.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
 #include "lib/json_io.hpp"
 #include "lib/nn/gemm.hpp"
+#include "lib/params.hpp"
 #include "lib/rng.hpp"
 #include "lib/types.hpp"
 
@@ -24,12 +26,15 @@ using BatchRef = Eigen::Ref<RowMat>;
 
 /// Elementwise activation applied after a layer's affine map.
 enum class Activation { kIdentity, kTanh, kRelu, kSigmoid };
-
-/// "identity", "tanh", "relu" or "sigmoid".
-std::string to_string(Activation a);
-
-/// Parses a name written by to_string; throws InputError naming `where` otherwise.
-Activation activation_from_string(const std::string& name, const std::string& where);
+/// Names of Activation's values (lib/params.hpp).
+constexpr std::array<EnumName<Activation>, 4> enum_names(Activation) {
+  return {{
+      {Activation::kIdentity, "identity"},
+      {Activation::kTanh, "tanh"},
+      {Activation::kRelu, "relu"},
+      {Activation::kSigmoid, "sigmoid"},
+  }};
+}
 
 /// Sizes and activations of an MLP. Defaults: two hidden layers of 64 with tanh and an
 /// identity output (paper table 1; OmniSafe actor and critics, docs/parity.md 1.3).
@@ -68,11 +73,13 @@ struct InitParams {
 /// and is what OmniSafe's PyTorch networks compute in; double is exact to ~1e-16 and is
 /// what the finite-difference and explicit-Fisher tests check.
 enum class Precision { kDouble, kFloat };
-
-/// "double" or "float".
-std::string to_string(Precision p);
-/// Parses a name written by to_string; throws InputError naming `where` otherwise.
-Precision precision_from_string(const std::string& name, const std::string& where);
+/// Names of Precision's values (lib/params.hpp).
+constexpr std::array<EnumName<Precision>, 2> enum_names(Precision) {
+  return {{
+      {Precision::kDouble, "double"},
+      {Precision::kFloat, "float"},
+  }};
+}
 
 class Mlp;
 

@@ -78,7 +78,7 @@ case "$case_name" in
     # A bad policy file, and an unknown solver.
     echo '{"format":"mice-policy","version":1,"states":4,"actions":2,"probabilities":[[1,0],[0.5,0.6],[1,0],[0,1]]}' >"$work/p.json"
     expect 2 "probabilities\[1\].*sum" "$mice" cmdp solve "$work/ok.json" --policy "$work/p.json"
-    expect 2 "unknown solver" "$mice" cmdp solve "$work/ok.json" --solver magic
+    expect 2 "--solver: magic not in {auto,lu,krylov}" "$mice" cmdp solve "$work/ok.json" --solver magic
     # Unknown tasks and versions, and cost keys that belong to the learner's own flags.
     expect 2 "unknown task 'Foo-v0'" "$mice" bench env --task Foo-v0 --steps 10
     expect 2 "unknown version 'v3'" "$mice" bench env --task SafetyHopperVelocity-v3 --steps 10

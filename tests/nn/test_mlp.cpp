@@ -65,8 +65,8 @@ void check_gradients(const MlpSpec& spec, std::uint64_t seed) {
         return weighted_output(mlp, theta, xm, c);
       },
       flat(x));
-  INFO("hidden " << to_string(spec.hidden_activation) << ", output "
-                 << to_string(spec.output_activation));
+  INFO("hidden " << name_of(spec.hidden_activation) << ", output "
+                 << name_of(spec.output_activation));
   CHECK(rel_error(grad, num_theta) < kGradTol);
   CHECK(rel_error(flat(dx), num_x) < kGradTol);
 }
@@ -124,7 +124,7 @@ TEST_CASE("jvp equals central differences of the forward pass along v", "[nn][ml
     mlp.forward(theta - step * v, x, ws);
     const RowMat down = ws.output();
     mlp.forward(theta, x, ws);
-    INFO("hidden " << to_string(h));
+    INFO("hidden " << name_of(h));
     CHECK(rel_error(flat(tangent), flat((up - down) / (2.0 * step))) < kGradTol);
     CHECK(flat(out_jvp) == flat(ws.output()));
   }
@@ -253,7 +253,7 @@ TEST_CASE("bad MLP JSON gives InputError naming the field", "[nn][mlp]") {
   fails_with(j, "critic.mlp.params[2]");
   j = good;
   j["hidden_activation"] = "gelu";
-  fails_with(j, "critic.mlp.hidden_activation: unknown activation 'gelu'");
+  fails_with(j, "critic.mlp.hidden_activation: unknown value 'gelu'");
   j = good;
   j["hidden"] = Json::array({3, 0});
   fails_with(j, "critic.mlp.hidden[1]");
@@ -291,7 +291,7 @@ TEST_CASE("float passes agree with double ones to float rounding", "[nn][mlp][pr
 
     // Float rounding (2^-24 ~ 6e-8 per operation, 64-term sums) and no more; and not
     // bit-identical, so the float path really ran.
-    INFO("hidden " << to_string(h));
+    INFO("hidden " << name_of(h));
     CHECK(rel_error(flat(f.out), flat(d.out)) < 1e-5);
     CHECK(rel_error(flat(f.tangent), flat(d.tangent)) < 1e-5);
     CHECK(rel_error(f.grad, d.grad) < 1e-5);
@@ -302,9 +302,10 @@ TEST_CASE("float passes agree with double ones to float rounding", "[nn][mlp][pr
 
 TEST_CASE("precision names round-trip and bad ones are rejected", "[nn][mlp][precision]") {
   for (Precision p : {Precision::kDouble, Precision::kFloat})
-    CHECK(precision_from_string(to_string(p), "precision") == p);
-  CHECK_THROWS_WITH(precision_from_string("half", "key precision"),
-                    Catch::Contains("key precision") && Catch::Contains("double or float"));
+    CHECK(parse_enum<nn::Precision>(name_of(p), "precision") == p);
+  CHECK_THROWS_WITH(
+      parse_enum<nn::Precision>("half", "key precision"),
+      Catch::Contains("key precision") && Catch::Contains("expected one of: double, float"));
 }
 
 TEST_CASE("forward, backward and jvp allocate nothing for batches up to the workspace size",
@@ -375,7 +376,7 @@ TEST_CASE("each activation matches its definition, including far tails", "[nn][m
                               : a == Activation::kSigmoid ? 1.0 / (1.0 + std::exp(-v))
                               : a == Activation::kRelu    ? std::max(v, 0.0)
                                                           : v;
-      INFO(to_string(a) << "(" << v << ")");
+      INFO(name_of(a) << "(" << v << ")");
       CHECK(std::abs(ws.output()(static_cast<Index>(i), 0) - expected) <= 1e-15);
     }
   }

@@ -69,7 +69,7 @@ echo "{\"intrinsic\": [$(echo "$rows" | sed 's/\[0,0,0,5e-3\]/[0,0,-1,0]/')]}" >
 expect 2 "ci_neg.json: intrinsic\[5\]\[2\].*>= 0, got -1" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --intrinsic "$work/ci_neg.json"
 echo '{"c": 1}' >"$work/ci_field.json"
 expect 2 "ci_field.json.*\"intrinsic\"" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --intrinsic "$work/ci_field.json"
-expect 2 "cost.bogus: unknown cost-model key" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost bogus=1
+expect 2 "unknown key 'bogus' for the cost model" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost bogus=1
 expect 2 "--cost: give c\^I either" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost h=0.6 --intrinsic "$work/ci.json"
 expect 2 "--episodes: 0 is out of range" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost h=0.6 --episodes 0
 expect 2 "missing|cannot|No such" "$mice" bound "$work/nothere.json" --from "$work/uniform.json" --cpo-step

@@ -3,10 +3,17 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 
+#include <set>
+#include <string>
+
 #include "finite_cmdp/generators.hpp"
+#include "finite_cmdp/learning/cpo.hpp"
 #include "finite_cmdp/learning/experiments.hpp"
+#include "finite_cmdp/learning/safe_training.hpp"
 #include "finite_cmdp/optimal.hpp"
+#include "finite_cmdp/solver.hpp"
 #include "lib/error.hpp"
+#include "tests/enum_names_check.hpp"
 
 using namespace mice;
 using namespace mice::cmdp;
@@ -150,5 +157,43 @@ TEST_CASE("learner inputs are validated", "[tabular]") {
   p = {};
   p.intrinsic = IntrinsicSource::Table;  // needs g
   REQUIRE_THROWS_AS(build(p), InputError);
-  REQUIRE_THROWS_AS(exploration_from_string("greedy", "--exploration"), InputError);
+  REQUIRE_THROWS_AS(parse_enum<Exploration>("greedy", "--exploration"), InputError);
+}
+
+TEST_CASE("the tabular and cost-model enumerations have distinct names that parse back",
+          "[qlearning][params]") {
+  test::check_enum_names<StepSchedule>();
+  test::check_enum_names<Exploration>();
+  test::check_enum_names<IntrinsicSource>();
+  test::check_enum_names<DecayClock>();
+  test::check_enum_names<TargetKind>();
+  test::check_enum_names<SafeAlgorithm>();
+  test::check_enum_names<TrustRegionMethod>();
+  test::check_enum_names<CpoCase>();
+  test::check_enum_names<SolverKind>();
+  test::check_enum_names<cost::Variant>();
+  test::check_enum_names<cost::Eviction>();
+  test::check_enum_names<cost::ShortEntry>();
+  test::check_enum_names<cost::Aggregate>();
+  test::check_enum_names<cost::EmptyMemory>();
+  test::check_enum_names<cost::Generator>();
+}
+
+TEST_CASE("h and gamma_I have one default, shared by the cost model and the tabular learners",
+          "[qlearning][params]") {
+  const cost::IntrinsicDecay paper;
+  CHECK(paper.h == 0.6);  // paper table 1
+  CHECK(paper.gamma_I == 0.99);
+  for (const cost::IntrinsicDecay& d :
+       {cost::IntrinsicDecay(cost::CostModelParams{}), cost::IntrinsicDecay(QLearningParams{}),
+        cost::IntrinsicDecay(Lemma2Params{}), cost::IntrinsicDecay(ConvergeParams{}),
+        cost::IntrinsicDecay(UnderestimationParams{})}) {
+    CHECK(d.h == paper.h);
+    CHECK(d.gamma_I == paper.gamma_I);
+  }
+  // The cost model's keys reach the shared fields.
+  cost::CostModelParams p;
+  cost::set_key(p, "gamma_I", "0.5");
+  CHECK(p.gamma_I == 0.5);
+  CHECK(cost::to_json(p).at("h") == 0.6);
 }

@@ -218,7 +218,7 @@ TEST_CASE("the four algorithms on the teaching gridworld (defaults, seed 0)", "[
   for (SafeAlgorithm algo : all_safe_algorithms()) {
     p.algorithm = algo;
     const SafeTrainingTrace t = train_safe(m, p);
-    INFO(to_string(algo) << ": J_R " << t.final_J_R << ", J_C " << t.final_J_C);
+    INFO(name_of(algo) << ": J_R " << t.final_J_R << ", J_C " << t.final_J_C);
     REQUIRE(t.J_C.size() == 100);
     CHECK(t.J_R.front() == Approx(evaluate(m, uniform_policy(m)).J_R));
     CHECK(t.final_J_C <= t.threshold + 0.15);
@@ -273,6 +273,6 @@ TEST_CASE("training is deterministic per seed and rejects bad settings", "[safe]
   p.threshold = 0.1;
   p.sampling.episodes = 0;
   CHECK_THROWS_AS(train_safe(m, p), InputError);
-  CHECK_THROWS_AS(safe_algorithm_from_string("ppo", "--algo"), InputError);
-  CHECK(safe_algorithm_from_string("mice-cpo", "--algo") == SafeAlgorithm::MiceCpo);
+  CHECK_THROWS_AS(parse_enum<SafeAlgorithm>("ppo", "--algo"), InputError);
+  CHECK(parse_enum<SafeAlgorithm>("mice-cpo", "--algo") == SafeAlgorithm::MiceCpo);
 }

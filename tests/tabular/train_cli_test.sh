@@ -13,7 +13,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/../cli/expect.sh"
 "$mice" cmdp generate garnet -S 12 -A 3 -b 3 --seed 1 -o "$work/n.json" > /dev/null || exit 1
 
 # Bad input: exit 2, one message naming the option, no picture.
-expect 2 "--algo: unknown algorithm 'ppo'" "$mice" cmdp train --algo ppo "$work/g.json" --plot "$work/x.png"
+expect 2 "--algo: unknown value 'ppo'" "$mice" cmdp train --algo ppo "$work/g.json" --plot "$work/x.png"
 expect 2 "--threshold: must be finite and >= 0" "$mice" cmdp train --algo cpo "$work/g.json" --threshold -1
 expect 2 "--threshold: must be finite and >= 0" "$mice" cmdp train --algo cpo "$work/g.json" --threshold nan
 expect 2 "--iterations: 0 is out of range" "$mice" cmdp train --algo pidlag "$work/g.json" --iterations 0

@@ -1,5 +1,6 @@
 mice_add_test_suite(test_train unit
   SOURCES test_cpo_dual.cpp test_ppo.cpp test_buffer.cpp test_curves.cpp test_mice.cpp
+    test_config.cpp
   LIBS mice_train)
 
 # A smoke run of each algorithm on each velocity task (v1) and each navigation task,
