@@ -101,6 +101,8 @@ int run_bound(const BoundArgs& a) {
   return b.holds() ? 0 : 1;
 }
 
+}  // namespace
+
 void add_bound_command(CLI::App& root, Action& action) {
   auto a = std::make_shared<BoundArgs>();
   CLI::App* cmd = root.add_subcommand(
@@ -127,9 +129,5 @@ void add_bound_command(CLI::App& root, Action& action) {
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] { action = [a] { return run_bound(*a); }; });
 }
-
-}  // namespace
-
-MICE_COMMAND(31, add_bound_command);
 
 }  // namespace mice::app

@@ -185,6 +185,8 @@ int run_demo(const std::string& out_dir) {
   return 0;
 }
 
+}  // namespace
+
 void add_demo_command(CLI::App& root, Action& action) {
   auto* demo = root.add_subcommand(
       "demo", "the teaching demo: a gridworld with hazards, solved exactly and learned; pictures");
@@ -193,9 +195,5 @@ void add_demo_command(CLI::App& root, Action& action) {
       ->capture_default_str();
   demo->callback([&action, out] { action = [out] { return run_demo(*out); }; });
 }
-
-}  // namespace
-
-MICE_COMMAND(10, add_demo_command);
 
 }  // namespace mice::app

@@ -193,7 +193,9 @@ int run_plot(const PlotArgs& a) {
   return 0;
 }
 
-void add_plot(CLI::App& root, Action& action) {
+}  // namespace
+
+void add_plot_command(CLI::App& root, Action& action) {
   auto a = std::make_shared<PlotArgs>();
   CLI::App* cmd = root.add_subcommand(
       "plot",
@@ -204,9 +206,5 @@ void add_plot(CLI::App& root, Action& action) {
   cmd->add_flag("--json", a->json, "print the summary as JSON");
   cmd->callback([&action, a] { action = [a] { return run_plot(*a); }; });
 }
-
-}  // namespace
-
-MICE_COMMAND(41, add_plot);
 
 }  // namespace mice::app

@@ -123,6 +123,8 @@ int run_replay(const ProveArgs& a, bool as_json) {
   return static_cast<int>(r.same_verdict() && r.same_value() ? kExitOk : kExitCheckFailed);
 }
 
+}  // namespace
+
 void add_prove_command(CLI::App& root, Action& action) {
   auto* cmd =
       root.add_subcommand("prove", "check the paper's lemmas and theorems against exact solutions");
@@ -204,9 +206,5 @@ void add_prove_command(CLI::App& root, Action& action) {
     };
   });
 }
-
-}  // namespace
-
-MICE_COMMAND(30, add_prove_command);
 
 }  // namespace mice::app

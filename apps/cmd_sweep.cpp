@@ -18,6 +18,8 @@ namespace {
 
 using namespace mice::deep;
 
+}  // namespace
+
 void add_sweep_command(CLI::App& root, Action& action) {
   auto* cmd = root.add_subcommand(
       "sweep",
@@ -74,9 +76,5 @@ void add_sweep_command(CLI::App& root, Action& action) {
     };
   });
 }
-
-}  // namespace
-
-MICE_COMMAND(65, add_sweep_command);
 
 }  // namespace mice::app

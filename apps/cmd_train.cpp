@@ -163,13 +163,11 @@ void add_eval(CLI::App& root, Action& action) {
   });
 }
 
+}  // namespace
+
 void add_train_commands(CLI::App& root, Action& action) {
   add_train(root, action);
   add_eval(root, action);
 }
-
-}  // namespace
-
-MICE_COMMAND(40, add_train_commands);
 
 }  // namespace mice::app

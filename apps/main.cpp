@@ -2,7 +2,6 @@
 // Exit status: 0 success, 1 a check or a numerical procedure failed, 2 bad input or usage.
 #include <unistd.h>
 
-#include <algorithm>
 #include <cstdlib>
 #include <iostream>
 
@@ -12,27 +11,6 @@
 #include "lib/version.hpp"
 
 namespace mice::app {
-
-namespace {
-std::vector<std::pair<int, Registrar>>& registry() {
-  static std::vector<std::pair<int, Registrar>> r;
-  return r;
-}
-}  // namespace
-
-int register_commands(int order, Registrar add) {
-  registry().emplace_back(order, add);
-  return order;
-}
-
-std::vector<Registrar> registered_commands() {
-  auto r = registry();
-  std::stable_sort(r.begin(), r.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::vector<Registrar> out;
-  for (const auto& item : r) out.push_back(item.second);
-  return out;
-}
 
 namespace {
 
@@ -56,7 +34,7 @@ int main(int argc, char** argv) {
   root.require_subcommand(1);
   root.set_version_flag("--version", std::string("mice 0.1.0 (") + mice::git_revision() + ")");
   mice::app::Action action;
-  for (auto add : mice::app::registered_commands()) add(root, action);
+  for (const auto add : mice::app::kCommandGroups) add(root, action);
 
   // Parse: help and version exit 0, any other usage error exits 2.
   try {

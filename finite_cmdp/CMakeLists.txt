@@ -12,6 +12,4 @@ add_library(mice_cmdp
 target_link_libraries(mice_cmdp PUBLIC mice_lib PRIVATE mice_umfpack NLopt::nlopt)
 
 # Tabular learners (eq. 6 Q-learning, tabular CPO/PIDLag) live in learning/.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/learning/CMakeLists.txt)
-  add_subdirectory(learning)
-endif()
+add_subdirectory(learning)

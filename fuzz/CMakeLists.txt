@@ -8,8 +8,8 @@
 # runs on the target's corpus (fuzz/corpus/TARGET: the seeds and every crashing input
 # found and fixed).
 set(mice_fuzz_libs_cmdp_io mice_cmdp)
-set(mice_fuzz_libs_train_config mice_train)
-set(mice_fuzz_libs_checkpoint mice_train)
+set(mice_fuzz_libs_train_config mice_deep_train)
+set(mice_fuzz_libs_checkpoint mice_deep_train)
 # Inputs of each corpus that must be accepted whole (its seeds).
 set(mice_fuzz_seeds_cmdp_io 4)
 set(mice_fuzz_seeds_train_config 4)
@@ -37,5 +37,5 @@ endforeach()
 #   build/fuzz/fuzz_make_checkpoint_seeds fuzz/corpus/checkpoint
 if(NOT MICE_FUZZ)
   add_executable(fuzz_make_checkpoint_seeds make_checkpoint_seeds.cpp)
-  target_link_libraries(fuzz_make_checkpoint_seeds PRIVATE mice_train)
+  target_link_libraries(fuzz_make_checkpoint_seeds PRIVATE mice_deep_train)
 endif()

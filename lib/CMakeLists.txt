@@ -24,9 +24,7 @@ add_dependencies(mice_lib mice_revision)
 target_include_directories(mice_lib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mice_lib PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt OpenMP::OpenMP_CXX Threads::Threads)
 
-# Sub-libraries of lib, each with its own CMakeLists.txt when present.
+# Sub-libraries of lib, each with its own CMakeLists.txt (a missing one is an error).
 foreach(dir nn cost_model plot lagrange stats)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()

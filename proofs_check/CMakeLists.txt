@@ -8,4 +8,4 @@ add_library(mice_proofs
   search.cpp
   suite.cpp
 )
-target_link_libraries(mice_proofs PUBLIC mice_cmdp PRIVATE mice_tabular mice_plot NLopt::nlopt)
+target_link_libraries(mice_proofs PUBLIC mice_cmdp PRIVATE mice_cmdp_learning mice_plot NLopt::nlopt)

@@ -224,7 +224,7 @@ cmdp::Policy cpo_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k, const
   if (!(std::isfinite(delta) && delta > 0))
     throw InputError("--delta", fmt::format("must be a positive number, got {}", delta));
   const cmdp::Evaluation ev = cmdp::evaluate(model, pi_k);
-  cmdp::CpoParams p;
+  cmdp::TabularCpoParams p;
   p.target_kl = delta;
   p.exploration_floor = 0.0;
   const cmdp::CpoStep step = cmdp::cpo_step(

@@ -257,10 +257,6 @@ std::uint64_t id_seed(const std::string& id) {
   return h;
 }
 
-// Relative tolerance of eq. 30 (the one of `mice cmdp lemma2`): rounding of a few hundred
-// terms of size max(1, max|Q*_C|).
-constexpr double kLemma2Tolerance = 1e-12;
-
 // Updates per pair of the lemma-2 learners: short, so the suite stays fast (each pair then
 // holds about this many recorded updates and gives up to M identities per start point).
 constexpr Index kLemma2UpdatesPerPair = 40;
@@ -278,7 +274,7 @@ std::vector<Outcome> run_lemma2(const Instance& x, const Exact&) {
   const cmdp::Lemma2Result r = cmdp::check_lemma2(x.model, p);
   std::vector<Outcome> out;
   for (const double rel : {r.rel_printed_sampled, r.rel_proof_form, r.rel_printed_expected}) {
-    out.push_back(identity(rel, 0.0, kLemma2Tolerance, r.residual));
+    out.push_back(identity(rel, 0.0, cmdp::kLemma2Tolerance, r.residual));
     out.back().applicable = r.pairs > 0;
   }
   return out;

@@ -18,8 +18,7 @@ function(mice_add_test_suite name label)
                        PROPERTIES LABELS "${label}")
 endfunction()
 
-foreach(dir lib finite_cmdp cli nn deep tabular proofs plot train)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+# One folder per source folder (tests/lib/nn tests lib/nn, ...), added in dependency order.
+foreach(dir lib finite_cmdp proofs_check deep apps)
+  add_subdirectory(${dir})
 endforeach()

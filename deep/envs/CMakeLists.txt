@@ -1,4 +1,4 @@
-# mice_envs: the Safety-Gymnasium velocity and navigation tasks on MuJoCo 2.2.2 (Debian
+# mice_deep_envs: the Safety-Gymnasium velocity and navigation tasks on MuJoCo 2.2.2 (Debian
 # libmujoco-dev), with the project's own model files in assets/, and a vector of
 # environments of either family on threads.
 find_package(mujoco REQUIRED)
@@ -14,7 +14,7 @@ foreach(dir IN LISTS MICE_MUJOCO_INCLUDES)
 endforeach()
 set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES
                       "${MICE_MUJOCO_EXISTING_INCLUDES}")
-add_library(mice_envs
+add_library(mice_deep_envs
   tasks.cpp
   env.cpp
   velocity_env.cpp
@@ -22,6 +22,6 @@ add_library(mice_envs
   nav_env.cpp
   vector_env.cpp
 )
-target_link_libraries(mice_envs PUBLIC mice_lib mujoco::mujoco Threads::Threads)
+target_link_libraries(mice_deep_envs PUBLIC mice_lib mujoco::mujoco Threads::Threads)
 # Where the model files are found at run time unless MICE_ASSETS overrides it.
-target_compile_definitions(mice_envs PRIVATE MICE_ENVS_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
+target_compile_definitions(mice_deep_envs PRIVATE MICE_ENVS_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")

@@ -1,7 +1,7 @@
-# mice_tabular: extrinsic-intrinsic Q-learning (eq. 6), the experiments of lemma 2,
+# mice_cmdp_learning: extrinsic-intrinsic Q-learning (eq. 6), the experiments of lemma 2,
 # theorem 3 and section 4.1, the tabular safe policy optimizers (CPO, PIDLag, MICE) and
 # their pictures.
-add_library(mice_tabular
+add_library(mice_cmdp_learning
   cpo.cpp
   episode_intrinsic.cpp
   episodes.cpp
@@ -12,4 +12,4 @@ add_library(mice_tabular
   safe_training.cpp
   sampler.cpp
 )
-target_link_libraries(mice_tabular PUBLIC mice_cmdp mice_cost mice_plot mice_lagrange mice_stats)
+target_link_libraries(mice_cmdp_learning PUBLIC mice_cmdp mice_cost mice_plot mice_lagrange mice_stats)

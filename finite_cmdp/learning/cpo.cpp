@@ -6,14 +6,14 @@
 
 namespace mice::cmdp {
 
-void validate(const CpoParams& p) {
+void validate(const TabularCpoParams& p) {
   if (!(p.target_kl > 0.0) || !std::isfinite(p.target_kl))
     throw InputError("cpo.target_kl", "must be finite and > 0");
   if (!(p.exploration_floor >= 0.0 && p.exploration_floor < 1.0))
     throw InputError("cpo.exploration_floor", "must be in [0, 1)");
 }
 
-CpoStep cpo_step(const Policy& pi_k, const CpoInputs& in, const CpoParams& p) {
+CpoStep cpo_step(const Policy& pi_k, const CpoInputs& in, const TabularCpoParams& p) {
   validate(p);
   TrustRegionProblem problem;
   problem.pi_k = pi_k;

@@ -25,7 +25,7 @@ constexpr std::array<EnumName<TrustRegionMethod>, 2> enum_names(TrustRegionMetho
 }
 
 /// Parameters of the CPO step.
-struct CpoParams {
+struct TabularCpoParams {
   /// Trust-region size delta of eq. 9 (average KL under the occupancy). OmniSafe
   /// CPO.yaml target_kl: 0.01.
   double target_kl = 0.01;
@@ -42,7 +42,7 @@ struct CpoParams {
 };
 
 /// Checks the parameters; throws InputError naming the field.
-void validate(const CpoParams& p);
+void validate(const TabularCpoParams& p);
 
 /// Which problem the step solved (CPO's cases, read in the policy space).
 enum class CpoCase {
@@ -81,6 +81,6 @@ struct CpoStep {
 
 /// One CPO step from pi_k (the floor applied after the solve). Infeasible case: max_pi -sum_s d(s)
 /// sum_a pi cost_adv in the trust region (fastest linearized cost decrease, CPO's recovery).
-CpoStep cpo_step(const Policy& pi_k, const CpoInputs& in, const CpoParams& p);
+CpoStep cpo_step(const Policy& pi_k, const CpoInputs& in, const TabularCpoParams& p);
 
 }  // namespace mice::cmdp

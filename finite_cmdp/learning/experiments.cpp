@@ -77,9 +77,16 @@ Lemma2Recorder record(const Cmdp& m, const QLearningParams& qp, const RowMat& g,
 
 }  // namespace
 
-Lemma2Result check_lemma2(const Cmdp& m, const Lemma2Params& p) {
+void validate(const Lemma2Params& p) {
   if (p.updates < 1) throw InputError("--updates", "must be >= 1");
   if (p.max_records < 2) throw InputError("--records", "must be >= 2");
+  if (!(std::isfinite(p.alpha) && p.alpha > 0.0 && p.alpha <= 1.0))
+    throw InputError("--alpha", "must be in (0, 1]");
+  cost::validate(p, "--h", "--gamma-I");
+}
+
+Lemma2Result check_lemma2(const Cmdp& m, const Lemma2Params& p) {
+  validate(p);
   const OptimalSolution star = min_cost(m);
   const RowMat g = random_intrinsic_table(m, derive_seed(p.seed, 1));
 
@@ -123,6 +130,9 @@ Lemma2Result check_lemma2(const Cmdp& m, const Lemma2Params& p) {
   r.rel_proof_form = r.error_proof_form / r.scale;
   r.rel_printed_sampled = r.error_printed_sampled / r.scale;
   r.rel_printed_expected = r.error_printed_expected / r.scale;
+  r.proof_form_holds = r.rel_proof_form <= kLemma2Tolerance;
+  r.printed_sampled_holds = r.rel_printed_sampled <= kLemma2Tolerance;
+  r.printed_expected_holds = r.rel_printed_expected <= kLemma2Tolerance;
   return r;
 }
 
@@ -148,14 +158,19 @@ double fit_log_slope(const std::vector<Index>& x, const std::vector<double>& y, 
   return k >= 2 && den > 0.0 ? (k * sxy - sx * sy) / den : 0.0;
 }
 
-ConvergeResult run_converge(const Cmdp& m, const ConvergeParams& p) {
+void validate(const ConvergeParams& p) {
   if (p.updates < 10) throw InputError("--updates", "must be >= 10");
   if (p.samples < 3) throw InputError("--samples", "must be >= 3");
   if (!(p.power > 0.5 && p.power <= 1.0)) throw InputError("--power", "must be in (0.5, 1]");
+  if (!(std::isfinite(p.h) && p.h >= 0.0)) throw InputError("--h", "must be >= 0");
   if (!(p.gamma_I > 0.0 && p.gamma_I < 1.0))
     throw InputError("--gamma-I", "must be in (0, 1) (1 is the control run)");
   if (!(p.tail_fraction > 0.0 && p.tail_fraction <= 1.0))
     throw InputError("--tail", "must be in (0, 1]");
+}
+
+ConvergeResult run_converge(const Cmdp& m, const ConvergeParams& p) {
+  validate(p);
 
   // Exact optima of c^E and of c^E + h g.
   const RowMat g = random_intrinsic_table(m, derive_seed(p.seed, 1));
@@ -222,10 +237,19 @@ SeedStatistic seed_statistic(std::vector<double> values, double confidence) {
   return s;
 }
 
-UnderestimationResult run_underestimation(const Cmdp& m, const UnderestimationParams& p) {
+void validate(const UnderestimationParams& p) {
   if (p.updates < 1) throw InputError("--updates", "must be >= 1");
   if (p.snapshots < 1 || p.snapshots > p.updates)
     throw InputError("--snapshots", "must be in [1, updates]");
+  if (!(std::isfinite(p.alpha) && p.alpha > 0.0 && p.alpha <= 1.0))
+    throw InputError("--alpha", "must be in (0, 1]");
+  if (!(std::isfinite(p.noise_std) && p.noise_std >= 0.0))
+    throw InputError("--noise", "must be >= 0");
+  cost::validate(p, "--h", "--gamma-I");
+}
+
+UnderestimationResult run_underestimation(const Cmdp& m, const UnderestimationParams& p) {
+  validate(p);
   const OptimalSolution star = min_cost(m);
   const RowMat g = random_intrinsic_table(m, derive_seed(p.seed, 1));
 

@@ -31,6 +31,13 @@ struct Lemma2Params : cost::IntrinsicDecay {
   std::uint64_t seed = 0;
 };
 
+/// Relative tolerance of eq. 30: rounding of a few hundred terms of size max(1, max |Q*_C|)
+/// (`mice cmdp lemma2` and the lemma2 check of `mice prove`).
+inline constexpr double kLemma2Tolerance = 1e-12;
+
+/// Checks the parameters before any work; throws InputError naming the option.
+void validate(const Lemma2Params& p);
+
 /// Largest errors of eq. 30, absolute and relative to scale = max(1, max |Q*_C|), over all
 /// pairs, all m and start points n in {0, M/3, 2M/3}.
 struct Lemma2Result {
@@ -44,7 +51,9 @@ struct Lemma2Result {
   double error_printed_expected = 0.0;
   /// The same three, divided by `scale`.
   double rel_proof_form = 0.0, rel_printed_sampled = 0.0, rel_printed_expected = 0.0;
-  double scale = 1.0;     ///< max(1, max |Q*_C|)
+  double scale = 1.0;  ///< max(1, max |Q*_C|)
+  /// Each relative error within kLemma2Tolerance.
+  bool proof_form_holds = false, printed_sampled_holds = false, printed_expected_holds = false;
   Index pairs = 0;        ///< pairs checked (with at least 2 recorded updates)
   Index identities = 0;   ///< (pair, n, m) identities evaluated per form
   double residual = 0.0;  ///< residual of the exact Q*_C solve
@@ -102,6 +111,9 @@ struct ConvergeResult {
   double residual = 0.0;  ///< worst residual of the exact solves
 };
 
+/// Checks the parameters before any work; throws InputError naming the option.
+void validate(const ConvergeParams& p);
+
 /// Runs theorem 3's experiment.
 ConvergeResult run_converge(const Cmdp& m, const ConvergeParams& p);
 
@@ -142,6 +154,9 @@ struct UnderestimationResult {
   SeedStatistic plain_during, ei_during;  ///< averaged over the run's snapshots
   double residual = 0.0;
 };
+
+/// Checks the parameters before any work; throws InputError naming the option.
+void validate(const UnderestimationParams& p);
 
 /// Runs the demonstration: plain min-based Q-learning with noisy targets versus the
 /// extrinsic-intrinsic update (c^I = h gamma_I^k g) with the same noise and seeds.

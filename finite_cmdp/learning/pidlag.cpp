@@ -23,7 +23,7 @@ void tilt(const Policy& pi, const RowMat& adv, double eta, Policy& out) {
 
 }  // namespace
 
-void validate(const PidLagParams& p) {
+void validate(const TabularPidLagParams& p) {
   lagrange::PidLagrange{p.pid};  // validates the controller's settings
   if (!(p.target_kl > 0.0) || !std::isfinite(p.target_kl))
     throw InputError("pidlag.target_kl", "must be finite and > 0");
@@ -32,7 +32,7 @@ void validate(const PidLagParams& p) {
 }
 
 Policy softmax_npg_step(const Policy& pi, const Vec& occupancy, const RowMat& adv,
-                        const PidLagParams& p, double* kl) {
+                        const TabularPidLagParams& p, double* kl) {
   validate(p);
   TrustRegionProblem region;  // only pi_k and the occupancy: trust_region_kl's inputs
   region.pi_k = pi;

@@ -9,7 +9,7 @@
 namespace mice::cmdp {
 
 /// Parameters of the policy step.
-struct PidLagParams {
+struct TabularPidLagParams {
   /// The controller (lib/lagrange). Defaults: OmniSafe CPPOPID.
   lagrange::PidLagrangeParams pid;
   /// The step size eta of pi' ~ pi exp(eta A) is the largest in [0, max_step] whose average
@@ -21,12 +21,12 @@ struct PidLagParams {
 };
 
 /// Checks the parameters; throws InputError naming the field.
-void validate(const PidLagParams& p);
+void validate(const TabularPidLagParams& p);
 
 /// The natural policy gradient step of a tabular softmax policy (Kakade 2001; for softmax
 /// it is the multiplicative update pi'(a|s) ~ pi(a|s) exp(eta adv(s, a))), with eta set by
-/// bisection as PidLagParams says. `kl`, when not null, receives the average KL reached.
+/// bisection as TabularPidLagParams says. `kl`, when not null, receives the average KL reached.
 Policy softmax_npg_step(const Policy& pi, const Vec& occupancy, const RowMat& adv,
-                        const PidLagParams& p, double* kl = nullptr);
+                        const TabularPidLagParams& p, double* kl = nullptr);
 
 }  // namespace mice::cmdp

@@ -27,10 +27,7 @@ void validate(const QLearningParams& p) {
           "must be in (0, 1] (Robbins-Monro needs (0.5, 1])");
   require(p.epsilon >= 0.0 && p.epsilon <= 1.0, "epsilon", "must be in [0, 1]");
   require(p.episode_length >= 1, "episode_length", "must be >= 1");
-  require(std::isfinite(p.h) && p.h >= 0.0, "h",
-          "must be a finite number >= 0, got " + fmt::format("{}", p.h));
-  require(p.gamma_I > 0.0 && p.gamma_I <= 1.0, "gamma_I",
-          "must be in (0, 1], got " + fmt::format("{}", p.gamma_I));
+  cost::validate(p, "h", "gamma_I");
   require(std::isfinite(p.noise_std) && p.noise_std >= 0.0, "noise", "must be >= 0");
   require(p.noise_std == 0.0 || p.target == TargetKind::Sampled, "noise",
           "noise applies to sampled targets only");

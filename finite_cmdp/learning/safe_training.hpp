@@ -49,9 +49,9 @@ struct SafeTrainingParams {
   /// Episodes per iteration. Defaults: SamplingParams.
   SamplingParams sampling;
   /// CPO step (CPO, MICE-CPO). Defaults: OmniSafe CPO.
-  CpoParams cpo;
+  TabularCpoParams cpo;
   /// PID multiplier and policy step (PIDLag, MICE-PIDLag). Defaults: OmniSafe CPPOPID.
-  PidLagParams pidlag;
+  TabularPidLagParams pidlag;
   /// The MICE cost model (MICE variants; paper variant, eq. 3 exact). Defaults:
   /// docs/cost_model.md 2.
   cost::CostModelParams cost;

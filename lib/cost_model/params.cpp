@@ -64,6 +64,13 @@ std::int64_t effective_evict_window(const CostModelParams& p) {
   return p.evict_window > 0 ? p.evict_window : (p.capacity + 1) / 2;
 }
 
+void validate(const IntrinsicDecay& d, const std::string& h_key, const std::string& gamma_key) {
+  if (!(std::isfinite(d.h) && d.h >= 0.0))
+    throw InputError(h_key, "must be a finite number >= 0, got " + fmt::format("{}", d.h));
+  if (!(d.gamma_I > 0.0 && d.gamma_I <= 1.0))
+    throw InputError(gamma_key, "must be in (0, 1], got " + fmt::format("{}", d.gamma_I));
+}
+
 void validate(const CostModelParams& p) {
   // Memory.
   require(p.capacity >= 1 && p.capacity <= 1'000'000, "capacity",
@@ -76,10 +83,7 @@ void validate(const CostModelParams& p) {
           "must be in [0, 100000] (0: no projection)");
 
   // Equations 3-4.
-  require(std::isfinite(p.h) && p.h >= 0.0, "h",
-          "must be a finite number >= 0, got " + fmt::format("{}", p.h));
-  require(p.gamma_I > 0.0 && p.gamma_I <= 1.0, "gamma_I",
-          "must be in (0, 1], got " + fmt::format("{}", p.gamma_I));
+  validate(static_cast<const IntrinsicDecay&>(p), "cost.h", "cost.gamma_I");
   require(p.omega >= 0.0 && p.omega <= 1.0, "omega", "must be in [0, 1]");
   require(p.window >= 0, "window", "must be >= 0 (0: whole prefix)");
 

@@ -178,6 +178,10 @@ struct CostModelParams : IntrinsicDecay {
 /// The window size actually used by Eviction::Window (evict_window, or ceil(capacity / 2)).
 std::int64_t effective_evict_window(const CostModelParams& p);
 
+/// Checks h (finite, >= 0) and gamma_I (in (0, 1]); the InputError names `h_key` or
+/// `gamma_key` (a key such as "cost.h", or a flag such as "--gamma-I").
+void validate(const IntrinsicDecay& d, const std::string& h_key, const std::string& gamma_key);
+
 /// Checks every key; throws InputError naming the key (e.g. "cost.h: must be >= 0").
 void validate(const CostModelParams& p);
 

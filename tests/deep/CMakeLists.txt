@@ -1,8 +1,5 @@
-# deep/envs tests: unit tests of the tasks and environments, and the fidelity
-# comparison with the reference model files (integration).
-mice_add_test_suite(test_deep unit
-  SOURCES test_tasks.cpp test_velocity_env.cpp test_vector_env.cpp test_nav.cpp
-  LIBS mice_envs)
-mice_add_test_suite(test_deep_fidelity integration
-  SOURCES test_fidelity.cpp test_fidelity_nav.cpp
-  LIBS mice_envs)
+# deep/: one folder per sub-library.
+add_subdirectory(envs)
+add_subdirectory(nets)
+add_subdirectory(algos)
+add_subdirectory(train)

@@ -1,4 +1,5 @@
 // The constrained optimum against brute force over deterministic policies and mixtures.
+// Source: finite_cmdp/constrained.cpp, finite_cmdp/optimal.cpp.
 #include <catch2/catch.hpp>
 
 #include "finite_cmdp/constrained.hpp"

@@ -1,4 +1,5 @@
 // Exact evaluation against independent computations.
+// Source: finite_cmdp/evaluate.cpp.
 #include <catch2/catch.hpp>
 
 #include "finite_cmdp/evaluate.hpp"

@@ -1,4 +1,5 @@
 // Built-in generators: structure, determinism and parameter checks.
+// Source: finite_cmdp/generators.cpp.
 #include <catch2/catch.hpp>
 
 #include "finite_cmdp/generators.hpp"

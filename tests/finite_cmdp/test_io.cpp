@@ -1,4 +1,5 @@
 // Model files: round trips and every kind of bad input, each named precisely.
+// Source: finite_cmdp/io.cpp.
 #include <catch2/catch.hpp>
 
 #include <filesystem>

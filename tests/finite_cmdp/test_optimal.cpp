@@ -1,4 +1,5 @@
 // Policy iteration against value iteration and against brute force.
+// Source: finite_cmdp/optimal.cpp.
 #include <catch2/catch.hpp>
 
 #include "finite_cmdp/optimal.hpp"

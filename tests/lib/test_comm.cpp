@@ -1,5 +1,6 @@
 // lib/comm: the one-process group and Comm::gather_concat on it (several processes:
-// tests/train/mpi_cli.sh, through the episode window and MICE's memory).
+// tests/deep/train/mpi_cli.sh, through the episode window and MICE's memory).
+// Source: lib/comm.cpp.
 #include <catch2/catch.hpp>
 #include <vector>
 

@@ -1,4 +1,5 @@
 // JSON reading with positions, atomic writes, typed field access.
+// Source: lib/json_io.cpp.
 #include <catch2/catch.hpp>
 
 #include <filesystem>

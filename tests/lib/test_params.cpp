@@ -1,5 +1,6 @@
 // Tests of lib/params.hpp: enumeration names, the field table's JSON and text round trips,
 // its messages, tags, embedded tables and the live defaults of describe().
+// Source: lib/params.cpp.
 #include <catch2/catch.hpp>
 
 #include <algorithm>

@@ -1,4 +1,5 @@
 // Tests of lib/parse: strict integers, scientific notation, ranges without clamping.
+// Source: lib/parse.cpp.
 #include <catch2/catch.hpp>
 
 #include <cstdint>

@@ -2,6 +2,7 @@
 // standardized output (the C++ standard fixes mt19937_64's stream, [rand.predef]), and
 // the laws (uniformity, normality, unbiased indices and permutations) checked by
 // goodness-of-fit statistics with fixed seeds.
+// Source: lib/rng.hpp.
 #include <algorithm>
 #include <array>
 #include <catch2/catch.hpp>

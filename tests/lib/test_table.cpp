@@ -1,4 +1,5 @@
 // Text tables align text left and numbers right.
+// Source: lib/table.cpp.
 #include <catch2/catch.hpp>
 
 #include <sstream>

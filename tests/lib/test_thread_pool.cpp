@@ -1,5 +1,6 @@
 // Tests of lib/thread_pool: every index run once in fixed chunks for any thread count,
 // exceptions reach the caller, and many short loops in a row hand over correctly.
+// Source: lib/thread_pool.cpp.
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <stdexcept>

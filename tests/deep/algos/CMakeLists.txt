@@ -1,0 +1,5 @@
+# deep/algos: the GAE buffer, CPO's dual against brute force, PPO/PIDLag, MICE in the
+# deep update.
+mice_add_test_suite(test_deep_algos unit
+  SOURCES test_buffer.cpp test_cpo_dual.cpp test_ppo.cpp test_mice.cpp
+  LIBS mice_deep_train)

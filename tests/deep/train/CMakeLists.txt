@@ -1,0 +1,41 @@
+# deep/train: the key table, learning-curve files; `mice train`, `mice sweep`, MPI, faults
+# and MICE end to end, and a smoke run of each algorithm on each task.
+mice_add_test_suite(test_deep_train unit SOURCES test_config.cpp test_curves.cpp LIBS mice_deep_train)
+
+# A smoke run of each algorithm on each velocity task (v1) and each navigation task,
+# two tiny epochs each.
+foreach(algo cpo pidlag mice-cpo mice-pidlag)
+  foreach(task Hopper Walker2d HalfCheetah Ant Swimmer Humanoid)
+    add_test(NAME test_deep_train:smoke:${algo}:${task}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh $<TARGET_FILE:mice> ${algo}
+                     Safety${task}Velocity-v1)
+    set_tests_properties(test_deep_train:smoke:${algo}:${task} PROPERTIES LABELS integration)
+  endforeach()
+  # the navigation tasks (docs/navigation.md), the same two tiny epochs
+  foreach(task PointGoal1 CarGoal1 PointCircle1 CarCircle1)
+    add_test(NAME test_deep_train:smoke:${algo}:${task}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/smoke.sh $<TARGET_FILE:mice> ${algo}
+                     Safety${task}-v0)
+    set_tests_properties(test_deep_train:smoke:${algo}:${task} PROPERTIES LABELS integration)
+  endforeach()
+endforeach()
+
+# Determinism, resume bit for bit, evaluation, bad input.
+add_test(NAME test_deep_train:cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train_cli.sh $<TARGET_FILE:mice>)
+set_tests_properties(test_deep_train:cli PROPERTIES LABELS integration)
+
+# Sweeps: complete, resumable after SIGKILL, split over ranks, bad grids.
+add_test(NAME test_deep_train:sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli.sh $<TARGET_FILE:mice>)
+set_tests_properties(test_deep_train:sweep PROPERTIES LABELS integration)
+
+# Data-parallel training under mpirun (skipped, exit 77, without mpirun).
+add_test(NAME test_deep_train:mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_cli.sh $<TARGET_FILE:mice>)
+set_tests_properties(test_deep_train:mpi PROPERTIES LABELS integration SKIP_RETURN_CODE 77)
+
+# Faults of unattended runs: divergence, SIGKILL at random moments, two writers.
+add_test(NAME test_deep_train:faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults_cli.sh $<TARGET_FILE:mice>)
+set_tests_properties(test_deep_train:faults PROPERTIES LABELS integration)
+
+# MICE-CPO and MICE-PIDLag: h = 0 equals the base algorithm, resume, bad MICE keys.
+add_test(NAME test_deep_train:mice COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mice_cli.sh $<TARGET_FILE:mice>)
+set_tests_properties(test_deep_train:mice PROPERTIES LABELS integration)

@@ -1,0 +1,166 @@
+#!/usr/bin/env bash
+# train_cli.sh MICE: determinism, bit-exact resume, evaluation and bad input of
+# `mice train` / `mice eval` (exit 2, nothing overwritten).
+set -u
+mice=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+source "${here%/tests/*}/tests/expect.sh"
+
+
+for algo in cpo pidlag; do
+  args=(--algo "$algo" --env SafetyHopperVelocity-v1 --steps 1200 --seed 5 steps_per_epoch=400 update_iters=3)
+  # Determinism: the same seed twice gives the same progress (time columns aside).
+  expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/$algo-a"
+  expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/$algo-b"
+  strip_time "$work/$algo-a/progress.csv" >"$work/$algo-a.csv"
+  strip_time "$work/$algo-b/progress.csv" >"$work/$algo-b.csv"
+  same "$work/$algo-a.csv" "$work/$algo-b.csv"
+  same "$work/$algo-a/checkpoints/latest.json" "$work/$algo-b/checkpoints/latest.json"
+  # A different seed gives a different run.
+  expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/$algo-s" seed=6
+  strip_time "$work/$algo-s/progress.csv" >"$work/$algo-s.csv"
+  if cmp -s "$work/$algo-a.csv" "$work/$algo-s.csv"; then echo "FAIL: seed ignored"; failures=$((failures + 1)); fi
+  # Resume: stopped after one epoch, resumed, equals the uninterrupted run bit for bit.
+  expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/$algo-r" --stop-after 1
+  expect 0 "epochs_done +3" "$mice" train --resume "$work/$algo-r"
+  strip_time "$work/$algo-r/progress.csv" >"$work/$algo-r.csv"
+  same "$work/$algo-a.csv" "$work/$algo-r.csv"
+  same "$work/$algo-a/checkpoints/latest.json" "$work/$algo-r/checkpoints/latest.json"
+  # Evaluation of the saved policy.
+  expect 0 "return_mean" "$mice" eval "$work/$algo-a" --episodes 2
+  expect 0 '"cost_mean"' "$mice" eval "$work/$algo-a" --episodes 1 --deterministic --json
+done
+
+# Precision: double differs from the float default; a run directory without the key
+# (written before it existed, in double) resumes in double, bit for bit.
+args=(--algo cpo --env SafetyHopperVelocity-v1 --steps 1200 --seed 5 steps_per_epoch=400 update_iters=3)
+expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/dbl" precision=double
+strip_time "$work/dbl/progress.csv" >"$work/dbl.csv"
+if cmp -s "$work/cpo-a.csv" "$work/dbl.csv"; then echo "FAIL: precision ignored"; failures=$((failures + 1)); fi
+expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/dbl-old" precision=double --stop-after 1
+sed -i '/"precision": "double",/d' "$work/dbl-old/config.json"
+sed -i 's/"precision":"double",//' "$work/dbl-old/checkpoints/latest.json"
+check '! grep -q precision "$work/dbl-old/config.json" "$work/dbl-old/checkpoints/latest.json"' \
+  "config.json and checkpoint without the precision key"
+expect 0 "epochs_done +3" "$mice" train --resume "$work/dbl-old"
+strip_time "$work/dbl-old/progress.csv" >"$work/dbl-old.csv"
+same "$work/dbl.csv" "$work/dbl-old.csv"
+
+# The evaluation protocol (docs/deep.md "Evaluation"): eval.csv and eval.json after the
+# last epoch by default and every eval_every epochs; it does not change training.
+args=(--algo cpo --env SafetyHopperVelocity-v1 --steps 1200 --seed 5 steps_per_epoch=400 update_iters=3)
+check '[ -s "$work/cpo-a/eval.json" ] && [ "$(wc -l <"$work/cpo-a/eval.csv")" -eq 2 ]' "default: one evaluation, after the last epoch"
+expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/ev-off" eval_episodes=0
+check '[ ! -e "$work/ev-off/eval.csv" ] && [ ! -e "$work/ev-off/eval.json" ]' "eval_episodes=0: no evaluation files"
+strip_time "$work/ev-off/progress.csv" >"$work/ev-off.csv"
+same "$work/cpo-a.csv" "$work/ev-off.csv"
+expect 0 "eval_epoch +3" "$mice" train "${args[@]}" --out "$work/ev-all" eval_every=1
+strip_time "$work/ev-all/progress.csv" >"$work/ev-all.csv"
+same "$work/cpo-a.csv" "$work/ev-all.csv"
+check '[ "$(wc -l <"$work/ev-all/eval.csv")" -eq 4 ]' "eval_every=1: three evaluations"
+# The evaluation after epoch 3 does not depend on the earlier ones.
+tail -n 1 "$work/cpo-a/eval.csv" | cut -d, -f1-13 >"$work/ev-last-a"
+tail -n 1 "$work/ev-all/eval.csv" | cut -d, -f1-13 >"$work/ev-last-all"
+same "$work/ev-last-a" "$work/ev-last-all"
+# The mean-action evaluation equals `mice eval` of the saved checkpoint with the same seed.
+seed=$(grep -o '"seed": [0-9]*' "$work/cpo-a/eval.json" | grep -o '[0-9]*$')
+want=$(grep -o '"return_mean": [-0-9.e+]*' "$work/cpo-a/eval.json" | head -n 1)
+got=$("$mice" eval "$work/cpo-a" --seed "$seed" --episodes 10 --deterministic --json | grep -o '"return_mean": [-0-9.e+]*')
+check '[ -n "$want" ] && [ "$want" = "$got" ]' "in-training evaluation = mice eval of the checkpoint ($want)"
+# Resume: an evaluation row of an epoch past the checkpoint (a kill between the two
+# writes) is dropped and redone; the files end as an unbroken run's.
+expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/ev-r" eval_every=1 --stop-after 2
+tail -n 1 "$work/ev-r/eval.csv" | sed 's/^2,/3,/; s/,[^,]*,/,999,/' >>"$work/ev-r/eval.csv"
+expect 0 "eval_epoch +3" "$mice" train --resume "$work/ev-r"
+strip_time "$work/ev-r/eval.csv" >"$work/ev-r.eval"
+strip_time "$work/ev-all/eval.csv" >"$work/ev-all.eval"
+same "$work/ev-all.eval" "$work/ev-r.eval"
+# A corrupt eval.csv is refused with its line on resume.
+expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/ev-c" eval_every=1 --stop-after 2
+sed -i '2s/^1,/x,/' "$work/ev-c/eval.csv"
+expect 2 "eval.csv:2.*not a number" "$mice" train --resume "$work/ev-c"
+# mice plot reports the groups' last common evaluation.
+expect 0 '"mean_action"' "$mice" plot "$work/cpo-a" "$work/ev-all" --json -o "$work/ev.png"
+expect 2 "key eval_every.*>= 0" "$mice" train --algo cpo eval_every=-1 --out "$work/x41"
+expect 2 "key eval_episodes.*\[0, 100000\]" "$mice" train --algo pidlag eval_episodes=100001 --out "$work/x42"
+no_file "$work/x41"; no_file "$work/x42"
+
+# Threads: 1 and 2 threads give the same run (two environments, epochs of 2,400 rows, so
+# that the whole-batch passes span several blocks and the networks train as tasks).
+for algo in cpo pidlag; do
+  args=(--algo "$algo" --steps 4800 --seed 3 steps_per_epoch=2400 num_envs=2 update_iters=2)
+  expect 0 "epochs_done +2" "$mice" train "${args[@]}" --out "$work/$algo-t1" threads=1
+  expect 0 "epochs_done +2" "$mice" train "${args[@]}" --out "$work/$algo-t2" threads=2
+  strip_time "$work/$algo-t1/progress.csv" >"$work/$algo-t1.csv"
+  strip_time "$work/$algo-t2/progress.csv" >"$work/$algo-t2.csv"
+  same "$work/$algo-t1.csv" "$work/$algo-t2.csv"
+done
+
+# The training benchmark reports both rates, their ratio and the peak RSS.
+expect 0 '"ratio"' "$mice" bench train --algo pidlag --steps 2400 --threads 2 --envs 2 \
+  steps_per_epoch=1200 update_iters=1 --json
+expect 0 "peak_rss_mb" "$mice" bench train --algo cpo --steps 1200 steps_per_epoch=1200
+expect 2 "at least one epoch" "$mice" bench train --algo cpo --steps 100
+
+# Learning curves of the two seeds of each algorithm (a picture when gnuplot exists).
+expect 0 "2 +cpo SafetyHopperVelocity-v1 +1200" "$mice" plot "$work/cpo-a" "$work/cpo-s" "$work/pidlag-a" -o "$work/curves.png"
+if command -v gnuplot >/dev/null; then
+  [ -s "$work/curves.png" ] && echo "ok: curves.png" || { echo "FAIL: no curves.png"; failures=$((failures + 1)); }
+fi
+expect 0 '"ep_cost_mean"' "$mice" plot "$work/pidlag-a" --json -o "$work/p2.png"
+
+# Bad input: exit 2 with a message naming the problem; nothing written or overwritten.
+run=$work/cpo-a
+cp "$run/checkpoints/latest.json" "$work/latest.copy"
+cp "$run/progress.csv" "$work/progress.copy"
+expect 2 "unknown algorithm 'ppo'" "$mice" train --algo ppo --out "$work/x1"
+no_file "$work/x1"
+expect 2 "unknown key 'clip' for cpo" "$mice" train --algo cpo clip=0.2 --out "$work/x2"
+no_file "$work/x2"
+expect 2 "key cg_iters.*expected an integer, got 'abc'" "$mice" train --algo cpo cg_iters=abc --out "$work/x3"
+expect 2 "key gamma.*finite" "$mice" train --algo pidlag gamma=nan --out "$work/x4"
+expect 2 "key gamma.*\[0, 1\)" "$mice" train --algo pidlag gamma=1 --out "$work/x5"
+expect 2 "key kl_early_stop.*true or false" "$mice" train --algo pidlag kl_early_stop=maybe --out "$work/x6"
+expect 2 "unknown task|SafetyHopperVelocity" "$mice" train --algo cpo --env SafetyHoperVelocity-v1 --out "$work/x7"
+no_file "$work/x7"
+expect 2 "--steps: 0 is out of range" "$mice" train --algo cpo --steps 0 --out "$work/x10"
+no_file "$work/x10"
+expect 2 "--seed: -2 is out of range" "$mice" train --algo pidlag --seed -2 --out "$work/x11"
+echo '{"cg_iters": "many"}' >"$work/bad-config.json"
+expect 2 "bad-config.json.*cg_iters.*integer" "$mice" train --algo cpo --config "$work/bad-config.json" --out "$work/x8"
+# Integers on the command line: refused, never clamped; scientific notation accepted.
+expect 2 "--steps: 1e20 is out of range" "$mice" train --algo cpo --steps 1e20 --out "$work/x21"
+expect 2 "--seed: 18446744073709551616 is out of range" "$mice" train --algo cpo --seed 18446744073709551616 --out "$work/x22"
+expect 2 "--steps: '2.5' is not an integer" "$mice" train --algo cpo --steps 2.5 --out "$work/x23"
+expect 2 "--stop-after: -1 is out of range" "$mice" train --algo cpo --stop-after -1 --out "$work/x24"
+no_file "$work/x21"; no_file "$work/x22"; no_file "$work/x23"; no_file "$work/x24"
+expect 0 '"train_env_steps": 1200' "$mice" bench train --algo cpo --steps 1.2e3 steps_per_epoch=1200 --json
+echo '{"gamma": 0.9, "lam": 0.9, "gamma": 0.8}' >"$work/dup-config.json"
+expect 2 "dup-config.json.*duplicate key 'gamma'" "$mice" train --algo cpo --config "$work/dup-config.json" --out "$work/x31"
+no_file "$work/x31"
+echo '{"critic_lr": 1e400}' >"$work/big-config.json"
+expect 2 "big-config.json.*number overflow parsing '1e400'" "$mice" train --algo cpo --config "$work/big-config.json" --out "$work/x32"
+no_file "$work/x32"
+expect 2 "already exists and is not empty" "$mice" train --algo cpo --out "$run"
+same "$run/checkpoints/latest.json" "$work/latest.copy"
+mkdir -p "$work/notarun"
+expect 2 "not a run directory" "$mice" train --resume "$work/notarun"
+expect 2 "not a run directory" "$mice" eval "$work/notarun"
+expect 2 "--resume: takes the run's own configuration" "$mice" train --resume "$run" --algo cpo
+# A corrupt (truncated) checkpoint: clear error, the run directory untouched.
+head -c 1000 "$work/latest.copy" >"$run/checkpoints/latest.json"
+cp "$run/checkpoints/latest.json" "$work/truncated.copy"
+expect 2 "latest.json" "$mice" train --resume "$run"
+same "$run/checkpoints/latest.json" "$work/truncated.copy"
+same "$run/progress.csv" "$work/progress.copy"
+expect 2 "latest.json" "$mice" eval "$run"
+# A checkpoint of another configuration.
+cp "$work/pidlag-a/checkpoints/latest.json" "$run/checkpoints/latest.json"
+expect 2 "another configuration|not a mice checkpoint|algo" "$mice" train --resume "$run"
+expect 2 "not a run directory" "$mice" plot "$work/notarun" -o "$work/x9.png"
+no_file "$work/x9.png"
+expect 2 "--episodes: 0 is out of range" "$mice" eval "$work/pidlag-a" --episodes 0
+exit $((failures > 0))

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# prove_cli.sh MICE CORPUS: exit statuses of `mice prove` (0 ok, 1 expected statement
+# failed or replay disagrees, 2 bad input).
+set -u
+mice=$1
+corpus=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+source "${here%/tests/*}/tests/expect.sh"
+
+# One short run with a 2 s adversarial search: the table with its own columns, the JSON
+# counts, replayable random and searched cases, and the plots.
+expect 0 "theorem1 +cpo_supported" "$mice" prove --instances 20 --builtin 0 --search 2 --json "$work/p.json" --out "$work/out"
+expect 0 '"min_slack"' cat "$work/p.json"
+expect 0 '"searched"' cat "$work/p.json"
+expect 0 '"search_excluded"' cat "$work/p.json"
+expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/lemma1-printed-tightest.json"
+expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/lemma2-proof_form-tightest.json"
+expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/theorem3-sampled-tightest.json"
+expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/theorem2-eq58-search-tightest.json"
+expect 0 "same_verdict +true" "$mice" prove --replay "$work/out/lemma1-printed-search-tightest.json"
+if command -v gnuplot >/dev/null; then
+  expect 0 "theorem1-printed-search-slack.png" ls "$work/out"
+  expect 0 "theorem3-error-curves.png" ls "$work/out"
+fi
+expect 2 "--search: must not be negative" "$mice" prove --search -1
+expect 2 "unknown check 'nope'" "$mice" prove --checks pdl,nope
+expect 2 "--instances: -?[0-9]+ is out of range \[1, " "$mice" prove --instances 0
+expect 2 "--instances: -?[0-9]+ is out of range \[1, " "$mice" prove --instances -3
+echo '{"format": "mice-proof-instance", ' > "$work/bad.json"
+expect 2 "bad.json" "$mice" prove --replay "$work/bad.json"
+expect 2 "missing.json" "$mice" prove --replay "$work/missing.json"
+for f in "$corpus"/*-failure.json; do
+  expect 0 "recorded_verdict +fails" "$mice" prove --replay "$f"
+done
+exit $((failures > 0))
