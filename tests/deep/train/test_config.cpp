@@ -54,7 +54,8 @@ TEST_CASE("every key of every algorithm round-trips through JSON and key=value t
   }
 }
 
-TEST_CASE("--list-keys lists exactly the algorithm's keys with their live defaults", "[config]") {
+TEST_CASE("the key listing of --list-keys holds exactly the keys with their live defaults",
+          "[config]") {
   for (const AlgorithmInfo& info : algorithms()) {
     INFO(info.name);
     const Json j = params_to_json(TrainConfig::for_algorithm(info.name));
