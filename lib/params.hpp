@@ -111,9 +111,10 @@ T value_from_json(const Json& v, const std::string& where) {
       if (v.get<std::int64_t>() < 0) throw InputError(where, "must be >= 0");
       return static_cast<T>(v.get<std::int64_t>());
     } else {
-      const std::int64_t i = v.is_number_unsigned() && v.get<std::uint64_t>() > INT64_MAX
-                                 ? std::numeric_limits<std::int64_t>::max()
-                                 : v.get<std::int64_t>();
+      if (v.is_number_unsigned() &&
+          v.get<std::uint64_t>() > std::uint64_t{std::numeric_limits<std::int64_t>::max()})
+        throw InputError(where, "is out of range for an integer of this key");
+      const std::int64_t i = v.get<std::int64_t>();
       if (i < std::int64_t{std::numeric_limits<T>::min()} ||
           i > std::int64_t{std::numeric_limits<T>::max()})
         throw InputError(where, "is out of range for an integer of this key");

@@ -122,6 +122,13 @@ TEST_CASE("text values are parsed as the field's type with messages naming the k
   CHECK(message_of([&] {
           t.apply_assignment(o, "small=3000000000", "owner", 1u);
         }).find("key small: is out of range") != std::string::npos);
+  // Beyond int64 for a signed field: refused, not clamped.
+  CHECK(message_of([&] { t.apply_assignment(o, "steps=9223372036854775808", "owner"); }) ==
+        "argument 'steps=9223372036854775808': key steps: is out of range for an integer of this "
+        "key");
+  CHECK(message_of([&] {
+          t.apply_assignment(o, "seed=18446744073709551616", "owner");
+        }).find("expected an integer") != std::string::npos);
   CHECK(message_of([&] { t.apply_assignment(o, "seed=-1", "owner"); }) ==
         "argument 'seed=-1': key seed: must be >= 0");
   CHECK(message_of([&] { t.apply_assignment(o, "steps", "owner"); }) ==
