@@ -34,18 +34,14 @@ Json parse_text(Type t, const std::string& text, const std::string& where) {
       if (text == "false" || text == "0") return Json(false);
       throw InputError(where, "expected true or false, got '" + text + "'");
     case Type::kInt: {
-      // Unsigned text beyond int64 (a 64-bit seed) stays unsigned; the field checks it.
-      if (!text.empty() && text[0] != '-' &&
-          text.find_first_not_of("0123456789") == std::string::npos && text.size() >= 19) {
-        try {
-          return Json(parse_uint64(text, where, ~std::uint64_t{0}));
-        } catch (const InputError&) {
-          throw InputError(where, "expected an integer, got '" + text + "'");
-        }
-      }
+      // Signed 64-bit first, then unsigned (a seed above 2^63); the field checks its range.
       try {
         return Json(parse_int64(text, where, std::numeric_limits<std::int64_t>::min(),
                                 std::numeric_limits<std::int64_t>::max()));
+      } catch (const InputError&) {
+      }
+      try {
+        return Json(parse_uint64(text, where, ~std::uint64_t{0}));
       } catch (const InputError&) {
         throw InputError(where, "expected an integer, got '" + text + "'");
       }
