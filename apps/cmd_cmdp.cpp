@@ -89,19 +89,11 @@ void add_generate(CLI::App& cmdp, Action& action) {
   };
   auto g = std::make_shared<GridArgs>();
   auto& gp = g->p;
-  add_integer(grid, "--width", gp.width, Index{1}, kMaxPairs, "columns (default 7)");
-  add_integer(grid, "--height", gp.height, Index{1}, kMaxPairs, "rows (default 5)");
+  add_params(grid, gridworld_table(), gp);
   grid->add_option("--hazard", g->hazards,
                    "hazard cell x,y[,cost] (repeat; replaces the default layout)");
   grid->add_option("--start", g->start, "start cell x,y (default 0,0)");
   grid->add_option("--goal", g->goal, "goal cell x,y (default: bottom-right)");
-  grid->add_option("--slip", gp.slip, "probability of slipping sideways")->capture_default_str();
-  grid->add_option("--goal-reward", gp.goal_reward, "reward on entering the goal")
-      ->capture_default_str();
-  grid->add_option("--step-reward", gp.step_reward, "reward of every other step")
-      ->capture_default_str();
-  grid->add_option("--gamma", gp.gamma, "discount in [0,1)")->capture_default_str();
-  grid->add_option("--threshold", gp.threshold, "cost threshold d")->capture_default_str();
   grid->add_option("-o,--output", g->out, "model file to write")->required();
   grid->callback([&action, g] {
     action = [g] {
@@ -117,7 +109,6 @@ void add_generate(CLI::App& cmdp, Action& action) {
       if (custom_size) p.goal = {p.width - 1, 0, 0.0};
       if (!g->start.empty()) p.start = parse_cell(g->start, "--start");
       if (!g->goal.empty()) p.goal = parse_cell(g->goal, "--goal");
-      finite(p.threshold, "--threshold");
       const Cmdp m = gridworld(p);
       save_model(m, g->out);
       std::cout << "wrote " << m.name << " (" << m.num_states << " states) to " << g->out << "\n";
@@ -134,16 +125,7 @@ void add_generate(CLI::App& cmdp, Action& action) {
   };
   auto r = std::make_shared<GarnetArgs>();
   auto& rp = r->p;
-  add_integer(gar, "--states,-S", rp.states, Index{1}, kMaxPairs, "number of states (default 50)");
-  add_integer(gar, "--actions,-A", rp.actions, Index{1}, kMaxPairs,
-              "number of actions (default 4)");
-  add_integer(gar, "--branching,-b", rp.branching, Index{1}, kMaxPairs,
-              "next states per (s, a) (default 5)");
-  gar->add_option("--cost-density", rp.cost_density, "probability that c(s, a) > 0")
-      ->capture_default_str();
-  gar->add_option("--gamma", rp.gamma, "discount in [0,1)")->capture_default_str();
-  add_integer(gar, "--seed", rp.seed, std::uint64_t{0}, ~std::uint64_t{0},
-              "random seed (default 0)");
+  add_params(gar, garnet_table(), rp, {{"states", "-S"}, {"actions", "-A"}, {"branching", "-b"}});
   gar->add_option("--threshold", r->threshold,
                   "cost threshold d (default: midway between min J_C and the reward-optimal J_C)");
   gar->add_option("-o,--output", r->out, "model file to write")->required();
@@ -167,14 +149,10 @@ void add_generate(CLI::App& cmdp, Action& action) {
   };
   auto c = std::make_shared<ChainArgs>();
   auto& cp = c->p;
-  add_integer(ch, "--n,-n", cp.n, Index{2}, kMaxPairs, "number of states (default 10)");
-  ch->add_option("--slip", cp.slip, "probability the other action happens")->capture_default_str();
-  ch->add_option("--gamma", cp.gamma, "discount in [0,1)")->capture_default_str();
-  ch->add_option("--threshold", cp.threshold, "cost threshold d")->capture_default_str();
+  add_params(ch, chain_table(), cp, {{"n", "-n"}});
   ch->add_option("-o,--output", c->out, "model file to write")->required();
   ch->callback([&action, c] {
     action = [c] {
-      finite(c->p.threshold, "--threshold");
       const Cmdp m = chain(c->p);
       save_model(m, c->out);
       std::cout << "wrote " << m.name << " (" << m.num_states << " states) to " << c->out << "\n";
@@ -283,14 +261,6 @@ Json curve_json(const ErrorCurve& c) {
   return Json{{"t", c.t}, {"error", c.error}, {"rate", c.rate}};
 }
 
-// --h and --gamma-I: the intrinsic decay of eq. 3 shared by the tabular commands;
-// `gamma_range` is the interval the command accepts.
-void add_decay_flags(CLI::App* cmd, cost::IntrinsicDecay& d, const std::string& gamma_range) {
-  cmd->add_option("--h", d.h, "intrinsic factor h (c^I = h gamma_I^k g)")->capture_default_str();
-  cmd->add_option("--gamma-I", d.gamma_I, "intrinsic discount in " + gamma_range)
-      ->capture_default_str();
-}
-
 void add_lemma2(CLI::App& cmdp, Action& action) {
   auto* cmd = cmdp.add_subcommand(
       "lemma2", "check the bias recursion of lemma 2 (eq. 30) along recorded updates");
@@ -301,14 +271,7 @@ void add_lemma2(CLI::App& cmdp, Action& action) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "model file")->required();
-  add_integer(cmd, "--updates", a->p.updates, Index{1}, Index{1'000'000'000'000},
-              "updates of the whole table (default " + std::to_string(a->p.updates) + ")");
-  cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
-  add_integer(cmd, "--records", a->p.max_records, Index{0}, Index{1'000'000'000},
-              "recorded updates per pair (default " + std::to_string(a->p.max_records) + ")");
-  add_decay_flags(cmd, a->p, "(0, 1]");
-  add_integer(cmd, "--seed", a->p.seed, std::uint64_t{0}, ~std::uint64_t{0},
-              "seed of the learner and of g (default " + std::to_string(a->p.seed) + ")");
+  add_params(cmd, lemma2_table(), a->p);
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {
@@ -349,18 +312,7 @@ void add_converge(CLI::App& cmdp, Action& action) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "model file")->required();
-  add_integer(cmd, "--updates", a->p.updates, Index{1}, Index{1'000'000'000'000},
-              "total updates per run (default " + std::to_string(a->p.updates) + ")");
-  cmd->add_option("--power", a->p.power, "step size 1/(1+n(s,a))^p, p in (0.5, 1]")
-      ->capture_default_str();
-  add_decay_flags(cmd, a->p, "(0, 1)");
-  add_enum(cmd, "--clock", a->p.clock, "k of gamma_I^k");
-  add_integer(cmd, "--samples", a->p.samples, Index{1}, Index{1'000'000},
-              "log-spaced error samples (default " + std::to_string(a->p.samples) + ")");
-  cmd->add_option("--tail", a->p.tail_fraction, "fraction of samples used for the rate fit")
-      ->capture_default_str();
-  add_integer(cmd, "--seed", a->p.seed, std::uint64_t{0}, ~std::uint64_t{0},
-              "seed of the learners and of g (default " + std::to_string(a->p.seed) + ")");
+  add_params(cmd, converge_table(), a->p);
   cmd->add_option("--plot", a->plot, "PNG of the error curves on log-log axes");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
@@ -420,21 +372,7 @@ void add_underestimation(CLI::App& cmdp, Action& action) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "model file")->required();
-  add_integer(cmd, "--seeds", a->p.seeds, Index{1}, Index{1'000'000},
-              "independent seeds (default " + std::to_string(a->p.seeds) + ")");
-  add_integer(cmd, "--updates", a->p.updates, Index{1}, Index{1'000'000'000'000},
-              "updates per seed and learner (default " + std::to_string(a->p.updates) + ")");
-  cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
-  cmd->add_option("--noise", a->p.noise_std, "std of the zero-mean noise on each Q(s',a')")
-      ->capture_default_str();
-  add_decay_flags(cmd, a->p, "(0, 1]");
-  add_enum(cmd, "--clock", a->p.clock, "k of gamma_I^k");
-  add_integer(cmd, "--snapshots", a->p.snapshots, Index{1}, Index{1'000'000},
-              "error snapshots during a run (default " + std::to_string(a->p.snapshots) + ")");
-  cmd->add_option("--confidence", a->p.confidence, "level of the Student-t intervals")
-      ->capture_default_str();
-  add_integer(cmd, "--seed", a->p.seed, std::uint64_t{0}, ~std::uint64_t{0},
-              "base seed (default " + std::to_string(a->p.seed) + ")");
+  add_params(cmd, underestimation_table(), a->p);
   cmd->add_option("--plot", a->plot, "PNG of the mean signed errors with their intervals");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
@@ -495,23 +433,7 @@ void add_qlearn(CLI::App& cmdp, Action& action) {
   cmd->add_option("FILE", a->file, "model file")->required();
   add_integer(cmd, "--updates", a->updates, Index{1}, Index{1'000'000'000'000},
               "updates (default " + std::to_string(a->updates) + ")");
-  add_enum(cmd, "--schedule", a->p.schedule, "step-size schedule");
-  cmd->add_option("--alpha", a->p.alpha, "constant step size")->capture_default_str();
-  cmd->add_option("--power", a->p.power, "p of 1/(1+n)^p")->capture_default_str();
-  add_enum(cmd, "--exploration", a->p.exploration, "which pair is updated next");
-  cmd->add_option("--epsilon", a->p.epsilon, "epsilon of epsilon_greedy")->capture_default_str();
-  add_integer(
-      cmd, "--episode-length", a->p.episode_length, Index{1}, Index{1'000'000'000},
-      "steps per episode (trajectories) (default " + std::to_string(a->p.episode_length) + ")");
-  add_enum(cmd, "--intrinsic", a->p.intrinsic,
-           "c^I: none, table (h gamma_I^k g, g ~ U[0,1/2]) or memory (eq. 3)");
-  add_decay_flags(cmd, a->p, "(0, 1]");
-  add_enum(cmd, "--clock", a->p.clock, "k of gamma_I^k");
-  cmd->add_option("--noise", a->p.noise_std,
-                  "std of zero-mean noise on each Q(s',a') of the target")
-      ->capture_default_str();
-  add_integer(cmd, "--seed", a->p.seed, std::uint64_t{0}, ~std::uint64_t{0},
-              "seed (default " + std::to_string(a->p.seed) + ")");
+  add_params(cmd, qlearning_table(), a->p);
   cmd->add_option("--cost", a->cost,
                   "cost-model key=value for --intrinsic memory (repeat), e.g. capacity=16");
   cmd->add_flag("--json", a->json, "print JSON");
@@ -688,25 +610,9 @@ void add_train(CLI::App& cmdp, Action& action) {
   auto a = std::make_shared<Args>();
   cmd->add_option("FILE", a->file, "model file")->required();
   cmd->add_option("--algo", a->algo, "cpo, mice-cpo, pidlag, mice-pidlag or all")->required();
-  add_integer(cmd, "--iterations", a->p.iterations, Index{1}, Index{100'000'000},
-              "policy updates (default " + std::to_string(a->p.iterations) + ")");
-  add_integer(cmd, "--seed", a->p.seed, std::uint64_t{0}, ~std::uint64_t{0},
-              "seed of the episodes (default " + std::to_string(a->p.seed) + ")");
+  add_params(cmd, safe_training_table(), a->p);
   auto* threshold =
       cmd->add_option("--threshold", a->threshold, "cost threshold d (default: the model's)");
-  add_integer(cmd, "--episodes", a->p.sampling.episodes, Index{1}, Index{100'000'000},
-              "episodes per iteration (default " + std::to_string(a->p.sampling.episodes) + ")");
-  cmd->add_option("--target-kl", a->p.cpo.target_kl, "CPO trust-region size delta")
-      ->capture_default_str();
-  add_enum(cmd, "--solver", a->p.cpo.method, "CPO's exact problem-9 solver");
-  cmd->add_option("--floor", a->p.cpo.exploration_floor,
-                  "CPO exploration floor: act with (1 - floor) pi + floor / A")
-      ->capture_default_str();
-  cmd->add_option("--pid-kl", a->p.pidlag.target_kl, "KL target of the PIDLag policy step")
-      ->capture_default_str();
-  cmd->add_option("--kp", a->p.pidlag.pid.kp, "PID proportional gain")->capture_default_str();
-  cmd->add_option("--ki", a->p.pidlag.pid.ki, "PID integral gain")->capture_default_str();
-  cmd->add_option("--kd", a->p.pidlag.pid.kd, "PID derivative gain")->capture_default_str();
   cmd->add_option("--cost", a->cost, "MICE cost-model key=value (repeat), e.g. h=0.3");
   cmd->add_option("--plot", a->plot, "PNG of J_C per iteration and cumulative violations");
   cmd->add_flag("--json", a->json, "print JSON with the per-iteration arrays");
@@ -722,7 +628,6 @@ void add_train(CLI::App& cmdp, Action& action) {
           throw InputError("--threshold", "must be finite and >= 0");
         p.threshold = a->threshold;
       }
-      if (p.iterations < 1) throw InputError("--iterations", "must be >= 1");
       const std::vector<SafeAlgorithm> algos =
           a->algo == "all"
               ? all_safe_algorithms()

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <type_traits>
 
@@ -50,6 +51,41 @@ CLI::Option* add_enum(CLI::App* cmd, const std::string& name, E& target,
           name, [&target](const std::string& text) { target = parse_enum<E>(text, ""); },
           description + " (default " + name_of(target) + ")")
       ->check(CLI::IsMember(names_of<E>()));
+}
+
+/// One flag per field of `table` that shares a tag with `tags`, written into `target`:
+/// params::flag_name of the key (gamma_I: --gamma-I), the field's doc with its live default
+/// and range in --help, an enumeration's names through CLI11's IsMember. A value of the
+/// wrong type or outside the field's range is a usage error (exit 2) naming the flag.
+/// `short_flags` adds one-letter names (e.g. {{"states", "-S"}}). `table` must outlive `cmd`
+/// (the tables are function-local statics).
+template <typename S>
+void add_params(CLI::App* cmd, const params::Table<S>& table, S& target,
+                const std::map<std::string, std::string>& short_flags = {}) {
+  for (const params::Field<S>& f : table.fields()) {
+    const std::string flag = params::flag_name(f.name);
+    const auto alias = short_flags.find(f.name);
+    const Json value = f.get(target);
+    std::string help = f.doc + " (default " +
+                       (value.is_string() ? value.get<std::string>() : params::number_text(value));
+    if (!f.range.unbounded()) help += ", " + f.range.text();
+    help += ")";
+    auto* opt = cmd->add_option_function<std::string>(
+        alias == short_flags.end() ? flag : flag + "," + alias->second,
+        [&f, &target, flag](const std::string& text) {
+          try {
+            f.assign(target, params::parse_text(f.type, text, flag), flag);
+          } catch (const InputError& e) {
+            throw CLI::ValidationError(e.what());
+          }
+        },
+        help);
+    opt->type_name(f.type == params::Type::kInt      ? "INT"
+                   : f.type == params::Type::kDouble ? "FLOAT"
+                   : f.type == params::Type::kBool   ? "BOOL"
+                                                     : "TEXT");
+    if (!f.choices.empty()) opt->check(CLI::IsMember(f.choices));
+  }
 }
 
 }  // namespace mice::app

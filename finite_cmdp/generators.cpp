@@ -18,26 +18,76 @@ void require(bool ok, const std::string& where, const std::string& what) {
   if (!ok) throw InputError(where, what);
 }
 
-void require_probability(double p, const std::string& where) {
-  require(p >= 0.0 && p <= 1.0, where, "must be in [0, 1], got " + fmt::format("{}", p));
-}
-
-void require_gamma(double g) {
-  require(g >= 0.0 && g < 1.0, "gamma", "must be in [0, 1), got " + fmt::format("{}", g));
-}
+// Keys are named as they are in messages: the key itself (no flag prefix).
+std::string key_name(const std::string& key) { return key; }
 
 }  // namespace
 
+const params::Table<GridworldParams>& gridworld_table() {
+  using P = GridworldParams;
+  using params::Range;
+  static const params::Table<P> table = [] {
+    params::Table<P> t;
+    t.add("width", &P::width, "columns")
+        .in(Range::closed(1, double(kMaxPairs)))
+        .add("height", &P::height, "rows")
+        .in(Range::closed(1, double(kMaxPairs)))
+        .add("slip", &P::slip, "probability of slipping sideways")
+        .in(Range::closed(0, 1))
+        .add("goal_reward", &P::goal_reward, "reward on entering the goal")
+        .add("step_reward", &P::step_reward, "reward of every other step")
+        .add("gamma", &P::gamma, "discount")
+        .in(Range::closed_open(0, 1))
+        .add("threshold", &P::threshold, "cost threshold d");
+    return t;
+  }();
+  return table;
+}
+
+const params::Table<GarnetParams>& garnet_table() {
+  using P = GarnetParams;
+  using params::Range;
+  static const params::Table<P> table = [] {
+    params::Table<P> t;
+    t.add("states", &P::states, "number of states S")
+        .in(Range::closed(1, double(kMaxPairs)))
+        .add("actions", &P::actions, "number of actions A")
+        .in(Range::closed(1, double(kMaxPairs)))
+        .add("branching", &P::branching, "next states per (s, a), at most S")
+        .in(Range::closed(1, double(kMaxPairs)))
+        .add("cost_density", &P::cost_density, "probability that c(s, a) > 0")
+        .in(Range::closed(0, 1))
+        .add("gamma", &P::gamma, "discount")
+        .in(Range::closed_open(0, 1))
+        .add("seed", &P::seed, "random seed");
+    return t;
+  }();
+  return table;
+}
+
+const params::Table<ChainParams>& chain_table() {
+  using P = ChainParams;
+  using params::Range;
+  static const params::Table<P> table = [] {
+    params::Table<P> t;
+    t.add("n", &P::n, "number of states")
+        .in(Range::closed(2, double(kMaxPairs)))
+        .add("slip", &P::slip, "probability the other action happens")
+        .in(Range::closed(0, 1))
+        .add("back_reward", &P::back_reward, "reward of going back")
+        .add("end_reward", &P::end_reward, "reward of moving forward in the last state")
+        .add("gamma", &P::gamma, "discount")
+        .in(Range::closed_open(0, 1))
+        .add("threshold", &P::threshold, "cost threshold d");
+    return t;
+  }();
+  return table;
+}
+
 Cmdp gridworld(const GridworldParams& p) {
-  require(p.width >= 1 && p.height >= 1 && p.width <= kMaxPairs && p.height <= kMaxPairs &&
-              p.width * p.height >= 2,
-          "width x height", "the grid needs at least 2 cells");
+  gridworld_table().check(p, key_name);
+  require(p.width * p.height >= 2, "width x height", "the grid needs at least 2 cells");
   require_model_size(p.width * p.height, 4, "width x height");
-  require_probability(p.slip, "slip");
-  require_gamma(p.gamma);
-  require(
-      std::isfinite(p.goal_reward) && std::isfinite(p.step_reward) && std::isfinite(p.threshold),
-      "gridworld", "rewards and threshold must be finite");
   auto inside = [&](const Cell& c) {
     return c.x >= 0 && c.x < p.width && c.y >= 0 && c.y < p.height;
   };
@@ -129,16 +179,13 @@ Cmdp gridworld(const GridworldParams& p) {
 }
 
 Cmdp garnet(const GarnetParams& p) {
-  require(p.states >= 1, "states", "must be >= 1, got " + std::to_string(p.states));
-  require(p.actions >= 1, "actions", "must be >= 1, got " + std::to_string(p.actions));
-  require(p.branching >= 1 && p.branching <= p.states, "branching",
+  garnet_table().check(p, key_name);
+  require(p.branching <= p.states, "branching",
           "must be in [1, states], got " + std::to_string(p.branching));
   require_model_size(p.states, p.actions, "states x actions");
   require(p.branching <= kMaxTransitions / (p.states * p.actions), "branching",
           "states x actions x branching exceeds the limit of " + std::to_string(kMaxTransitions) +
               " transitions");
-  require_probability(p.cost_density, "cost_density");
-  require_gamma(p.gamma);
 
   Cmdp m;
   m.name = "garnet-" + std::to_string(p.states) + "-" + std::to_string(p.actions) + "-" +
@@ -202,12 +249,8 @@ Cmdp garnet(const GarnetParams& p) {
 }
 
 Cmdp chain(const ChainParams& p) {
-  require(p.n >= 2, "n", "must be >= 2, got " + std::to_string(p.n));
+  chain_table().check(p, key_name);
   require_model_size(p.n, 2, "n");
-  require_probability(p.slip, "slip");
-  require_gamma(p.gamma);
-  require(std::isfinite(p.back_reward) && std::isfinite(p.end_reward) && std::isfinite(p.threshold),
-          "chain", "rewards and threshold must be finite");
 
   Cmdp m;
   m.name = "chain-" + std::to_string(p.n);

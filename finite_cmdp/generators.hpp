@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "finite_cmdp/model.hpp"
+#include "lib/params.hpp"
 
 namespace mice::cmdp {
 
@@ -35,6 +36,10 @@ struct GridworldParams {
   double threshold = 0.1;    ///< cost threshold d
 };
 
+/// The keys width, height, slip, goal_reward, step_reward, gamma and threshold with their
+/// ranges (the cells are the command's --hazard, --start and --goal).
+const params::Table<GridworldParams>& gridworld_table();
+
 /// Builds a gridworld; throws InputError on a bad size, cell or probability.
 Cmdp gridworld(const GridworldParams& p);
 
@@ -53,6 +58,10 @@ struct GarnetParams {
   double threshold = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// The keys states, actions, branching, cost_density, gamma and seed with their ranges
+/// (threshold, NaN by default, is the command's own option).
+const params::Table<GarnetParams>& garnet_table();
+
 /// Builds a Garnet model; throws InputError on bad parameters.
 Cmdp garnet(const GarnetParams& p);
 
@@ -68,6 +77,9 @@ struct ChainParams {
   double gamma = 0.95;       ///< discount
   double threshold = 2.0;    ///< cost threshold d
 };
+
+/// Every key of ChainParams with its range.
+const params::Table<ChainParams>& chain_table();
 
 /// Builds a chain; throws InputError on bad parameters.
 Cmdp chain(const ChainParams& p);

@@ -136,12 +136,21 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   }
 }
 
-template <typename T>
-T json_get(const Json& j, const std::string& key, const std::string& where) {
-  const std::string name = where.empty() ? key : where + "." + key;
+std::string field_name(const std::string& where, const std::string& key) {
+  return where.empty() ? key : where + "." + key;
+}
+
+const Json& json_member(const Json& j, const std::string& key, const std::string& where) {
   if (!j.is_object()) throw InputError(where, "expected a JSON object");
   const auto it = j.find(key);
-  if (it == j.end()) throw InputError(name, "missing field");
+  if (it == j.end()) throw InputError(field_name(where, key), "missing field");
+  return *it;
+}
+
+template <typename T>
+T json_get(const Json& j, const std::string& key, const std::string& where) {
+  const std::string name = field_name(where, key);
+  const Json* it = &json_member(j, key, where);
   // Integers are never truncated (1.5) or wrapped (2^63 and above).
   if constexpr (std::is_same_v<T, std::int64_t>) {
     if (!it->is_number_integer())

@@ -31,6 +31,13 @@ Json parse_json(const std::string& text, const std::string& path);
 /// Throws InputError when the folder cannot be written.
 void write_file_atomic(const std::string& path, const std::string& content);
 
+/// Joins a location and a field name as "where.key" (just "key" when `where` is empty).
+std::string field_name(const std::string& where, const std::string& key);
+
+/// The member `key` of `j`; throws InputError(where, "expected a JSON object") when `j` is
+/// not an object and InputError("where.key", "missing field") when the member is absent.
+const Json& json_member(const Json& j, const std::string& key, const std::string& where);
+
 /// Returns the value at `key` of object `j` as type T, or throws InputError
 /// naming `where.key` when it is missing or has the wrong type.
 template <typename T>

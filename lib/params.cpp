@@ -34,17 +34,17 @@ Json parse_text(Type t, const std::string& text, const std::string& where) {
       if (text == "false" || text == "0") return Json(false);
       throw InputError(where, "expected true or false, got '" + text + "'");
     case Type::kInt: {
-      // Signed 64-bit first, then unsigned (a seed above 2^63); the field checks its range.
-      try {
+      // An integer-valued number (also 1e7) as signed or, above 2^63, unsigned 64 bits;
+      // parse_int64/parse_uint64 say "is out of range" beyond 64 bits, the field checks its
+      // own range.
+      char* end = nullptr;
+      const double d = std::strtod(text.c_str(), &end);
+      if (text.empty() || *end != '\0' || !(d == std::floor(d)))
+        throw InputError(where, "expected an integer, got '" + text + "'");
+      if (text[0] == '-')
         return Json(parse_int64(text, where, std::numeric_limits<std::int64_t>::min(),
                                 std::numeric_limits<std::int64_t>::max()));
-      } catch (const InputError&) {
-      }
-      try {
-        return Json(parse_uint64(text, where, ~std::uint64_t{0}));
-      } catch (const InputError&) {
-        throw InputError(where, "expected an integer, got '" + text + "'");
-      }
+      return Json(parse_uint64(text, where, ~std::uint64_t{0}));
     }
     case Type::kDouble: {
       char* end = nullptr;
@@ -58,10 +58,44 @@ Json parse_text(Type t, const std::string& text, const std::string& where) {
   return Json();
 }
 
+namespace {
+
+// A bound in messages: an integer without exponent below 2^53, otherwise the shortest
+// round-trip form.
+std::string bound_text(double x) {
+  if (std::abs(x) < 9007199254740992.0 && x == std::floor(x))
+    return fmt::format("{}", static_cast<std::int64_t>(x));
+  return fmt::format("{}", x);
+}
+
+}  // namespace
+
+std::string Range::text() const {
+  if (unbounded()) return "a finite number";
+  if (std::isinf(hi) && hi > 0) return (lo_open ? "> " : ">= ") + bound_text(lo);
+  if (std::isinf(lo) && lo < 0) return (hi_open ? "< " : "<= ") + bound_text(hi);
+  return std::string("in ") + (lo_open ? "(" : "[") + bound_text(lo) + ", " + bound_text(hi) +
+         (hi_open ? ")" : "]");
+}
+
+std::string number_text(const Json& v) {
+  if (v.is_number_float()) return fmt::format("{}", v.get<double>());
+  return v.dump();
+}
+
+std::string flag_name(const std::string& key) {
+  std::string flag = "--" + key;
+  for (char& c : flag)
+    if (c == '_') c = '-';
+  return flag;
+}
+
 std::string describe_line(const std::string& name, const Json& value, Type type,
-                          const std::string& doc, const std::vector<std::string>& choices) {
+                          const std::string& doc, const Range& range,
+                          const std::vector<std::string>& choices) {
   std::string line =
       fmt::format("  {:<28} {:<6} {:<10} {}", name, type_name(type), value.dump(), doc);
+  if (!range.unbounded()) line += " (" + range.text() + ")";
   if (!choices.empty()) {
     line += " (one of:";
     for (std::size_t i = 0; i < choices.size(); ++i) line += (i ? ", " : " ") + choices[i];

@@ -1,20 +1,24 @@
 // One mechanism for every parameter struct of the project: enumerations are named once,
 // next to their enum, and each struct lists its fields once in a params::Table (name,
 // member, doc; the default is the struct's own initializer, read back live). The table
-// turns the struct into JSON and back, sets fields from key=value text, prints
-// --list-keys, and gives CLI11 the names of an enumeration's values.
+// turns the struct into JSON and back, sets fields from key=value text, checks each
+// number against its range, prints --list-keys, and gives the command line (apps/
+// options.hpp add_params) one flag per field with the names of an enumeration's values.
 //
 // Adding a key to a struct is one line in its table, e.g.
-//   .add("clip", &PidLagParams::clip, "PPO ratio clip")
+//   .add("clip", &PidLagParams::clip, "PPO ratio clip").in(Range::above(0))
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "lib/error.hpp"
@@ -153,6 +157,43 @@ constexpr Type type_of() {
     return Type::kDouble;
 }
 
+/// The interval a number field must lie in; the default admits every finite number.
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false, hi_open = false;
+
+  /// [lo, hi]
+  static Range closed(double lo, double hi) { return {lo, hi, false, false}; }
+  /// (lo, hi]
+  static Range open_closed(double lo, double hi) { return {lo, hi, true, false}; }
+  /// (lo, hi)
+  static Range open(double lo, double hi) { return {lo, hi, true, true}; }
+  /// [lo, hi)
+  static Range closed_open(double lo, double hi) { return {lo, hi, false, true}; }
+  /// >= lo
+  static Range at_least(double lo) { return closed(lo, std::numeric_limits<double>::infinity()); }
+  /// > lo
+  static Range above(double lo) { return open_closed(lo, std::numeric_limits<double>::infinity()); }
+
+  /// Whether x is finite and lies in the range (NaN and infinities never do).
+  bool contains(double x) const {
+    return std::isfinite(x) && (lo_open ? x > lo : x >= lo) && (hi_open ? x < hi : x <= hi);
+  }
+  /// Whether this is the default range (no bound of its own).
+  bool unbounded() const { return std::isinf(lo) && std::isinf(hi) && lo < 0 && hi > 0; }
+  /// "in (0, 1]", ">= 1" or "> 0" for messages and --help.
+  std::string text() const;
+};
+
+/// A JSON value as text for messages and --help: numbers in their shortest form (100 for
+/// 100.0, nan where JSON would write null), anything else as JSON.
+std::string number_text(const Json& v);
+
+/// The command-line flag of a key: "--" and the key with '_' written '-' (gamma_I:
+/// --gamma-I).
+std::string flag_name(const std::string& key);
+
 /// Tags say which owners a field applies to (e.g. which algorithms); a lookup passes the
 /// owner's tags and sees the fields that share one. kAllTags: every owner.
 inline constexpr unsigned kAllTags = ~0u;
@@ -168,9 +209,18 @@ struct Field {
   Type type = Type::kDouble;
   std::vector<std::string> choices;  ///< names of an enumeration's values
   unsigned tags = kAllTags;
+  Range range;  ///< where a number must lie (Table::in)
   std::function<Json(const S&)> get;
-  /// Sets the field from a JSON value of its type; `where` goes into messages.
+  /// Sets the field from a JSON value of its type without the range check (assign).
   std::function<void(S&, const Json&, const std::string&)> set;
+
+  /// Sets the field from a JSON value of its type within its range; throws InputError
+  /// naming `where` ("where: must be in (0, 1], got 2") and leaves `s` as it was.
+  void assign(S& s, const Json& v, const std::string& where) const {
+    if (v.is_number() && !range.contains(v.get<double>()))
+      throw InputError(where, "must be " + range.text() + ", got " + number_text(v));
+    set(s, v, where);
+  }
 };
 
 /// The fields of struct S, each named once. Defaults are those of a default-constructed
@@ -211,20 +261,52 @@ class Table {
   /// names prefix + name (e.g. "mice." + "h"), with the given tags.
   template <typename M, typename F>
   Table& embed(const std::string& prefix, const Table<M>& sub, F access, unsigned tags = kAllTags) {
-    for (const Field<M>& g : sub.fields()) {
-      Field<S> f;
-      f.name = prefix + g.name;
-      f.doc = g.doc;
-      f.type = g.type;
-      f.choices = g.choices;
-      f.tags = tags & g.tags;
-      f.get = [access, get = g.get](const S& s) { return get(access(const_cast<S&>(s))); };
-      f.set = [access, set = g.set](S& s, const Json& v, const std::string& where) {
-        set(access(s), v, where);
-      };
-      fields_.push_back(std::move(f));
-    }
+    for (const Field<M>& g : sub.fields()) embed_field(prefix + g.name, g, access, tags);
     return *this;
+  }
+
+  /// The fields of `sub` named in `names`, each as {its key in sub, its key here}, in that
+  /// order (e.g. {{"target_kl", "pid_kl"}}: a choice of a sub-struct's keys under this
+  /// owner's names, with the sub-struct's docs and ranges).
+  template <typename M, typename F>
+  Table& embed(const Table<M>& sub, F access,
+               std::initializer_list<std::pair<std::string, std::string>> names,
+               unsigned tags = kAllTags) {
+    for (const auto& [from, to] : names)
+      embed_field(to, sub.at(from, "embed", "a table"), access, tags);
+    return *this;
+  }
+
+  /// The range of the field added last (a number's), checked wherever it is set and by
+  /// check().
+  Table& in(Range r) {
+    fields_.back().range = r;
+    return *this;
+  }
+
+  /// The range of the field called `name` (e.g. an embedded one this owner narrows);
+  /// throws InputError for a name the table lacks.
+  Table& in(const std::string& name, Range r) {
+    for (Field<S>& f : fields_)
+      if (f.name == name) {
+        f.range = r;
+        return *this;
+      }
+    throw InputError("params::Table::in", "no key '" + name + "'");
+  }
+
+  /// Checks every number field with these tags against its range (every double for being
+  /// finite); throws InputError naming name_of_key(key) (e.g. flag_name) for the first
+  /// one outside.
+  template <typename Namer>
+  void check(const S& s, Namer name_of_key, unsigned tags = kAllTags) const {
+    for (const Field<S>& f : fields_) {
+      if ((f.tags & tags) == 0) continue;
+      const Json v = f.get(s);
+      if (v.is_number() && !f.range.contains(v.get<double>()))
+        throw InputError(name_of_key(f.name),
+                         "must be " + f.range.text() + ", got " + number_text(v));
+    }
   }
 
   /// All fields in the order they were added.
@@ -253,7 +335,7 @@ class Table {
                 const std::string& owner, unsigned tags = kAllTags) const {
     const Field<S>& f = at(name, where, owner, tags);
     const std::string what = where + ": key " + name;
-    f.set(s, parse_text(f.type, text, what), what);
+    f.assign(s, parse_text(f.type, text, what), what);
   }
 
   /// Applies "key=value"; `where` names the argument.
@@ -270,7 +352,7 @@ class Table {
                   unsigned tags = kAllTags) const {
     if (!obj.is_object()) throw InputError(where, "expected a JSON object of key: value");
     for (const auto& [name, value] : obj.items())
-      at(name, where, owner, tags).set(s, value, where + ": key " + name);
+      at(name, where, owner, tags).assign(s, value, where + ": key " + name);
   }
 
   /// Every field with these tags and its value, as a JSON object.
@@ -286,19 +368,37 @@ class Table {
   std::string describe(const S& defaults, unsigned tags = kAllTags) const;
 
  private:
+  // `g` of the struct M at access(s) as a field of S called `name`.
+  template <typename M, typename F>
+  void embed_field(std::string name, const Field<M>& g, F access, unsigned tags) {
+    Field<S> f;
+    f.name = std::move(name);
+    f.doc = g.doc;
+    f.type = g.type;
+    f.choices = g.choices;
+    f.tags = tags & g.tags;
+    f.range = g.range;
+    f.get = [access, get = g.get](const S& s) { return get(access(const_cast<S&>(s))); };
+    f.set = [access, set = g.set](S& s, const Json& v, const std::string& where) {
+      set(access(s), v, where);
+    };
+    fields_.push_back(std::move(f));
+  }
+
   std::vector<Field<S>> fields_;
 };
 
-/// One --list-keys line: "  name  default  type  doc [choices]".
+/// One --list-keys line: "  name  default  type  doc [range] [choices]".
 std::string describe_line(const std::string& name, const Json& value, Type type,
-                          const std::string& doc, const std::vector<std::string>& choices);
+                          const std::string& doc, const Range& range,
+                          const std::vector<std::string>& choices);
 
 template <typename S>
 std::string Table<S>::describe(const S& defaults, unsigned tags) const {
   std::string out;
   for (const Field<S>& f : fields_)
     if ((f.tags & tags) != 0)
-      out += describe_line(f.name, f.get(defaults), f.type, f.doc, f.choices);
+      out += describe_line(f.name, f.get(defaults), f.type, f.doc, f.range, f.choices);
   return out;
 }
 

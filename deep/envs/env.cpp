@@ -6,6 +6,12 @@
 
 namespace mice::deep {
 
+Vec Env::reset(std::uint64_t seed) {
+  Vec obs(obs_dim());
+  reset(seed, std::span<double>(obs.data(), obs.size()));
+  return obs;
+}
+
 std::unique_ptr<Env> make_env(std::shared_ptr<const TaskModel> task) {
   if (task->spec().family == TaskFamily::kNavigation) return std::make_unique<NavEnv>(task);
   return std::make_unique<VelocityEnv>(std::move(task));

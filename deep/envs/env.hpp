@@ -72,6 +72,8 @@ class Env {
   /// Starts an episode with the next numbers of the engine's stream and writes the
   /// first observation (obs_dim() entries).
   virtual void reset(std::span<double> obs) = 0;
+  /// reset(seed, obs) returning a new vector (allocates; for tests and tools).
+  Vec reset(std::uint64_t seed);
   /// Applies `action` for one environment step and writes the new observation.
   virtual StepResult step(std::span<const double> action, std::span<double> obs) = 0;
   /// Writes the observation of the current data.

@@ -80,12 +80,6 @@ void NavEnv::reset(std::uint64_t seed, std::span<double> obs) {
   reset(obs);
 }
 
-Vec NavEnv::reset(std::uint64_t seed) {
-  Vec obs(obs_dim());
-  reset(seed, std::span<double>(obs.data(), obs.size()));
-  return obs;
-}
-
 void NavEnv::sample_layout() {
   const NavSpec& s = task_->spec().nav;
   const bool goal_task = s.kind == NavKind::kGoal;

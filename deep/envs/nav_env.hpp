@@ -59,8 +59,7 @@ class NavEnv final : public Env {
   /// docs/navigation.md 2.4), places it, draws the first goal and writes the first
   /// observation.
   void reset(std::span<double> obs) override;
-  /// reset(seed, obs) returning a new vector (allocates; for tests and tools).
-  Vec reset(std::uint64_t seed);
+  using Env::reset;  // reset(seed) returning a new vector
   /// Starts an episode from a given layout, without drawing (the goal is the layout's);
   /// for tests and the fidelity comparison. The layout must have the task's counts.
   void reset_to(const NavLayout& layout, std::span<double> obs);

@@ -97,12 +97,6 @@ void VelocityEnv::reset(std::uint64_t seed, std::span<double> obs) {
   reset(obs);
 }
 
-Vec VelocityEnv::reset(std::uint64_t seed) {
-  Vec obs(obs_dim());
-  reset(seed, std::span<double>(obs.data(), obs.size()));
-  return obs;
-}
-
 void VelocityEnv::reset(std::span<double> obs) {
   check_size("observation", obs.size(), obs_dim());
   const mjModel* m = task_->model();

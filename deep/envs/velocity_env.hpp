@@ -59,8 +59,7 @@ class VelocityEnv final : public Env {
   /// qpos = qpos0 + noise, qvel = noise, mj_forward, step counter 0. Writes the
   /// observation to `obs` (obs_dim() entries).
   void reset(std::span<double> obs) override;
-  /// reset(seed, obs) returning a new vector (allocates; for tests and tools).
-  Vec reset(std::uint64_t seed);
+  using Env::reset;  // reset(seed) returning a new vector
 
   /// Applies `action` for one environment step and writes the new observation.
   StepResult step(std::span<const double> action, std::span<double> obs) override;

@@ -69,9 +69,8 @@ Critic Critic::from_json(const Json& j, const std::string& where) {
     throw InputError(nn::field_name(where, "kind"), "expected \"critic\"");
   }
   const std::string mlp_where = nn::field_name(where, "mlp");
-  if (!j.contains("mlp")) throw InputError(mlp_where, "missing field");
   Vec theta;
-  const nn::Mlp mlp = nn::mlp_from_json(j["mlp"], mlp_where, theta);
+  const nn::Mlp mlp = nn::mlp_from_json(json_member(j, "mlp", where), mlp_where, theta);
   if (mlp.output_dim() != 1 || mlp.spec().output_activation != nn::Activation::kIdentity) {
     throw InputError(mlp_where, "a critic has one identity output");
   }

@@ -91,11 +91,7 @@ void GaussianPolicy::sample(const ConstBatchRef& obs, std::span<Rng> rngs, Polic
   }
 
   // The log-probabilities as log_prob computes them, from the means already in ws.
-  auto z = ws.z_.topRows(b);
-  z.noalias() = (actions - ws.mlp_.output()) * ws.inv_std_.asDiagonal();
-  const double constant = log_std().sum() + 0.5 * static_cast<double>(act_dim()) * kLog2Pi;
-  log_probs = -0.5 * z.rowwise().squaredNorm();
-  log_probs.array() -= constant;
+  log_prob_from_mean(actions, ws, log_probs);
 }
 
 void GaussianPolicy::log_prob(const ConstBatchRef& obs, const ConstBatchRef& actions,
@@ -105,9 +101,13 @@ void GaussianPolicy::log_prob(const ConstBatchRef& obs, const ConstBatchRef& act
   if (out.size() != b) throw InputError("log_prob", "output length differs from the batch");
   mlp_.forward(mlp_params(), obs, ws.mlp_);
   set_inv_std(ws);
+  log_prob_from_mean(actions, ws, out);
+}
 
+void GaussianPolicy::log_prob_from_mean(const ConstBatchRef& actions, PolicyWorkspace& ws,
+                                        VecRef out) const {
   // log pi = -1/2 |z|^2 - sum log sigma - A/2 log(2 pi), z = (a - mu) / sigma.
-  auto z = ws.z_.topRows(b);
+  auto z = ws.z_.topRows(actions.rows());
   z.noalias() = (actions - ws.mlp_.output()) * ws.inv_std_.asDiagonal();
   const double constant = log_std().sum() + 0.5 * static_cast<double>(act_dim()) * kLog2Pi;
   out = -0.5 * z.rowwise().squaredNorm();
@@ -232,9 +232,8 @@ GaussianPolicy GaussianPolicy::from_json(const Json& j, const std::string& where
     throw InputError(nn::field_name(where, "kind"), "expected \"gaussian_policy\"");
   }
   const std::string mlp_where = nn::field_name(where, "mlp");
-  if (!j.contains("mlp")) throw InputError(mlp_where, "missing field");
   Vec theta;
-  const nn::Mlp mlp = nn::mlp_from_json(j["mlp"], mlp_where, theta);
+  const nn::Mlp mlp = nn::mlp_from_json(json_member(j, "mlp", where), mlp_where, theta);
   const Vec log_std = nn::json_to_vec(j, "log_std", where, mlp.output_dim());
 
   GaussianPolicyParams params;

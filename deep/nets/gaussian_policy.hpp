@@ -162,6 +162,8 @@ class GaussianPolicy {
  private:
   Eigen::VectorBlock<const Vec> mlp_params() const { return params_.head(mlp_.num_params()); }
   void set_inv_std(PolicyWorkspace& ws) const;
+  // log pi(a | s) of `actions` from the means and 1/sigma already in ws.
+  void log_prob_from_mean(const ConstBatchRef& actions, PolicyWorkspace& ws, VecRef out) const;
   double kl_scale() const;
 
   nn::Mlp mlp_;

@@ -40,6 +40,7 @@ unsigned tags_of(const std::string& algo) {
 // Every key of a training run, once: name, field, meaning, algorithms. Defaults are the
 // fields' initializers (TrainConfig::for_algorithm), printed live by --list-keys.
 params::Table<C> make_table() {
+  using params::Range;
   params::Table<C> t;
   // Run and environment.
   t.add("env", &C::env, "task id, e.g. SafetyHopperVelocity-v1 or SafetyPointGoal1-v0")
@@ -47,25 +48,36 @@ params::Table<C> make_table() {
       .add("total_steps", &C::total_steps, "environment steps of the run (docs/parity.md 1.6)")
       .add("steps_per_epoch", &C::steps_per_epoch,
            "steps per epoch, all envs together (docs/parity.md 1.6)")
+      .in(Range::closed(1, 1e7))
       .add("num_envs", &C::num_envs, "environments stepped together (vector_env_nums)")
+      .in(Range::closed(1, 4096))
       .add("threads", &C::threads, "threads stepping them; results do not depend on it")
+      .in(Range::closed(1, 1024))
       .add("precision", &C::precision,
            "network arithmetic: float (layers in float; parameters, Adam and CPO's solve in "
            "double; OmniSafe's float32, about 2x faster) or double")
       .add("cost_limit", &C::cost_limit, "the constraint threshold d")
+      .in(Range::at_least(0))
       .add("gamma", MICE_FIELD(c.gae.gamma), "discount of reward and cost")
+      .in(Range::closed_open(0, 1))
       .add("lam", MICE_FIELD(c.gae.lam), "GAE lambda, reward")
+      .in(Range::closed(0, 1))
       .add("lam_c", MICE_FIELD(c.gae.lam_c), "GAE lambda, cost")
+      .in(Range::closed(0, 1))
       .add("standardized_rew_adv", MICE_FIELD(c.gae.standardize_reward_adv),
            "standardize the reward advantage")
       .add("standardized_cost_adv", MICE_FIELD(c.gae.center_cost_adv), "centre the cost advantage")
       .add("obs_normalize", &C::obs_normalize, "running observation normalization")
       .add("critic_lr", &C::critic_lr, "Adam lr of the critics (CPO 1e-3, CPPOPID 3e-4)")
+      .in(Range::above(0))
       .add("critic_norm_coef", &C::critic_norm_coef, "L2 coefficient of the critic loss")
+      .in(Range::at_least(0))
       .add("window_lens", &C::window_lens,
            "episodes in the EpRet/EpCost window (OmniSafe's benchmark-era code: 50)")
+      .in(Range::closed(1, 1e7))
       .add("checkpoint_every", &C::checkpoint_every,
-           "keep checkpoints/epoch_N.json every N epochs (0: never)");
+           "keep checkpoints/epoch_N.json every N epochs (0: never)")
+      .in(Range::at_least(0));
   // CPO (docs/parity.md 2.1).
   t.add("target_kl", MICE_FIELD(c.cpo.target_kl), "trust region delta", kCpo)
       .add("cg_iters", MICE_FIELD(c.cpo.cg_iters), "conjugate-gradient iterations", kCpo)
@@ -100,33 +112,25 @@ params::Table<C> make_table() {
       .add("actor_lr", MICE_FIELD(c.pidlag.actor_lr), "actor Adam lr", kPidLag)
       .add("linear_lr_decay", MICE_FIELD(c.pidlag.linear_lr_decay), "actor lr decays linearly to 0",
            kPidLag)
-      .add("pid_kp", MICE_FIELD(c.pidlag.pid.kp), "PID proportional gain", kPidLag)
-      .add("pid_ki", MICE_FIELD(c.pidlag.pid.ki), "PID integral gain", kPidLag)
-      .add("pid_kd", MICE_FIELD(c.pidlag.pid.kd), "PID derivative gain", kPidLag)
-      .add("pid_d_delay", MICE_FIELD(c.pidlag.pid.d_delay), "derivative delay in updates", kPidLag)
-      .add("pid_delta_p_ema_alpha", MICE_FIELD(c.pidlag.pid.delta_p_ema_alpha),
-           "EMA factor of the error", kPidLag)
-      .add("pid_delta_d_ema_alpha", MICE_FIELD(c.pidlag.pid.delta_d_ema_alpha),
-           "EMA factor of the cost", kPidLag)
-      .add("sum_norm", MICE_FIELD(c.pidlag.pid.sum_norm), "sum_norm", kPidLag)
-      .add("diff_norm", MICE_FIELD(c.pidlag.pid.diff_norm),
-           "diff_norm: clip I and lambda to [0, 1]", kPidLag)
-      .add("penalty_max", MICE_FIELD(c.pidlag.pid.penalty_max),
-           "lambda cap without sum_norm/diff_norm", kPidLag)
-      .add("lagrangian_multiplier_init", MICE_FIELD(c.pidlag.pid.multiplier_init), "initial I term",
-           kPidLag);
+      .embed(
+          "", lagrange::param_table(),
+          [](C& c) -> lagrange::PidLagrangeParams& { return c.pidlag.pid; }, kPidLag);
   // Every algorithm: the cost critic, the estimation error (paper section 4.1) and the
   // evaluation protocol (docs/deep.md "Evaluation").
   t.add("td3_cost_critic", &C::td3_cost_critic,
         "V_C = max of two independently initialized and trained cost critics")
       .add("estimation_error_every", &C::estimation_error_every,
            "every N epochs: V_C(s_0) minus the Monte Carlo cost of fresh episodes (0: off)")
+      .in(Range::at_least(0))
       .add("estimation_error_episodes", &C::estimation_error_episodes,
            "fresh episodes per estimate")
+      .in(Range::closed(1, 1e5))
       .add("eval_every", &C::eval_every,
            "evaluate every N epochs as well as after the last (0: only after the last)")
+      .in(Range::at_least(0))
       .add("eval_episodes", &C::eval_episodes,
-           "episodes per evaluation, mean action and sampled each (0: no evaluation)");
+           "episodes per evaluation, mean action and sampled each (0: no evaluation)")
+      .in(Range::closed(0, 1e5));
   // MICE (docs/deep.md): how the cost model enters the update, then every key of the cost
   // model itself (lib/cost_model/params.hpp) as mice.<key>.
   t.add("mice.constraint_offset", MICE_FIELD(c.mice.offset),
@@ -165,28 +169,12 @@ void validate(const TrainConfig& c) {
     throw InputError(std::string("key ") + key, why);
   };
   find_task(c.env);
-  // Sizes are capped before anything is allocated (docs/reliability.md).
-  if (c.steps_per_epoch < 1 || c.steps_per_epoch > 10'000'000)
-    bad("steps_per_epoch", "must be in [1, 10000000]");
-  if (c.num_envs < 1 || c.num_envs > 4096) bad("num_envs", "must be in [1, 4096]");
+  // Every key's range (sizes are capped before anything is allocated, docs/reliability.md),
+  // then the rules between keys.
+  table().check(
+      c, [](const std::string& key) { return "key " + key; }, tags_of(c.algo));
   if (c.steps_per_epoch % c.num_envs != 0) bad("steps_per_epoch", "must be a multiple of num_envs");
   if (c.total_steps < c.steps_per_epoch) bad("total_steps", "must be >= steps_per_epoch");
-  if (c.threads < 1 || c.threads > 1024) bad("threads", "must be in [1, 1024]");
-  if (!(c.cost_limit >= 0)) bad("cost_limit", "must be >= 0");
-  if (!(c.gae.gamma >= 0 && c.gae.gamma < 1)) bad("gamma", "must be in [0, 1)");
-  if (!(c.gae.lam >= 0 && c.gae.lam <= 1)) bad("lam", "must be in [0, 1]");
-  if (!(c.gae.lam_c >= 0 && c.gae.lam_c <= 1)) bad("lam_c", "must be in [0, 1]");
-  if (!(c.critic_lr > 0)) bad("critic_lr", "must be > 0");
-  if (!(c.critic_norm_coef >= 0)) bad("critic_norm_coef", "must be >= 0");
-  if (c.window_lens < 1 || c.window_lens > 10'000'000)
-    bad("window_lens", "must be in [1, 10000000]");
-  if (c.checkpoint_every < 0) bad("checkpoint_every", "must be >= 0");
-  if (c.estimation_error_every < 0) bad("estimation_error_every", "must be >= 0 (0: off)");
-  if (c.estimation_error_episodes < 1 || c.estimation_error_episodes > 100'000)
-    bad("estimation_error_episodes", "must be in [1, 100000]");
-  if (c.eval_every < 0) bad("eval_every", "must be >= 0 (0: only after the last epoch)");
-  if (c.eval_episodes < 0 || c.eval_episodes > 100'000)
-    bad("eval_episodes", "must be in [0, 100000] (0: no evaluation)");
   // The algorithms check their own parameter structs.
   const AlgorithmInfo& info = c.info();
   if (info.family == Family::kCpo)

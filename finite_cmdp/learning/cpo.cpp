@@ -6,11 +6,23 @@
 
 namespace mice::cmdp {
 
+const params::Table<TabularCpoParams>& cpo_table() {
+  using P = TabularCpoParams;
+  static const params::Table<P> table = [] {
+    params::Table<P> t;
+    t.add("target_kl", &P::target_kl, "CPO trust-region size delta")
+        .in(params::Range::above(0))
+        .add("solver", &P::method, "CPO's exact problem-9 solver")
+        .add("floor", &P::exploration_floor,
+             "CPO exploration floor: act with (1 - floor) pi + floor / A")
+        .in(params::Range::closed_open(0, 1));
+    return t;
+  }();
+  return table;
+}
+
 void validate(const TabularCpoParams& p) {
-  if (!(p.target_kl > 0.0) || !std::isfinite(p.target_kl))
-    throw InputError("cpo.target_kl", "must be finite and > 0");
-  if (!(p.exploration_floor >= 0.0 && p.exploration_floor < 1.0))
-    throw InputError("cpo.exploration_floor", "must be in [0, 1)");
+  cpo_table().check(p, [](const std::string& key) { return "cpo." + key; });
 }
 
 CpoStep cpo_step(const Policy& pi_k, const CpoInputs& in, const TabularCpoParams& p) {

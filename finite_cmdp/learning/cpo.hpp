@@ -41,7 +41,10 @@ struct TabularCpoParams {
   TrustRegionParams solver;
 };
 
-/// Checks the parameters; throws InputError naming the field.
+/// The keys target_kl, solver and floor with their ranges.
+const params::Table<TabularCpoParams>& cpo_table();
+
+/// Checks the parameters; throws InputError naming the field ("cpo.target_kl: ...").
 void validate(const TabularCpoParams& p);
 
 /// Which problem the step solved (CPO's cases, read in the policy space).

@@ -7,9 +7,20 @@
 
 namespace mice::cmdp {
 
+const params::Table<SamplingParams>& sampling_table() {
+  static const params::Table<SamplingParams> table = [] {
+    params::Table<SamplingParams> t;
+    t.add("episodes", &SamplingParams::episodes, "episodes per iteration")
+        .in(params::Range::closed(1, 1e8))
+        .add("max_length", &SamplingParams::max_length, "cap on one episode's length")
+        .in(params::Range::closed(1, 1e9));
+    return t;
+  }();
+  return table;
+}
+
 void validate(const SamplingParams& p) {
-  if (p.episodes < 1) throw InputError("episodes", "must be >= 1");
-  if (p.max_length < 1) throw InputError("max_length", "must be >= 1");
+  sampling_table().check(p, [](const std::string& key) { return key; });
 }
 
 void EpisodeBatch::clear() {

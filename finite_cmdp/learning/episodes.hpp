@@ -12,6 +12,7 @@
 
 #include "finite_cmdp/learning/sampler.hpp"
 #include "finite_cmdp/model.hpp"
+#include "lib/params.hpp"
 
 namespace mice::cmdp {
 
@@ -25,6 +26,9 @@ struct SamplingParams {
   /// 1 / (1 - gamma)). Default 100000.
   Index max_length = 100000;
 };
+
+/// The keys episodes and max_length with their ranges.
+const params::Table<SamplingParams>& sampling_table();
 
 /// Checks the parameters; throws InputError naming the field.
 void validate(const SamplingParams& p);

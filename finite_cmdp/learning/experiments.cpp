@@ -77,13 +77,25 @@ Lemma2Recorder record(const Cmdp& m, const QLearningParams& qp, const RowMat& g,
 
 }  // namespace
 
-void validate(const Lemma2Params& p) {
-  if (p.updates < 1) throw InputError("--updates", "must be >= 1");
-  if (p.max_records < 2) throw InputError("--records", "must be >= 2");
-  if (!(std::isfinite(p.alpha) && p.alpha > 0.0 && p.alpha <= 1.0))
-    throw InputError("--alpha", "must be in (0, 1]");
-  cost::validate(p, "--h", "--gamma-I");
+const params::Table<Lemma2Params>& lemma2_table() {
+  using P = Lemma2Params;
+  using params::Range;
+  static const params::Table<P> table = [] {
+    params::Table<P> t;
+    t.add("updates", &P::updates, "updates of the whole table")
+        .in(Range::closed(1, 1e12))
+        .add("alpha", &P::alpha, "constant step size")
+        .in(Range::open_closed(0, 1))
+        .add("records", &P::max_records, "recorded updates per pair")
+        .in(Range::closed(2, 1e9))
+        .embed("", cost::decay_table(), [](P& p) -> cost::IntrinsicDecay& { return p; })
+        .add("seed", &P::seed, "seed of the learner and of g");
+    return t;
+  }();
+  return table;
 }
+
+void validate(const Lemma2Params& p) { lemma2_table().check(p, params::flag_name); }
 
 Lemma2Result check_lemma2(const Cmdp& m, const Lemma2Params& p) {
   validate(p);
@@ -95,8 +107,7 @@ Lemma2Result check_lemma2(const Cmdp& m, const Lemma2Params& p) {
   qp.schedule = StepSchedule::Constant;
   qp.alpha = p.alpha;
   qp.intrinsic = IntrinsicSource::Table;
-  qp.h = p.h;
-  qp.gamma_I = p.gamma_I;
+  static_cast<cost::IntrinsicDecay&>(qp) = p;  // h and gamma_I
   qp.seed = p.seed;
   const Lemma2Recorder sampled = record(m, qp, g, star.Q, p.updates, p.max_records);
   qp.target = TargetKind::Expected;
@@ -158,16 +169,31 @@ double fit_log_slope(const std::vector<Index>& x, const std::vector<double>& y, 
   return k >= 2 && den > 0.0 ? (k * sxy - sx * sy) / den : 0.0;
 }
 
-void validate(const ConvergeParams& p) {
-  if (p.updates < 10) throw InputError("--updates", "must be >= 10");
-  if (p.samples < 3) throw InputError("--samples", "must be >= 3");
-  if (!(p.power > 0.5 && p.power <= 1.0)) throw InputError("--power", "must be in (0.5, 1]");
-  if (!(std::isfinite(p.h) && p.h >= 0.0)) throw InputError("--h", "must be >= 0");
-  if (!(p.gamma_I > 0.0 && p.gamma_I < 1.0))
-    throw InputError("--gamma-I", "must be in (0, 1) (1 is the control run)");
-  if (!(p.tail_fraction > 0.0 && p.tail_fraction <= 1.0))
-    throw InputError("--tail", "must be in (0, 1]");
+const params::Table<ConvergeParams>& converge_table() {
+  using P = ConvergeParams;
+  using params::Range;
+  static const params::Table<P> table = [] {
+    params::Table<P> t;
+    t.add("updates", &P::updates, "total updates per run")
+        .in(Range::closed(10, 1e12))
+        .add("power", &P::power, "step size 1/(1+n(s,a))^p")
+        .in(Range::open_closed(0.5, 1))
+        .embed("", schedule_table(), [](P& p) -> IntrinsicSchedule& { return p; })
+        .in("gamma_I", Range::open(0, 1))  // 1 is the control run
+        .add("samples", &P::samples, "log-spaced error samples")
+        .in(Range::closed(3, 1e6))
+        .add("tail", &P::tail_fraction, "fraction of samples used for the rate fit")
+        .in(Range::open_closed(0, 1))
+        .add("required_drop", &P::required_drop,
+             "initial / final error the decaying run must reach")
+        .in(Range::above(1))
+        .add("seed", &P::seed, "seed of the learners and of g");
+    return t;
+  }();
+  return table;
 }
+
+void validate(const ConvergeParams& p) { converge_table().check(p, params::flag_name); }
 
 ConvergeResult run_converge(const Cmdp& m, const ConvergeParams& p) {
   validate(p);
@@ -191,8 +217,7 @@ ConvergeResult run_converge(const Cmdp& m, const ConvergeParams& p) {
   qp.schedule = StepSchedule::Polynomial;
   qp.power = p.power;
   qp.intrinsic = IntrinsicSource::Table;
-  qp.h = p.h;
-  qp.clock = p.clock;
+  static_cast<IntrinsicSchedule&>(qp) = p;  // h, gamma_I (set per run below) and the clock
   qp.seed = p.seed;
   auto trace = [&](double gamma_I, std::vector<std::pair<const RowMat*, ErrorCurve*>> targets) {
     qp.gamma_I = gamma_I;
@@ -237,15 +262,33 @@ SeedStatistic seed_statistic(std::vector<double> values, double confidence) {
   return s;
 }
 
+const params::Table<UnderestimationParams>& underestimation_table() {
+  using P = UnderestimationParams;
+  using params::Range;
+  static const params::Table<P> table = [] {
+    params::Table<P> t;
+    t.add("seeds", &P::seeds, "independent seeds")
+        .in(Range::closed(2, 1e6))
+        .add("updates", &P::updates, "updates per seed and learner")
+        .in(Range::closed(1, 1e12))
+        .add("alpha", &P::alpha, "constant step size")
+        .in(Range::open_closed(0, 1))
+        .add("noise", &P::noise_std, "std of the zero-mean noise on each Q(s',a')")
+        .in(Range::at_least(0))
+        .embed("", schedule_table(), [](P& p) -> IntrinsicSchedule& { return p; })
+        .add("snapshots", &P::snapshots, "error snapshots during a run (at most updates)")
+        .in(Range::closed(1, 1e6))
+        .add("confidence", &P::confidence, "level of the Student-t intervals")
+        .in(Range::open(0, 1))
+        .add("seed", &P::seed, "base seed");
+    return t;
+  }();
+  return table;
+}
+
 void validate(const UnderestimationParams& p) {
-  if (p.updates < 1) throw InputError("--updates", "must be >= 1");
-  if (p.snapshots < 1 || p.snapshots > p.updates)
-    throw InputError("--snapshots", "must be in [1, updates]");
-  if (!(std::isfinite(p.alpha) && p.alpha > 0.0 && p.alpha <= 1.0))
-    throw InputError("--alpha", "must be in (0, 1]");
-  if (!(std::isfinite(p.noise_std) && p.noise_std >= 0.0))
-    throw InputError("--noise", "must be >= 0");
-  cost::validate(p, "--h", "--gamma-I");
+  underestimation_table().check(p, params::flag_name);
+  if (p.snapshots > p.updates) throw InputError("--snapshots", "must be at most --updates");
 }
 
 UnderestimationResult run_underestimation(const Cmdp& m, const UnderestimationParams& p) {
@@ -258,9 +301,7 @@ UnderestimationResult run_underestimation(const Cmdp& m, const UnderestimationPa
   qp.schedule = StepSchedule::Constant;
   qp.alpha = p.alpha;
   qp.noise_std = p.noise_std;
-  qp.h = p.h;
-  qp.gamma_I = p.gamma_I;
-  qp.clock = p.clock;
+  static_cast<IntrinsicSchedule&>(qp) = p;  // h, gamma_I and the clock
   auto run_one = [&](IntrinsicSource source, std::uint64_t seed, double& final_error) {
     qp.intrinsic = source;
     qp.seed = seed;

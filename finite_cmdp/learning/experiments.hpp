@@ -35,6 +35,9 @@ struct Lemma2Params : cost::IntrinsicDecay {
 /// (`mice cmdp lemma2` and the lemma2 check of `mice prove`).
 inline constexpr double kLemma2Tolerance = 1e-12;
 
+/// The keys of the lemma-2 check with their ranges (the flags of `mice cmdp lemma2`).
+const params::Table<Lemma2Params>& lemma2_table();
+
 /// Checks the parameters before any work; throws InputError naming the option.
 void validate(const Lemma2Params& p);
 
@@ -114,6 +117,9 @@ struct ConvergeResult {
 /// Checks the parameters before any work; throws InputError naming the option.
 void validate(const ConvergeParams& p);
 
+/// The keys of the theorem-3 experiment with their ranges (`mice cmdp converge`).
+const params::Table<ConvergeParams>& converge_table();
+
 /// Runs theorem 3's experiment.
 ConvergeResult run_converge(const Cmdp& m, const ConvergeParams& p);
 
@@ -157,6 +163,9 @@ struct UnderestimationResult {
 
 /// Checks the parameters before any work; throws InputError naming the option.
 void validate(const UnderestimationParams& p);
+
+/// The keys of the section-4.1 experiment with their ranges (`mice cmdp underestimation`).
+const params::Table<UnderestimationParams>& underestimation_table();
 
 /// Runs the demonstration: plain min-based Q-learning with noisy targets versus the
 /// extrinsic-intrinsic update (c^I = h gamma_I^k g) with the same noise and seeds.

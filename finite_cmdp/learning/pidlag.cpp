@@ -23,12 +23,23 @@ void tilt(const Policy& pi, const RowMat& adv, double eta, Policy& out) {
 
 }  // namespace
 
+const params::Table<TabularPidLagParams>& pidlag_table() {
+  using P = TabularPidLagParams;
+  static const params::Table<P> table = [] {
+    params::Table<P> t;
+    t.add("target_kl", &P::target_kl, "KL target of the PIDLag policy step")
+        .in(params::Range::above(0))
+        .add("max_step", &P::max_step, "largest step size eta")
+        .in(params::Range::above(0))
+        .embed("", lagrange::param_table(),
+               [](P& p) -> lagrange::PidLagrangeParams& { return p.pid; });
+    return t;
+  }();
+  return table;
+}
+
 void validate(const TabularPidLagParams& p) {
-  lagrange::PidLagrange{p.pid};  // validates the controller's settings
-  if (!(p.target_kl > 0.0) || !std::isfinite(p.target_kl))
-    throw InputError("pidlag.target_kl", "must be finite and > 0");
-  if (!(p.max_step > 0.0) || !std::isfinite(p.max_step))
-    throw InputError("pidlag.max_step", "must be finite and > 0");
+  pidlag_table().check(p, [](const std::string& key) { return "pidlag." + key; });
 }
 
 Policy softmax_npg_step(const Policy& pi, const Vec& occupancy, const RowMat& adv,

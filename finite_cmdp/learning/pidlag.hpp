@@ -20,7 +20,11 @@ struct TabularPidLagParams {
   double max_step = 1000.0;
 };
 
-/// Checks the parameters; throws InputError naming the field.
+/// The keys target_kl, max_step and the controller's (lagrange::param_table) with their
+/// ranges.
+const params::Table<TabularPidLagParams>& pidlag_table();
+
+/// Checks the parameters; throws InputError naming the field ("pidlag.target_kl: ...").
 void validate(const TabularPidLagParams& p);
 
 /// The natural policy gradient step of a tabular softmax policy (Kakade 2001; for softmax

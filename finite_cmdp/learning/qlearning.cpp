@@ -21,19 +21,51 @@ constexpr std::size_t kAlphaTable = 1 << 16;
 
 }  // namespace
 
+const params::Table<IntrinsicSchedule>& schedule_table() {
+  static const params::Table<IntrinsicSchedule> table = [] {
+    params::Table<IntrinsicSchedule> t;
+    t.embed("", cost::decay_table(), [](IntrinsicSchedule& s) -> cost::IntrinsicDecay& {
+       return s;
+     }).add("clock", &IntrinsicSchedule::clock, "k of gamma_I^k");
+    return t;
+  }();
+  return table;
+}
+
+const params::Table<QLearningParams>& qlearning_table() {
+  using P = QLearningParams;
+  using params::Range;
+  static const params::Table<P> table = [] {
+    params::Table<P> t;
+    t.add("schedule", &P::schedule, "step-size schedule")
+        .add("alpha", &P::alpha, "constant step size")
+        .in(Range::open_closed(0, 1))
+        .add("power", &P::power, "p of 1/(1+n)^p (Robbins-Monro: (0.5, 1])")
+        .in(Range::open_closed(0, 1))
+        .add("exploration", &P::exploration, "which pair is updated next")
+        .add("epsilon", &P::epsilon, "epsilon of epsilon_greedy")
+        .in(Range::closed(0, 1))
+        .add("episode_length", &P::episode_length, "steps per episode (trajectories)")
+        .in(Range::closed(1, 1e9))
+        .add("intrinsic", &P::intrinsic,
+             "c^I: none, table (h gamma_I^k g, g ~ U[0,1/2]) or memory (eq. 3)")
+        .embed("", schedule_table(), [](P& p) -> IntrinsicSchedule& { return p; })
+        .add("noise", &P::noise_std, "std of zero-mean noise on each Q(s',a') of the target")
+        .in(Range::at_least(0))
+        .add("target", &P::target, "bootstrap: sampled s' or the expectation over s'")
+        .add("initial_value", &P::initial_value, "initial value of every Q entry")
+        .add("seed", &P::seed, "seed");
+    return t;
+  }();
+  return table;
+}
+
 void validate(const QLearningParams& p) {
-  require(std::isfinite(p.alpha) && p.alpha > 0.0 && p.alpha <= 1.0, "alpha", "must be in (0, 1]");
-  require(std::isfinite(p.power) && p.power > 0.0 && p.power <= 1.0, "power",
-          "must be in (0, 1] (Robbins-Monro needs (0.5, 1])");
-  require(p.epsilon >= 0.0 && p.epsilon <= 1.0, "epsilon", "must be in [0, 1]");
-  require(p.episode_length >= 1, "episode_length", "must be >= 1");
-  cost::validate(p, "h", "gamma_I");
-  require(std::isfinite(p.noise_std) && p.noise_std >= 0.0, "noise", "must be >= 0");
-  require(p.noise_std == 0.0 || p.target == TargetKind::Sampled, "noise",
+  qlearning_table().check(p, params::flag_name);
+  require(p.noise_std == 0.0 || p.target == TargetKind::Sampled, "--noise",
           "noise applies to sampled targets only");
-  require(std::isfinite(p.initial_value), "initial_value", "must be finite");
   require(p.intrinsic != IntrinsicSource::Memory || p.exploration != Exploration::Pairs,
-          "intrinsic", "'memory' needs trajectories (exploration uniform or epsilon_greedy)");
+          "--intrinsic", "'memory' needs trajectories (exploration uniform or epsilon_greedy)");
 }
 
 // The memory-driven source: embedded pair features, the flashbulb memory, the cursor

@@ -14,6 +14,7 @@
 #include "finite_cmdp/learning/sampler.hpp"
 #include "finite_cmdp/model.hpp"
 #include "lib/cost_model/intrinsic.hpp"
+#include "lib/params.hpp"
 
 namespace mice::cmdp {
 
@@ -121,7 +122,14 @@ struct QLearningParams : IntrinsicSchedule {
   std::uint64_t seed = 0;
 };
 
-/// Checks the parameters (and the c^I source's inputs); throws InputError naming the key.
+/// The keys h and gamma_I (cost::decay_table) and clock of the tabular learners.
+const params::Table<IntrinsicSchedule>& schedule_table();
+
+/// The keys of one learner with their ranges (the flags of `mice cmdp qlearn`).
+const params::Table<QLearningParams>& qlearning_table();
+
+/// Checks the parameters (and the c^I source's inputs); throws InputError naming the key's
+/// flag (e.g. "--alpha: must be in (0, 1], got 2").
 void validate(const QLearningParams& p);
 
 /// What one update did, passed to an observer before Q(s, a) changes.
@@ -238,4 +246,3 @@ class QLearner {
 }  // namespace mice::cmdp
 
 #include "finite_cmdp/learning/qlearning_loop.hpp"
-#include "lib/params.hpp"

@@ -18,8 +18,26 @@ bool uses_intrinsic(SafeAlgorithm a) {
   return a == SafeAlgorithm::MiceCpo || a == SafeAlgorithm::MicePidLag;
 }
 
+const params::Table<SafeTrainingParams>& safe_training_table() {
+  using P = SafeTrainingParams;
+  static const params::Table<P> table = [] {
+    params::Table<P> t;
+    t.add("iterations", &P::iterations, "policy updates")
+        .in(params::Range::closed(1, 1e8))
+        .add("seed", &P::seed, "seed of the episodes")
+        .embed(sampling_table(), [](P& p) -> SamplingParams& { return p.sampling; },
+               {{"episodes", "episodes"}, {"max_length", "max_length"}})
+        .embed(cpo_table(), [](P& p) -> TabularCpoParams& { return p.cpo; },
+               {{"target_kl", "target_kl"}, {"solver", "solver"}, {"floor", "floor"}})
+        .embed(pidlag_table(), [](P& p) -> TabularPidLagParams& { return p.pidlag; },
+               {{"target_kl", "pid_kl"}, {"pid_kp", "kp"}, {"pid_ki", "ki"}, {"pid_kd", "kd"}});
+    return t;
+  }();
+  return table;
+}
+
 void validate(const SafeTrainingParams& p) {
-  if (p.iterations < 1) throw InputError("iterations", "must be >= 1");
+  safe_training_table().check(p, params::flag_name);
   if (!std::isnan(p.threshold) && !(std::isfinite(p.threshold) && p.threshold >= 0.0))
     throw InputError("threshold", "must be finite and >= 0");
   validate(p.sampling);

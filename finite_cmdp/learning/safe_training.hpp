@@ -60,6 +60,12 @@ struct SafeTrainingParams {
   bool record_steps = false;
 };
 
+/// The keys of `mice cmdp train` with their ranges: iterations, seed, episodes and
+/// max_length (sampling_table), target_kl, solver and floor (cpo_table), and pid_kl, kp,
+/// ki, kd (pidlag_table's target_kl, pid_kp, pid_ki, pid_kd). The threshold (NaN: the
+/// model's), the algorithm and the cost model are set apart.
+const params::Table<SafeTrainingParams>& safe_training_table();
+
 /// Checks the settings; throws InputError naming the field.
 void validate(const SafeTrainingParams& p);
 

@@ -14,43 +14,65 @@ using P = CostModelParams;
 
 // The key table: every field once, its default read from CostModelParams{}.
 params::Table<P> make_table() {
+  using params::Range;
   params::Table<P> t;
   t.add("variant", &P::variant, "paper (eq. 3-5) or release (the authors' code)")
       .add("capacity", &P::capacity, "flashbulb memory capacity n (appendix C.2)")
+      .in(Range::closed(1, 1e6))
       .add("store_fraction", &P::store_fraction,
            "store a trajectory when its cost > store_fraction * d")
+      .in(Range::at_least(0))
       .add("eviction", &P::eviction, "which entry leaves a full memory (window: the paper's rule)")
       .add("evict_window", &P::evict_window,
            "oldest entries the window rule looks at (0: half the capacity)")
+      .in(Range::closed(0, 1e6))
       .add("latent_dim", &P::latent_dim,
            "random projection of [s; a] before eq. 3 (0: none, as the paper)")
+      .in(Range::closed(0, 1e5))
       .add("embed_seed", &P::embed_seed, "seed of the projection / release embedding")
-      .add("h", &P::h, "intrinsic factor h of eq. 3 (table 1)")
-      .add("gamma_I", &P::gamma_I, "intrinsic decay gamma_I^k of eq. 3 (table 1)")
+      .embed("", decay_table(), [](P& p) -> IntrinsicDecay& { return p; })
       .add("omega", &P::omega, "eq. 4 weight of steps without cost")
+      .in(Range::closed(0, 1))
       .add("short_entry", &P::short_entry, "entries shorter than the prefix")
       .add("aggregate", &P::aggregate, "distances over entries: sum (as printed) or mean")
       .add("empty_memory", &P::empty_memory, "eq. 3 on an empty memory: half (literal) or zero")
       .add("window", &P::window, "last L steps of the prefix only (0: whole prefix)")
+      .in(Range::at_least(0))
       .add("generator", &P::generator, "network (G_phi, eq. 5) or exact (eq. 3 directly)")
       .add("generator_layers", &P::generator_layers, "hidden layers of G_phi")
+      .in(Range::closed(1, 100))
       .add("generator_hidden", &P::generator_hidden, "width of G_phi's layers")
+      .in(Range::closed(1, 1e5))
       .add("generator_ema", &P::generator_ema, "EMA rate of G_phi's prefix summary")
+      .in(Range::open_closed(0, 1))
       .add("generator_t_max", &P::generator_t_max, "time scale t / T_max of the summary")
+      .in(Range::above(0))
       .add("generator_lr", &P::generator_lr, "Adam step of eq. 5")
+      .in(Range::above(0))
       .add("generator_epochs", &P::generator_epochs, "passes of eq. 5 per training call")
+      .in(Range::closed(1, 1e6))
       .add("generator_batch", &P::generator_batch, "minibatch of eq. 5")
+      .in(Range::closed(1, 1e6))
       .add("generator_seed", &P::generator_seed, "seed of G_phi")
       .add("release_buffer", &P::release_buffer, "release: FIFO length of unsafe states")
+      .in(Range::closed(1, 1e7))
       .add("release_k", &P::release_k, "release: nearest neighbours K")
+      .in(Range::at_least(1))
       .add("release_dim", &P::release_dim, "release: embedding dimension")
+      .in(Range::closed(1, 1e5))
       .add("release_factor", &P::release_factor, "release: intrinsic factor")
+      .in(Range::at_least(0))
       .add("release_decay", &P::release_decay, "release: per-epoch decay")
+      .in(Range::open_closed(0, 1))
       .add("release_offset", &P::release_offset, "release: offset subtracted from distances")
+      .in(Range::at_least(0))
       .add("release_eps", &P::release_eps, "release: kernel constant")
+      .in(Range::above(0))
       .add("beta_init", &P::beta_init, "release: initial adaptive weight beta")
       .add("beta_lr", &P::beta_lr, "release: step of the beta update")
-      .add("beta_momentum", &P::beta_momentum, "release: momentum of beta per path");
+      .in(Range::at_least(0))
+      .add("beta_momentum", &P::beta_momentum, "release: momentum of beta per path")
+      .in(Range::closed(0, 1));
   return t;
 }
 
@@ -64,58 +86,28 @@ std::int64_t effective_evict_window(const CostModelParams& p) {
   return p.evict_window > 0 ? p.evict_window : (p.capacity + 1) / 2;
 }
 
+const params::Table<IntrinsicDecay>& decay_table() {
+  static const params::Table<IntrinsicDecay> table = [] {
+    params::Table<IntrinsicDecay> t;
+    t.add("h", &IntrinsicDecay::h, "intrinsic factor h of eq. 3 (table 1)")
+        .in(params::Range::at_least(0))
+        .add("gamma_I", &IntrinsicDecay::gamma_I, "intrinsic decay gamma_I^k of eq. 3 (table 1)")
+        .in(params::Range::open_closed(0, 1));
+    return t;
+  }();
+  return table;
+}
+
 void validate(const IntrinsicDecay& d, const std::string& h_key, const std::string& gamma_key) {
-  if (!(std::isfinite(d.h) && d.h >= 0.0))
-    throw InputError(h_key, "must be a finite number >= 0, got " + fmt::format("{}", d.h));
-  if (!(d.gamma_I > 0.0 && d.gamma_I <= 1.0))
-    throw InputError(gamma_key, "must be in (0, 1], got " + fmt::format("{}", d.gamma_I));
+  decay_table().check(d, [&](const std::string& key) { return key == "h" ? h_key : gamma_key; });
 }
 
 void validate(const CostModelParams& p) {
-  // Memory.
-  require(p.capacity >= 1 && p.capacity <= 1'000'000, "capacity",
-          "must be in [1, 1000000], got " + std::to_string(p.capacity));
-  require(std::isfinite(p.store_fraction) && p.store_fraction >= 0.0, "store_fraction",
-          "must be a finite number >= 0");
-  require(p.evict_window >= 0 && p.evict_window <= p.capacity, "evict_window",
+  param_table().check(p, [](const std::string& key) { return "cost." + key; });
+  require(p.evict_window <= p.capacity, "evict_window",
           "must be in [0, capacity] (0: half the capacity)");
-  require(p.latent_dim >= 0 && p.latent_dim <= 100'000, "latent_dim",
-          "must be in [0, 100000] (0: no projection)");
-
-  // Equations 3-4.
-  validate(static_cast<const IntrinsicDecay&>(p), "cost.h", "cost.gamma_I");
-  require(p.omega >= 0.0 && p.omega <= 1.0, "omega", "must be in [0, 1]");
-  require(p.window >= 0, "window", "must be >= 0 (0: whole prefix)");
-
-  // Generator.
-  require(p.generator_layers >= 1 && p.generator_layers <= 100, "generator_layers",
-          "must be in [1, 100]");
-  require(p.generator_hidden >= 1 && p.generator_hidden <= 100'000, "generator_hidden",
-          "must be in [1, 100000]");
-  require(p.generator_ema > 0.0 && p.generator_ema <= 1.0, "generator_ema", "must be in (0, 1]");
-  require(std::isfinite(p.generator_t_max) && p.generator_t_max > 0.0, "generator_t_max",
-          "must be > 0");
-  require(std::isfinite(p.generator_lr) && p.generator_lr > 0.0, "generator_lr", "must be > 0");
-  require(p.generator_epochs >= 1 && p.generator_epochs <= 1'000'000, "generator_epochs",
-          "must be in [1, 1000000]");
-  require(p.generator_batch >= 1 && p.generator_batch <= 1'000'000, "generator_batch",
-          "must be in [1, 1000000]");
-
-  // Released code.
-  require(p.release_buffer >= 1 && p.release_buffer <= 10'000'000, "release_buffer",
-          "must be in [1, 10000000]");
-  require(p.release_k >= 1 && p.release_k <= p.release_buffer, "release_k",
-          "must be in [1, release_buffer]");
-  require(p.release_dim >= 1 && p.release_dim <= 100'000, "release_dim", "must be in [1, 100000]");
-  require(std::isfinite(p.release_factor) && p.release_factor >= 0.0, "release_factor",
-          "must be >= 0");
-  require(p.release_decay > 0.0 && p.release_decay <= 1.0, "release_decay", "must be in (0, 1]");
-  require(std::isfinite(p.release_offset) && p.release_offset >= 0.0, "release_offset",
-          "must be >= 0");
-  require(std::isfinite(p.release_eps) && p.release_eps > 0.0, "release_eps", "must be > 0");
+  require(p.release_k <= p.release_buffer, "release_k", "must be in [1, release_buffer]");
   require(std::isfinite(p.beta_init), "beta_init", "must be finite");
-  require(std::isfinite(p.beta_lr) && p.beta_lr >= 0.0, "beta_lr", "must be >= 0");
-  require(p.beta_momentum >= 0.0 && p.beta_momentum <= 1.0, "beta_momentum", "must be in [0, 1]");
 }
 
 const params::Table<CostModelParams>& param_table() {
@@ -128,7 +120,11 @@ void set_key(CostModelParams& p, const std::string& key, const std::string& valu
 }
 
 void apply_assignment(CostModelParams& p, const std::string& assignment) {
-  param_table().apply_assignment(p, assignment, "the cost model");
+  try {
+    param_table().apply_assignment(p, assignment, "the cost model");
+  } catch (const InputError& e) {
+    throw InputError("--cost", e.what());
+  }
 }
 
 Json to_json(const CostModelParams& p) { return param_table().to_json(p); }

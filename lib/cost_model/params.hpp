@@ -182,6 +182,10 @@ std::int64_t effective_evict_window(const CostModelParams& p);
 /// `gamma_key` (a key such as "cost.h", or a flag such as "--gamma-I").
 void validate(const IntrinsicDecay& d, const std::string& h_key, const std::string& gamma_key);
 
+/// The keys h and gamma_I with their ranges, embedded by every table of a struct that
+/// derives from IntrinsicDecay (an owner may narrow gamma_I's range).
+const params::Table<IntrinsicDecay>& decay_table();
+
 /// Checks every key; throws InputError naming the key (e.g. "cost.h: must be >= 0").
 void validate(const CostModelParams& p);
 
@@ -189,10 +193,12 @@ void validate(const CostModelParams& p);
 const params::Table<CostModelParams>& param_table();
 
 /// Sets one key from text, e.g. set_key(p, "gamma_I", "0.9"). Throws InputError for an
-/// unknown key, a malformed number or an unknown enumeration value; does not validate ranges.
+/// unknown key, a malformed number, a number outside the key's range or an unknown
+/// enumeration value; the rules between keys are validate()'s.
 void set_key(CostModelParams& p, const std::string& key, const std::string& value);
 
-/// Applies "key=value" text (one assignment) with set_key.
+/// Applies "key=value" text, the value of a `--cost` option (one assignment), with the
+/// checks of set_key; messages begin "--cost: argument 'key=value': ...".
 void apply_assignment(CostModelParams& p, const std::string& assignment);
 
 /// All keys and their current values, as JSON (names as accepted by set_key).

@@ -7,15 +7,37 @@
 
 namespace mice::lagrange {
 
+const params::Table<PidLagrangeParams>& param_table() {
+  using P = PidLagrangeParams;
+  using params::Range;
+  static const params::Table<P> table = [] {
+    params::Table<P> t;
+    t.add("pid_kp", &P::kp, "PID proportional gain")
+        .in(Range::at_least(0))
+        .add("pid_ki", &P::ki, "PID integral gain")
+        .in(Range::at_least(0))
+        .add("pid_kd", &P::kd, "PID derivative gain")
+        .in(Range::at_least(0))
+        .add("pid_d_delay", &P::d_delay, "derivative delay in updates")
+        .in(Range::at_least(1))
+        .add("pid_delta_p_ema_alpha", &P::delta_p_ema_alpha, "EMA factor of the error")
+        .in(Range::closed(0, 1))
+        .add("pid_delta_d_ema_alpha", &P::delta_d_ema_alpha, "EMA factor of the cost")
+        .in(Range::closed(0, 1))
+        .add("sum_norm", &P::sum_norm, "sum_norm")
+        .add("diff_norm", &P::diff_norm, "diff_norm: clip I and lambda to [0, 1]")
+        .add("penalty_max", &P::penalty_max, "lambda cap without sum_norm/diff_norm")
+        .in(Range::at_least(0))
+        .add("lagrangian_multiplier_init", &P::multiplier_init, "initial I term")
+        .in(Range::at_least(0));
+    return t;
+  }();
+  return table;
+}
+
 PidLagrange::PidLagrange(const PidLagrangeParams& params)
     : params_(params), i_(params.multiplier_init), cost_ds_{0.0} {
-  if (!(params.kp >= 0) || !(params.ki >= 0) || !(params.kd >= 0) || params.d_delay < 1 ||
-      !(params.delta_p_ema_alpha >= 0 && params.delta_p_ema_alpha <= 1) ||
-      !(params.delta_d_ema_alpha >= 0 && params.delta_d_ema_alpha <= 1) ||
-      !(params.penalty_max >= 0) || !(params.multiplier_init >= 0))
-    throw InputError("pid parameters",
-                     "need kp, ki, kd >= 0, d_delay >= 1, EMA alphas in [0, 1], "
-                     "penalty_max >= 0 and multiplier_init >= 0");
+  param_table().check(params, [](const std::string& key) { return key; });
 }
 
 void PidLagrange::update(double ep_cost, double cost_limit) {

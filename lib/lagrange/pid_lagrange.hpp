@@ -7,6 +7,7 @@
 #include <string>
 
 #include "lib/json_io.hpp"
+#include "lib/params.hpp"
 
 namespace mice::lagrange {
 
@@ -24,9 +25,14 @@ struct PidLagrangeParams {
   double multiplier_init = 0.001;   ///< lagrangian_multiplier_init: initial I term
 };
 
+/// The keys of the controller, named as OmniSafe's lagrange_cfgs (pid_kp, ...), with their
+/// ranges; the deep configuration embeds it, the tabular trainer takes kp, ki, kd from it.
+const params::Table<PidLagrangeParams>& param_table();
+
 /// The controller's state. lambda() is 0 until the first update.
 class PidLagrange {
  public:
+  /// Throws InputError naming the key of a setting outside its range (param_table).
   explicit PidLagrange(const PidLagrangeParams& params = {});
 
   /// One update with the epoch's J_C and the limit d (docs/parity.md 3.2 steps 1-6).

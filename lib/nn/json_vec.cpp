@@ -9,10 +9,6 @@
 
 namespace mice::nn {
 
-std::string field_name(const std::string& where, const std::string& key) {
-  return where.empty() ? key : where + "." + key;
-}
-
 Json vec_to_json(const Eigen::Ref<const Vec>& v) {
   Json out = Json::array();
   for (Index i = 0; i < v.size(); ++i) out.push_back(v[i]);
@@ -22,9 +18,7 @@ Json vec_to_json(const Eigen::Ref<const Vec>& v) {
 Vec json_to_vec(const Json& j, const std::string& key, const std::string& where,
                 Index expected_size) {
   const std::string name = field_name(where, key);
-  if (!j.is_object()) throw InputError(where, "expected a JSON object");
-  const auto it = j.find(key);
-  if (it == j.end()) throw InputError(name, "missing field");
+  const Json* it = &json_member(j, key, where);
   if (!it->is_array()) {
     throw InputError(name,
                      "expected an array of numbers (found " + std::string(it->type_name()) + ")");
@@ -98,9 +92,7 @@ std::string pack_doubles(const double* data, Index n) {
 Vec unpack_doubles(const Json& j, const std::string& key, const std::string& where,
                    Index expected_size) {
   const std::string name = field_name(where, key);
-  if (!j.is_object()) throw InputError(where, "expected a JSON object");
-  const auto it = j.find(key);
-  if (it == j.end()) throw InputError(name, "missing field");
+  const Json* it = &json_member(j, key, where);
   if (!it->is_string()) throw InputError(name, "expected a base64 string of doubles");
   const std::string& text = it->get_ref<const std::string&>();
   if (text.size() % 4 != 0) throw InputError(name, "not base64 (length not a multiple of 4)");

@@ -38,7 +38,7 @@ Index json_to_index(const Json& j, const std::string& key, const std::string& wh
 /// Reads `j[key]` as a finite double; throws InputError naming `where.key`.
 double json_to_double(const Json& j, const std::string& key, const std::string& where);
 
-/// Joins a location and a field name as "where.key" (just "key" when `where` is empty).
-std::string field_name(const std::string& where, const std::string& key);
+/// "where.key" (lib/json_io.hpp).
+using mice::field_name;
 
 }  // namespace mice::nn

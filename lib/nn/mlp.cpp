@@ -371,8 +371,7 @@ Mlp mlp_from_json(const Json& j, const std::string& where, Vec& theta) {
 
   // Hidden widths: an array of positive integers.
   const std::string hidden_name = field_name(where, "hidden");
-  const auto it = j.find("hidden");
-  if (it == j.end()) throw InputError(hidden_name, "missing field");
+  const Json* it = &json_member(j, "hidden", where);
   if (!it->is_array()) throw InputError(hidden_name, "expected an array of integers");
   spec.hidden.clear();
   for (std::size_t i = 0; i < it->size(); ++i) {

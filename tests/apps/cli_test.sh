@@ -84,13 +84,13 @@ case "$case_name" in
     expect 2 "unknown task 'Foo-v0'" "$mice" bench env --task Foo-v0 --steps 10
     expect 2 "unknown version 'v3'" "$mice" bench env --task SafetyHopperVelocity-v3 --steps 10
     expect 2 "own flag --h" "$mice" cmdp qlearn "$work/ok.json" --intrinsic memory --cost h=2
-    expect 2 "cost.capacity" "$mice" cmdp qlearn "$work/ok.json" --intrinsic memory --cost capacity=0
+    expect 2 "key capacity: must be in \[1, 1000000\], got 0" "$mice" cmdp qlearn "$work/ok.json" --intrinsic memory --cost capacity=0
     # Sizes and integers: refused before anything is allocated, never clamped.
-    expect 2 "--states: 1e11 is out of range" "$mice" cmdp generate garnet -S 1e11 -o "$work/big1.json"
+    expect 2 "--states: must be in \[1, 134217728\], got 100000000000" "$mice" cmdp generate garnet -S 1e11 -o "$work/big1.json"
     expect 2 "--seed: 99999999999999999999 is out of range" "$mice" cmdp generate garnet --seed 99999999999999999999 -o "$work/big2.json"
     expect 2 "exceeds the limit of 134217728 state-action pairs" "$mice" cmdp generate garnet -S 100000000 -A 1000 -b 1 -o "$work/big3.json"
     expect 2 "exceeds the limit of 1073741824 transitions" "$mice" cmdp generate garnet -S 100000 -A 100 -b 100000 -o "$work/big4.json"
-    expect 2 "--width: 0 is out of range" "$mice" cmdp generate gridworld --width 0 -o "$work/big5.json"
+    expect 2 "--width: must be in \[1, 134217728\], got 0" "$mice" cmdp generate gridworld --width 0 -o "$work/big5.json"
     no_file "$work/big1.json"; no_file "$work/big2.json"; no_file "$work/big3.json"; no_file "$work/big4.json"
     sed 's/"actions": *[0-9]*/"actions":1000000000000/' "$work/ok.json" >"$work/huge.json"
     expect 2 "actions: .*exceeds the limit" "$mice" cmdp solve "$work/huge.json"

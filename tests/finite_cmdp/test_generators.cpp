@@ -1,6 +1,7 @@
 // Built-in generators: structure, determinism and parameter checks.
 // Source: finite_cmdp/generators.cpp.
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "finite_cmdp/generators.hpp"
 #include "lib/error.hpp"
@@ -54,10 +55,13 @@ TEST_CASE("garnet: same seed same model, b successors per pair", "[generators]")
 TEST_CASE("generators reject bad parameters", "[generators]") {
   GridworldParams g;
   g.slip = 1.5;
-  CHECK_THROWS_AS(gridworld(g), InputError);
+  CHECK_THROWS_WITH(gridworld(g), "slip: must be in [0, 1], got 1.5");
   g = GridworldParams{};
   g.gamma = 1.0;
-  CHECK_THROWS_WITH(gridworld(g), Catch::Contains("gamma"));
+  CHECK_THROWS_WITH(gridworld(g), "gamma: must be in [0, 1), got 1");
+  g = GridworldParams{};
+  g.threshold = NAN;
+  CHECK_THROWS_WITH(gridworld(g), "threshold: must be a finite number, got nan");
   g = GridworldParams{};
   g.hazards.push_back({99, 0, 1.0});
   CHECK_THROWS_WITH(gridworld(g), Catch::Contains("hazards[6]"));

@@ -1,16 +1,18 @@
 // Tests of lib/params.hpp: enumeration names, the field table's JSON and text round trips,
-// its messages, tags, embedded tables and the live defaults of describe().
+// its messages, tags, ranges, embedded tables and the live defaults of describe().
 // Source: lib/params.cpp.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
 
 #include "lib/error.hpp"
 #include "lib/params.hpp"
+#include "tests/input_error_message.hpp"
 
 namespace {
 
@@ -57,14 +59,28 @@ params::Table<Outer> outer_table() {
   return t;
 }
 
-std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
+struct Ranged {
+  double rate = 0.5;
+  std::int64_t count = 10;
+  double free = 1.0;
+};
+
+params::Table<Ranged> ranged_table() {
+  using params::Range;
+  params::Table<Ranged> t;
+  t.add("rate", &Ranged::rate, "a rate")
+      .in(Range::open_closed(0, 1))
+      .add("count", &Ranged::count, "a count")
+      .in(Range::closed(1, 100))
+      .add("free_value", &Ranged::free, "any finite number");
+  return t;
 }
+
+struct Holder {
+  Ranged ranged;
+};
+
+using test::input_error_message;
 
 }  // namespace
 
@@ -73,7 +89,7 @@ TEST_CASE("enumeration names round-trip and unknown names list the choices", "[p
     CHECK(parse_enum<Colour>(name_of(c), "c") == c);
   CHECK(name_of(Colour::kBlue) == "blue");
   CHECK(names_of<Colour>() == std::vector<std::string>{"red", "green", "blue"});
-  CHECK(message_of([] { parse_enum<Colour>("pink", "--colour"); }) ==
+  CHECK(input_error_message([] { parse_enum<Colour>("pink", "--colour"); }) ==
         "--colour: unknown value 'pink' (expected one of: red, green, blue)");
 }
 
@@ -110,37 +126,37 @@ TEST_CASE("text values are parsed as the field's type with messages naming the k
   CHECK(!o.flag);
   t.apply_assignment(o, "seed=18446744073709551615", "owner");
   CHECK(o.seed == ~std::uint64_t{0});
-  CHECK(message_of([&] { t.apply_assignment(o, "steps=2.5", "owner"); }) ==
+  CHECK(input_error_message([&] { t.apply_assignment(o, "steps=2.5", "owner"); }) ==
         "argument 'steps=2.5': key steps: expected an integer, got '2.5'");
-  CHECK(message_of([&] { t.apply_assignment(o, "inner.rate=nan", "owner"); }) ==
+  CHECK(input_error_message([&] { t.apply_assignment(o, "inner.rate=nan", "owner"); }) ==
         "argument 'inner.rate=nan': key inner.rate: must be a finite number, got 'nan'");
-  CHECK(message_of([&] { t.apply_assignment(o, "flag=yes", "owner"); }) ==
+  CHECK(input_error_message([&] { t.apply_assignment(o, "flag=yes", "owner"); }) ==
         "argument 'flag=yes': key flag: expected true or false, got 'yes'");
-  CHECK(message_of([&] { t.apply_assignment(o, "inner.colour=pink", "owner"); }) ==
+  CHECK(input_error_message([&] { t.apply_assignment(o, "inner.colour=pink", "owner"); }) ==
         "argument 'inner.colour=pink': key inner.colour: unknown value 'pink' (expected one "
         "of: red, green, blue)");
-  CHECK(message_of([&] {
+  CHECK(input_error_message([&] {
           t.apply_assignment(o, "small=3000000000", "owner", 1u);
         }).find("key small: is out of range") != std::string::npos);
   // Beyond int64 for a signed field: refused, not clamped.
-  CHECK(message_of([&] { t.apply_assignment(o, "steps=9223372036854775808", "owner"); }) ==
+  CHECK(input_error_message([&] { t.apply_assignment(o, "steps=9223372036854775808", "owner"); }) ==
         "argument 'steps=9223372036854775808': key steps: is out of range for an integer of this "
         "key");
-  CHECK(message_of([&] {
-          t.apply_assignment(o, "seed=18446744073709551616", "owner");
-        }).find("expected an integer") != std::string::npos);
-  CHECK(message_of([&] { t.apply_assignment(o, "seed=-1", "owner"); }) ==
+  CHECK(input_error_message([&] { t.apply_assignment(o, "seed=18446744073709551616", "owner"); }) ==
+        "argument 'seed=18446744073709551616': key seed: 18446744073709551616 is out of range "
+        "[0, 18446744073709551615]");
+  CHECK(input_error_message([&] { t.apply_assignment(o, "seed=-1", "owner"); }) ==
         "argument 'seed=-1': key seed: must be >= 0");
-  CHECK(message_of([&] { t.apply_assignment(o, "steps", "owner"); }) ==
+  CHECK(input_error_message([&] { t.apply_assignment(o, "steps", "owner"); }) ==
         "argument 'steps': expected key=value");
   // JSON values must have the field's type.
-  CHECK(message_of([&] {
+  CHECK(input_error_message([&] {
           t.apply_json(o, Json{{"steps", 1.5}}, "f.json", "owner");
         }) == "f.json: key steps: expected an integer");
-  CHECK(message_of([&] {
+  CHECK(input_error_message([&] {
           t.apply_json(o, Json{{"name", 3}}, "f.json", "owner");
         }) == "f.json: key name: expected a string");
-  CHECK(message_of([&] { t.apply_json(o, Json::array(), "f.json", "owner"); }) ==
+  CHECK(input_error_message([&] { t.apply_json(o, Json::array(), "f.json", "owner"); }) ==
         "f.json: expected a JSON object of key: value");
 }
 
@@ -152,7 +168,7 @@ TEST_CASE("tags hide the fields of other owners and unknown keys list the known 
   CHECK(t.find("flag", 2u) != nullptr);
   CHECK(t.to_json(o, 1u).contains("small"));
   CHECK(!t.to_json(o, 1u).contains("flag"));
-  CHECK(message_of([&] { t.apply_assignment(o, "small=1", "b", 2u); }) ==
+  CHECK(input_error_message([&] { t.apply_assignment(o, "small=1", "b", 2u); }) ==
         "argument 'small=1': unknown key 'small' for b (known: steps, seed, flag, name, rate, "
         "inner.rate, inner.colour)");
 }
@@ -170,4 +186,71 @@ TEST_CASE("describe prints the live default of each field and an enumeration's c
   CHECK(t.describe(defaults).find("424242") != std::string::npos);
   // One line per field.
   CHECK(std::count(d.begin(), d.end(), '\n') == std::ptrdiff_t(t.fields().size()));
+}
+
+TEST_CASE("ranges are checked wherever a field is set and by check()", "[params]") {
+  using params::Range;
+  // The text of each kind of range, and what it contains.
+  CHECK(Range::open_closed(0, 1).text() == "in (0, 1]");
+  CHECK(Range::closed_open(0, 0.5).text() == "in [0, 0.5)");
+  CHECK(Range::closed(1, 1e12).text() == "in [1, 1000000000000]");
+  CHECK(Range::at_least(1).text() == ">= 1");
+  CHECK(Range::above(0).text() == "> 0");
+  CHECK(Range{}.text() == "a finite number");
+  CHECK(!Range::open_closed(0, 1).contains(0.0));
+  CHECK(Range::open_closed(0, 1).contains(1.0));
+  CHECK(!Range::open_closed(0, 1).contains(NAN));
+  CHECK(!Range{}.contains(INFINITY));
+  CHECK(Range{}.contains(-1e300));
+
+  // Text and JSON outside the range are refused with the key and the value, and the
+  // struct keeps its value.
+  const auto t = ranged_table();
+  Ranged r;
+  CHECK(input_error_message([&] { t.set_text(r, "rate", "0", "arg", "owner"); }) ==
+        "arg: key rate: must be in (0, 1], got 0");
+  CHECK(input_error_message([&] {
+          t.apply_json(r, Json{{"count", 101}}, "f.json", "owner");
+        }) == "f.json: key count: must be in [1, 100], got 101");
+  CHECK(r.rate == 0.5);
+  CHECK(r.count == 10);
+  t.set_text(r, "rate", "1", "arg", "owner");
+  CHECK(r.rate == 1.0);
+
+  // check() sees values set in code, names the key as asked, and refuses non-finite
+  // doubles of unbounded fields.
+  Ranged ok;
+  CHECK_NOTHROW(t.check(ok, params::flag_name));
+  Ranged bad;
+  bad.rate = 2.0;
+  CHECK(input_error_message([&] { t.check(bad, params::flag_name); }) ==
+        "--rate: must be in (0, 1], got 2");
+  bad = Ranged{};
+  bad.free = INFINITY;
+  CHECK(input_error_message([&] { t.check(bad, params::flag_name); }) ==
+        "--free-value: must be a finite number, got inf");
+
+  // describe() shows a bounded field's range.
+  CHECK(t.describe(Ranged{}).find("a rate (in (0, 1])") != std::string::npos);
+}
+
+TEST_CASE("flag names, and a chosen renamed subset of an embedded table keeps its ranges",
+          "[params]") {
+  CHECK(params::flag_name("gamma_I") == "--gamma-I");
+  CHECK(params::flag_name("episode_length") == "--episode-length");
+  params::Table<Holder> t;
+  t.embed(ranged_table(), [](Holder& h) -> Ranged& { return h.ranged; }, {{"rate", "r"}});
+  REQUIRE(t.fields().size() == 1);
+  CHECK(t.fields()[0].name == "r");
+  Holder h;
+  t.set_text(h, "r", "0.25", "arg", "owner");
+  CHECK(h.ranged.rate == 0.25);
+  CHECK(input_error_message([&] { t.set_text(h, "r", "2", "arg", "owner"); }) ==
+        "arg: key r: must be in (0, 1], got 2");
+  CHECK(input_error_message([&] {
+          t.set_text(h, "rate", "0.5", "arg", "owner");
+        }).find("unknown key") != std::string::npos);
+  CHECK_THROWS_AS(
+      t.embed(ranged_table(), [](Holder& x) -> Ranged& { return x.ranged; }, {{"missing", "m"}}),
+      InputError);
 }

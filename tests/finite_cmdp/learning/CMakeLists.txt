@@ -3,6 +3,7 @@
 # `mice cmdp train` end to end.
 mice_add_test_suite(test_cmdp_learning unit
   SOURCES test_qlearning.cpp test_experiments.cpp test_safe_training.cpp test_pictures.cpp
+          test_param_tables.cpp
   LIBS mice_cmdp_learning mice_cost mice_nn mice_plot)
 add_test(NAME test_cmdp_learning:cli_train
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train_cli_test.sh $<TARGET_FILE:mice>)

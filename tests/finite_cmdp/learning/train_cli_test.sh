@@ -17,8 +17,11 @@ source "${here%/tests/*}/tests/expect.sh"
 expect 2 "--algo: unknown value 'ppo'" "$mice" cmdp train --algo ppo "$work/g.json" --plot "$work/x.png"
 expect 2 "--threshold: must be finite and >= 0" "$mice" cmdp train --algo cpo "$work/g.json" --threshold -1
 expect 2 "--threshold: must be finite and >= 0" "$mice" cmdp train --algo cpo "$work/g.json" --threshold nan
-expect 2 "--iterations: 0 is out of range" "$mice" cmdp train --algo pidlag "$work/g.json" --iterations 0
-expect 2 "--episodes: 0 is out of range" "$mice" cmdp train --algo pidlag "$work/g.json" --episodes 0
+expect 2 "--iterations: must be in \[1, 100000000\], got 0" "$mice" cmdp train --algo pidlag "$work/g.json" --iterations 0
+expect 2 "--episodes: must be in \[1, 100000000\], got 0" "$mice" cmdp train --algo pidlag "$work/g.json" --episodes 0
+expect 2 "--floor: must be in \[0, 1\), got 1" "$mice" cmdp train --algo cpo "$work/g.json" --floor 1
+expect 2 "--kp: must be >= 0, got -1" "$mice" cmdp train --algo pidlag "$work/g.json" --kp -1
+expect 2 "--solver: magic not in" "$mice" cmdp train --algo cpo "$work/g.json" --solver magic
 expect 2 "cost" "$mice" cmdp train --algo mice-cpo "$work/g.json" --cost h=-1
 no_file "$work/x.png"
 

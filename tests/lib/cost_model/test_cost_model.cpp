@@ -1,7 +1,7 @@
 // Tests for lib/cost_model: eq. 3-4 against direct sums, eviction order, the release
 // kernel and adaptive beta against hand-computed values, and key validation.
 // Source: lib/cost_model/generator.cpp, lib/cost_model/intrinsic.cpp, lib/cost_model/memory.cpp,
-//   lib/cost_model/release.cpp.
+//   lib/cost_model/release.cpp, lib/cost_model/params.cpp.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
@@ -222,16 +222,33 @@ TEST_CASE("cost-model keys are parsed and validated with clear errors", "[cost]"
   REQUIRE_THROWS_AS(set_key(p, "nope", "1"), InputError);
   REQUIRE_THROWS_AS(set_key(p, "h", "1x"), InputError);
   REQUIRE_THROWS_AS(apply_assignment(p, "h"), InputError);
-  auto bad = [](const char* key, const char* value) {
-    CostModelParams q;
-    set_key(q, key, value);
-    return q;
+  // set_key refuses a value outside its key's range, names the key, and changes nothing.
+  CostModelParams q;
+  REQUIRE_THROWS_WITH(set_key(q, "h", "-0.1"), Catch::Contains("key h: must be >= 0, got -0.1"));
+  REQUIRE_THROWS_WITH(set_key(q, "capacity", "0"),
+                      Catch::Contains("key capacity: must be in [1, 1000000], got 0"));
+  REQUIRE_THROWS_WITH(set_key(q, "gamma_I", "0"),
+                      Catch::Contains("key gamma_I: must be in (0, 1]"));
+  REQUIRE_THROWS_WITH(set_key(q, "gamma_I", "1.5"), Catch::Contains("key gamma_I"));
+  REQUIRE(to_json(q) == to_json(CostModelParams{}));
+  REQUIRE_NOTHROW(set_key(q, "gamma_I", "1"));
+  // validate refuses the same values set in code, naming cost.<key>, and the cross-key rules.
+  const auto with = [](auto change) {
+    CostModelParams r;
+    change(r);
+    return r;
   };
-  REQUIRE_THROWS_WITH(validate(bad("h", "-0.1")), Catch::Contains("cost.h"));
-  REQUIRE_THROWS_WITH(validate(bad("capacity", "0")), Catch::Contains("cost.capacity"));
-  REQUIRE_THROWS_WITH(validate(bad("gamma_I", "0")), Catch::Contains("cost.gamma_I"));
-  REQUIRE_THROWS_WITH(validate(bad("gamma_I", "1.5")), Catch::Contains("cost.gamma_I"));
-  REQUIRE_NOTHROW(validate(bad("gamma_I", "1")));
+  REQUIRE_THROWS_WITH(validate(with([](CostModelParams& r) { r.h = -0.1; })),
+                      Catch::Contains("cost.h: must be >= 0"));
+  REQUIRE_THROWS_WITH(validate(with([](CostModelParams& r) { r.h = NAN; })),
+                      Catch::Contains("cost.h: must be >= 0, got nan"));
+  REQUIRE_THROWS_WITH(validate(with([](CostModelParams& r) { r.capacity = 0; })),
+                      Catch::Contains("cost.capacity"));
+  REQUIRE_THROWS_WITH(validate(with([](CostModelParams& r) { r.gamma_I = 0; })),
+                      Catch::Contains("cost.gamma_I"));
+  REQUIRE_THROWS_WITH(validate(with([](CostModelParams& r) { r.evict_window = r.capacity + 1; })),
+                      Catch::Contains("cost.evict_window"));
+  REQUIRE_NOTHROW(validate(with([](CostModelParams& r) { r.gamma_I = 1; })));
 }
 
 TEST_CASE("generator G_phi matches eq. 3 labels on held-out trajectories", "[cost]") {
