@@ -1,5 +1,17 @@
 # expect.sh: shared helpers of the shell tests of the mice command line (sourced).
-# The caller keeps a counter `failures`, starting at 0.
+# Sourcing it sets up what every such test needs: `work`, a fresh folder removed at exit
+# (a test that needs more at exit sets its own trap after sourcing), and the counter
+# `failures` at 0, which the helpers raise; a test ends with `finish`.
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+# finish: print the number of failures; exit 0 when there were none, 1 otherwise.
+finish() {
+  echo "$failures failure(s)"
+  [ "$failures" -eq 0 ] || exit 1
+  exit 0
+}
 
 # expect STATUS PATTERN CMD...: run CMD, require exit STATUS and PATTERN in its output.
 expect() {

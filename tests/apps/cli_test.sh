@@ -3,12 +3,9 @@
 set -u
 case_name=$1
 mice=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-source "${here%/tests/*}/tests/expect.sh"
+source "${here%/tests/*}/tests/expect.sh"  # $work (removed at exit), failures=0, expect, finish
 
 case "$case_name" in
   demo)
@@ -139,5 +136,4 @@ case "$case_name" in
     ;;
 esac
 
-echo "$((failures)) failed"
-[ "$failures" -eq 0 ]
+finish

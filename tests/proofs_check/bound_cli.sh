@@ -4,11 +4,8 @@
 # bounds, 2 bad input, nothing written).
 set -u
 mice=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-source "${here%/tests/*}/tests/expect.sh"
+source "${here%/tests/*}/tests/expect.sh"  # $work (removed at exit), failures=0, expect, finish
 
 # policy FILE S A ROW: a policy file with the same row (A comma-separated numbers) in all S states.
 policy() {
@@ -74,4 +71,4 @@ expect 2 "unknown key 'bogus' for the cost model" "$mice" bound "$work/grid.json
 expect 2 "--cost: give c\^I either" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost h=0.6 --intrinsic "$work/ci.json"
 expect 2 "--episodes: 0 is out of range" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost h=0.6 --episodes 0
 expect 2 "missing|cannot|No such" "$mice" bound "$work/nothere.json" --from "$work/uniform.json" --cpo-step
-exit $((failures > 0))
+finish

@@ -4,12 +4,9 @@
 set -u
 mice=$1
 corpus=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-source "${here%/tests/*}/tests/expect.sh"
+source "${here%/tests/*}/tests/expect.sh"  # $work (removed at exit), failures=0, expect, finish
 
 # One short run with a 2 s adversarial search: the table with its own columns, the JSON
 # counts, replayable random and searched cases, and the plots.
@@ -36,4 +33,4 @@ expect 2 "missing.json" "$mice" prove --replay "$work/missing.json"
 for f in "$corpus"/*-failure.json; do
   expect 0 "recorded_verdict +fails" "$mice" prove --replay "$f"
 done
-exit $((failures > 0))
+finish

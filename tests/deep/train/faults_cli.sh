@@ -5,11 +5,9 @@
 # uninterrupted run's bits; a second process on the same run directory is refused.
 set -u
 mice=$1
-work=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$work"' EXIT
-failures=0
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-source "${here%/tests/*}/tests/expect.sh"
+source "${here%/tests/*}/tests/expect.sh"  # $work (removed at exit), failures=0, expect, finish
+trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$work"' EXIT
 args=(--algo pidlag --steps 4000 --seed 7 steps_per_epoch=1000 update_iters=2)
 expect 0 "epochs_done +4" "$mice" train "${args[@]}" --out "$work/ref"
 strip_time "$work/ref/progress.csv" >"$work/ref.csv"
@@ -73,5 +71,4 @@ wait "$pid"
 rc=$?
 check '[ "$rc" = 0 ]' "the first run finished undisturbed"
 
-echo "$failures failures"
-[ "$failures" -eq 0 ]
+finish

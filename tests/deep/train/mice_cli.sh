@@ -5,11 +5,8 @@
 # and resumed MICE run equals the uninterrupted one; bad MICE keys exit 2 writing nothing.
 set -u
 mice=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-source "${here%/tests/*}/tests/expect.sh"
+source "${here%/tests/*}/tests/expect.sh"  # $work (removed at exit), failures=0, expect, finish
 
 base=(--env SafetyHopperVelocity-v1 --steps 1200 --seed 4 steps_per_epoch=400 update_iters=2)
 
@@ -83,4 +80,4 @@ expect 2 "window_lens.*\[1, 10000000\]" "$mice" train --algo cpo window_lens=1e1
 expect 2 "num_envs.*\[1, 4096\]" "$mice" train --algo pidlag num_envs=1e9 --out "$work/b12"
 expect 2 "steps_per_epoch.*\[1, 10000000\]" "$mice" train --algo cpo steps_per_epoch=1e12 --out "$work/b13"
 for b in b1 b2 b3 b4 b5 b6 b7 b8 b9 b10 b11 b12 b13; do no_file "$work/$b"; done
-exit $((failures > 0))
+finish

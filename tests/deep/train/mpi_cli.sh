@@ -11,11 +11,8 @@ if ! command -v mpirun >/dev/null; then
   echo "SKIPPED: no mpirun (scripts/install-deps.sh installs openmpi-bin)"
   exit 77
 fi
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-source "${here%/tests/*}/tests/expect.sh"
+source "${here%/tests/*}/tests/expect.sh"  # $work (removed at exit), failures=0, expect, finish
 # As root in CI, on a machine with fewer cores than ranks.
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 mpi2=(mpirun --oversubscribe --bind-to none -np 2)
@@ -115,5 +112,4 @@ out=$("${mpi2[@]}" "$mice" sweep "$work/bad.json" 2>&1)
 check '[ "$(grep -c "seeds\[0\]" <<<"$out")" = 1 ]' "malformed grid: one message"
 no_file "$work/y"
 
-echo "$failures failures"
-[ "$failures" -eq 0 ]
+finish

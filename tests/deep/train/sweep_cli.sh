@@ -4,11 +4,8 @@
 # grids (exit 2, nothing written).
 set -u
 mice=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-source "${here%/tests/*}/tests/expect.sh"
+source "${here%/tests/*}/tests/expect.sh"  # $work (removed at exit), failures=0, expect, finish
 
 # grid OUT STEPS: 2 algorithms x 2 seeds of Hopper, epochs of 400 steps.
 grid() {
@@ -93,5 +90,4 @@ grid "$work/a" 1200 >"$work/a2.json"
 expect 2 "another configuration" "$mice" sweep "$work/a2.json"
 check 'cmp -s "$work/a.progress" "$work/a/cpo_SafetyHopperVelocity-v1_s1/progress.csv"' "old run untouched"
 
-echo "$failures failures"
-[ "$failures" -eq 0 ]
+finish

@@ -3,11 +3,8 @@
 # `mice train` / `mice eval` (exit 2, nothing overwritten).
 set -u
 mice=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-source "${here%/tests/*}/tests/expect.sh"
+source "${here%/tests/*}/tests/expect.sh"  # $work (removed at exit), failures=0, expect, finish
 
 
 for algo in cpo pidlag; do
@@ -163,4 +160,4 @@ expect 2 "another configuration|not a mice checkpoint|algo" "$mice" train --resu
 expect 2 "not a run directory" "$mice" plot "$work/notarun" -o "$work/x9.png"
 no_file "$work/x9.png"
 expect 2 "--episodes: 0 is out of range" "$mice" eval "$work/pidlag-a" --episodes 0
-exit $((failures > 0))
+finish

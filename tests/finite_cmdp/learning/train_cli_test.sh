@@ -4,11 +4,8 @@
 # Usage: train_cli_test.sh MICE.
 set -u
 mice=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-failures=0
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-source "${here%/tests/*}/tests/expect.sh"
+source "${here%/tests/*}/tests/expect.sh"  # $work (removed at exit), failures=0, expect, finish
 
 "$mice" cmdp generate gridworld -o "$work/g.json" > /dev/null || exit 1
 "$mice" cmdp generate garnet -S 12 -A 3 -b 3 --seed 1 -o "$work/n.json" > /dev/null || exit 1
@@ -58,5 +55,4 @@ if command -v gnuplot >/dev/null; then
   check '[ -s "$work/tb-bounds.png" ]' "the bounds picture"
 fi
 
-[ "$failures" -eq 0 ] || { echo "$failures failure(s)"; exit 1; }
-echo "all ok"
+finish
