@@ -1,6 +1,6 @@
 # Tests: one Catch2 executable per module (folders mirror the modules), registered
-# test case by test case, plus CLI integration tests. Labels: unit, integration, slow.
-# `make test` runs everything but `slow`.
+# test case by test case, plus CLI integration tests. Labels: unit (the Catch2 cases) and
+# integration (command-line scripts and smoke runs); `make test` runs both.
 include(Catch)
 add_library(mice_catch_main OBJECT catch_main.cpp)
 target_link_libraries(mice_catch_main PUBLIC Catch2::Catch2)
