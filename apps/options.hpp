@@ -53,7 +53,7 @@ CLI::Option* add_enum(CLI::App* cmd, const std::string& name, E& target,
       ->check(CLI::IsMember(names_of<E>()));
 }
 
-/// One flag per field of `table` that shares a tag with `tags`, written into `target`:
+/// One flag per field of `table`, written into `target`:
 /// params::flag_name of the key (gamma_I: --gamma-I), the field's doc with its live default
 /// and range in --help, an enumeration's names through CLI11's IsMember. A value of the
 /// wrong type or outside the field's range is a usage error (exit 2) naming the flag.

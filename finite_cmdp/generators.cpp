@@ -18,9 +18,6 @@ void require(bool ok, const std::string& where, const std::string& what) {
   if (!ok) throw InputError(where, what);
 }
 
-// Keys are named as they are in messages: the key itself (no flag prefix).
-std::string key_name(const std::string& key) { return key; }
-
 }  // namespace
 
 const params::Table<GridworldParams>& gridworld_table() {
@@ -85,7 +82,7 @@ const params::Table<ChainParams>& chain_table() {
 }
 
 Cmdp gridworld(const GridworldParams& p) {
-  gridworld_table().check(p, key_name);
+  gridworld_table().check(p);
   require(p.width * p.height >= 2, "width x height", "the grid needs at least 2 cells");
   require_model_size(p.width * p.height, 4, "width x height");
   auto inside = [&](const Cell& c) {
@@ -179,7 +176,7 @@ Cmdp gridworld(const GridworldParams& p) {
 }
 
 Cmdp garnet(const GarnetParams& p) {
-  garnet_table().check(p, key_name);
+  garnet_table().check(p);
   require(p.branching <= p.states, "branching",
           "must be in [1, states], got " + std::to_string(p.branching));
   require_model_size(p.states, p.actions, "states x actions");
@@ -249,7 +246,7 @@ Cmdp garnet(const GarnetParams& p) {
 }
 
 Cmdp chain(const ChainParams& p) {
-  chain_table().check(p, key_name);
+  chain_table().check(p);
   require_model_size(p.n, 2, "n");
 
   Cmdp m;

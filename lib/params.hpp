@@ -214,11 +214,17 @@ struct Field {
   /// Sets the field from a JSON value of its type without the range check (assign).
   std::function<void(S&, const Json&, const std::string&)> set;
 
-  /// Sets the field from a JSON value of its type within its range; throws InputError
-  /// naming `where` ("where: must be in (0, 1], got 2") and leaves `s` as it was.
-  void assign(S& s, const Json& v, const std::string& where) const {
+  /// Throws InputError naming `where` ("where: must be in (0, 1], got 2") when `v` is a
+  /// number outside the field's range.
+  void require_in_range(const Json& v, const std::string& where) const {
     if (v.is_number() && !range.contains(v.get<double>()))
       throw InputError(where, "must be " + range.text() + ", got " + number_text(v));
+  }
+
+  /// Sets the field from a JSON value of its type within its range; throws InputError
+  /// naming `where` and leaves `s` as it was.
+  void assign(S& s, const Json& v, const std::string& where) const {
+    require_in_range(v, where);
     set(s, v, where);
   }
 };
@@ -300,13 +306,13 @@ class Table {
   /// one outside.
   template <typename Namer>
   void check(const S& s, Namer name_of_key, unsigned tags = kAllTags) const {
-    for (const Field<S>& f : fields_) {
-      if ((f.tags & tags) == 0) continue;
-      const Json v = f.get(s);
-      if (v.is_number() && !f.range.contains(v.get<double>()))
-        throw InputError(name_of_key(f.name),
-                         "must be " + f.range.text() + ", got " + number_text(v));
-    }
+    for (const Field<S>& f : fields_)
+      if ((f.tags & tags) != 0) f.require_in_range(f.get(s), name_of_key(f.name));
+  }
+
+  /// check() naming each key as it is.
+  void check(const S& s) const {
+    check(s, [](const std::string& key) { return key; });
   }
 
   /// All fields in the order they were added.

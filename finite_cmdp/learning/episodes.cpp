@@ -19,9 +19,7 @@ const params::Table<SamplingParams>& sampling_table() {
   return table;
 }
 
-void validate(const SamplingParams& p) {
-  sampling_table().check(p, [](const std::string& key) { return key; });
-}
+void validate(const SamplingParams& p) { sampling_table().check(p); }
 
 void EpisodeBatch::clear() {
   state.clear();

@@ -37,7 +37,7 @@ const params::Table<PidLagrangeParams>& param_table() {
 
 PidLagrange::PidLagrange(const PidLagrangeParams& params)
     : params_(params), i_(params.multiplier_init), cost_ds_{0.0} {
-  param_table().check(params, [](const std::string& key) { return key; });
+  param_table().check(params);
 }
 
 void PidLagrange::update(double ep_cost, double cost_limit) {

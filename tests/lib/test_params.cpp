@@ -230,6 +230,13 @@ TEST_CASE("ranges are checked wherever a field is set and by check()", "[params]
   CHECK(input_error_message([&] { t.check(bad, params::flag_name); }) ==
         "--free-value: must be a finite number, got inf");
 
+  // An owner narrows an embedded field's range by name; an unknown name is refused.
+  auto narrowed = ranged_table();
+  narrowed.in("rate", Range::open(0, 0.5));
+  CHECK(input_error_message([&] { narrowed.set_text(r, "rate", "0.75", "arg", "owner"); }) ==
+        "arg: key rate: must be in (0, 0.5), got 0.75");
+  CHECK_THROWS_AS(narrowed.in("missing", Range::at_least(0)), InputError);
+
   // describe() shows a bounded field's range.
   CHECK(t.describe(Ranged{}).find("a rate (in (0, 1])") != std::string::npos);
 }
