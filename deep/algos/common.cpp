@@ -139,6 +139,25 @@ void average_over_ranks(Vec& grad, Comm& comm) {
   grad *= 1.0 / static_cast<double>(comm.size());
 }
 
+void average_over_ranks(std::span<Vec* const> grads, Vec& joint, Comm& comm) {
+  if (comm.size() == 1) return;
+  Index total = 0;
+  for (const Vec* g : grads) total += g->size();
+  if (joint.size() != total) joint.resize(total);
+  Index at = 0;
+  for (const Vec* g : grads) {
+    joint.segment(at, g->size()) = *g;
+    at += g->size();
+  }
+  comm.allreduce_sum(joint);
+  const double inv = 1.0 / static_cast<double>(comm.size());
+  at = 0;
+  for (Vec* g : grads) {
+    *g = joint.segment(at, g->size()) * inv;
+    at += g->size();
+  }
+}
+
 double take_loss(CriticTask& task, Comm& comm) {
   const double loss = comm.sum(task.loss) / static_cast<double>(comm.size());
   task.loss = 0.0;
@@ -146,20 +165,43 @@ double take_loss(CriticTask& task, Comm& comm) {
   return loss;
 }
 
+namespace {
+// The critic and optimizer a kind names.
+Critic& critic_of(Agent& agent, CriticKind kind) {
+  return kind == CriticKind::kReward  ? agent.reward_critic
+         : kind == CriticKind::kCost2 ? agent.cost_critic2
+                                      : agent.cost_critic;
+}
+nn::Adam& optimizer_of(Agent& agent, CriticKind kind) {
+  return kind == CriticKind::kReward  ? agent.reward_opt
+         : kind == CriticKind::kCost2 ? agent.cost_opt2
+                                      : agent.cost_opt;
+}
+}  // namespace
+
+Vec& critic_grad(Agent& agent, CriticKind kind) { return critic_of(agent, kind).grad(); }
+
+void critic_gradient(Agent& agent, CriticKind kind, const RolloutBuffer& b, CriticTask& task,
+                     Index k) {
+  Critic& critic = critic_of(agent, kind);
+  const Vec& targets = kind == CriticKind::kReward ? task.mb.target_r : task.mb.target_c;
+  const Index n = task.mb.gather(b, k);
+  critic.zero_grad();
+  task.loss += critic.loss_backward(task.mb.obs.topRows(n), targets.head(n), task.ws);
+}
+
+void critic_apply(Agent& agent, CriticKind kind, CriticTask& task, double max_grad_norm) {
+  Critic& critic = critic_of(agent, kind);
+  nn::clip_grad_norm(critic.grad(), max_grad_norm);
+  optimizer_of(agent, kind).step(critic.params(), critic.grad());
+  ++task.steps;
+}
+
 void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& b, CriticTask& task,
-                 double max_grad_norm, Comm& comm) {
-  const bool reward = kind == CriticKind::kReward, second = kind == CriticKind::kCost2;
-  Critic& critic = reward ? agent.reward_critic : second ? agent.cost_critic2 : agent.cost_critic;
-  nn::Adam& opt = reward ? agent.reward_opt : second ? agent.cost_opt2 : agent.cost_opt;
-  const Vec& targets = reward ? task.mb.target_r : task.mb.target_c;
+                 double max_grad_norm) {
   for (Index k = 0; k < task.mb.count(); ++k) {
-    const Index n = task.mb.gather(b, k);
-    critic.zero_grad();
-    task.loss += critic.loss_backward(task.mb.obs.topRows(n), targets.head(n), task.ws);
-    average_over_ranks(critic.grad(), comm);
-    nn::clip_grad_norm(critic.grad(), max_grad_norm);
-    opt.step(critic.params(), critic.grad());
-    ++task.steps;
+    critic_gradient(agent, kind, b, task, k);
+    critic_apply(agent, kind, task, max_grad_norm);
   }
 }
 

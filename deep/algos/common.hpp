@@ -2,6 +2,7 @@
 // optimizers), the per-epoch context, the log row, and the critic regression step.
 #pragma once
 
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -118,38 +119,65 @@ struct CriticTask {
   Index steps = 0;    ///< Adam steps since the last reset
 };
 
-/// One pass of one critic over every minibatch of task.mb in its current order: an Adam
-/// step per minibatch on MSE + weight decay against the TD(lambda) targets, the gradient
-/// norm clipped to max_grad_norm (OmniSafe's critic update). Adds to task.loss and task.steps.
-/// With several ranks each takes its own minibatch of the same size and the gradients
-/// are averaged over the ranks before the clip and the step.
+/// The first half of one critic step: gathers minibatch k of task.mb and sets the
+/// critic's gradient to that of MSE + weight decay against the TD(lambda) targets
+/// (OmniSafe's critic update); adds the loss to task.loss.
+void critic_gradient(Agent& agent, CriticKind kind, const RolloutBuffer& buffer, CriticTask& task,
+                     Index k);
+/// The second half: clips the critic's gradient norm to max_grad_norm and takes its Adam
+/// step; counts it in task.steps.
+void critic_apply(Agent& agent, CriticKind kind, CriticTask& task, double max_grad_norm);
+/// The gradient buffer critic_gradient fills.
+Vec& critic_grad(Agent& agent, CriticKind kind);
+
+/// One pass of one critic of this process over every minibatch of task.mb in its
+/// current order: critic_gradient and critic_apply per minibatch.
 void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& buffer, CriticTask& task,
-                 double max_grad_norm, Comm& comm);
+                 double max_grad_norm);
 
 /// The passes of an epoch over the cost critics: critic_pass of cost_task (and of
-/// cost2_task for a twin cost critic, on the same minibatch order). Number of tasks they
-/// add to run_tasks: 1, or 2 with a twin.
+/// cost2_task for a twin cost critic, on the same minibatch order). Number of networks
+/// they add to a pass: 1, or 2 with a twin.
 inline Index cost_critic_tasks(const Agent& agent) { return agent.twin_cost ? 2 : 1; }
 
 /// The mean over the ranks of a gradient of a per-rank mean (equal rows per rank);
 /// nothing for one rank.
 void average_over_ranks(Vec& grad, Comm& comm);
 
+/// The same for several gradients at once, with one all-reduce: they are copied into
+/// `joint` (sized on first use to their total length), summed, scaled by 1 / size and
+/// copied back. Every element gets the same sum as from its own all-reduce.
+void average_over_ranks(std::span<Vec* const> grads, Vec& joint, Comm& comm);
+
 /// The mean over the ranks of task.loss; resets task.loss and task.steps.
 double take_loss(CriticTask& task, Comm& comm);
 
-/// Runs task(0), ..., task(n - 1), passes of networks that never read each other: as
-/// separate tasks on the pool's threads, or on this thread alone when ranks all-reduce
-/// inside them (MPI is called from one thread). The result is the same either way.
-template <typename Task>
-void run_tasks(ThreadPool& pool, Comm& comm, Index n, Task task) {
-  auto body = [&](Index first, Index last) {
-    for (Index k = first; k < last; ++k) task(k);
-  };
-  if (comm.size() > 1)
-    body(0, n);
-  else
-    pool.parallel_for(n, body);
+/// One pass of `nets` networks that never read each other over the same `count`
+/// minibatches. A network's step on minibatch k is gradient(net, k), which fills
+/// *grads[net], then apply(net), which clips and steps. With one process each network's
+/// pass is a task on the pool's threads. With several ranks the networks go in lockstep
+/// on this thread (MPI is called from one thread): per minibatch every gradient, one
+/// all-reduce of all of them, every step. Either way each network takes the same steps
+/// as in a pass of its own.
+template <typename Gradient, typename Apply>
+void pass_networks(ThreadPool& pool, Comm& comm, Index nets, Index count,
+                   std::span<Vec* const> grads, Vec& joint, Gradient gradient, Apply apply) {
+  if (comm.size() == 1) {
+    auto body = [&](Index first, Index last) {
+      for (Index net = first; net < last; ++net)
+        for (Index k = 0; k < count; ++k) {
+          gradient(net, k);
+          apply(net);
+        }
+    };
+    pool.parallel_for(nets, body);
+    return;
+  }
+  for (Index k = 0; k < count; ++k) {
+    for (Index net = 0; net < nets; ++net) gradient(net, k);
+    average_over_ranks(grads, joint, comm);
+    for (Index net = 0; net < nets; ++net) apply(net);
+  }
 }
 
 }  // namespace mice::deep

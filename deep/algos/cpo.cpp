@@ -1,6 +1,7 @@
 #include "deep/algos/cpo.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -228,19 +229,21 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   pi.params() = theta0_ + accepted_frac * step_;
 
   // Step 10: critics, shuffled minibatches; the reward and the cost critic are
-  // independent, so they train as two tasks (two threads) on the same order.
+  // independent, so they train as two networks of one pass on the same order (two
+  // threads, or one all-reduce per minibatch for both with several ranks).
+  const std::array<CriticKind, 3> kinds{CriticKind::kReward, CriticKind::kCost, CriticKind::kCost2};
+  const std::array<CriticTask*, 3> tasks{&reward_task_, &cost_task_, &cost2_task_};
+  const std::array<Vec*, 3> grads{&critic_grad(agent, kinds[0]), &critic_grad(agent, kinds[1]),
+                                  &critic_grad(agent, kinds[2])};
+  const Index nets = 1 + cost_critic_tasks(agent);
   for (int it = 0; it < params_.critic_iters; ++it) {
     reward_task_.mb.shuffle(rng);
     cost_task_.mb.follow(reward_task_.mb);
     if (agent.twin_cost) cost2_task_.mb.follow(reward_task_.mb);
-    run_tasks(pool, comm, 1 + cost_critic_tasks(agent), [&](Index task) {
-      if (task == 0)
-        critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm, comm);
-      else if (task == 1)
-        critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm, comm);
-      else
-        critic_pass(agent, CriticKind::kCost2, b, cost2_task_, params_.max_grad_norm, comm);
-    });
+    pass_networks(
+        pool, comm, nets, reward_task_.mb.count(), std::span(grads).first(nets), joint_grad_,
+        [&](Index net, Index k) { critic_gradient(agent, kinds[net], b, *tasks[net], k); },
+        [&](Index net) { critic_apply(agent, kinds[net], *tasks[net], params_.max_grad_norm); });
   }
   const Index steps = reward_task_.steps;
   const double loss_r = take_loss(reward_task_, comm), loss_c = take_loss(cost_task_, comm);

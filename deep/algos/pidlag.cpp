@@ -1,6 +1,7 @@
 #include "deep/algos/pidlag.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "lib/error.hpp"
@@ -37,32 +38,33 @@ void PidLag::load_state(const Json& j, const std::string& where) {
     actor_opt_ = nn::Adam::from_json(j.at("actor_opt"), where + ".actor_opt");
 }
 
-// PPO-clip loss -mean(min(rho A, clip(rho) A)) - entropy_coef H on the mixed advantage,
-// one Adam step per minibatch of the current order.
-void PidLag::actor_pass(GaussianPolicy& pi, const RolloutBuffer& b, double lambda, Comm& comm) {
-  for (Index k = 0; k < mb_.count(); ++k) {
-    const Index m = mb_.gather(b, k);
-    auto logp = logp_.head(m);
-    auto adv = adv_.head(m);
-    auto w = weights_.head(m);
-    adv = (mb_.adv_r.head(m) - lambda * mb_.adv_c.head(m)) / (1.0 + lambda);
-    pi.log_prob(mb_.obs.topRows(m), mb_.act.topRows(m), ws_, logp);
-    double objective = 0.0;
-    for (Index i = 0; i < m; ++i) {
-      const double ratio = std::exp(logp[i] - mb_.logp[i]);
-      const double clipped = std::clamp(ratio, 1.0 - params_.clip, 1.0 + params_.clip);
-      objective += std::min(ratio * adv[i], clipped * adv[i]);
-      w[i] = -ppo_clip_weight(ratio, adv[i], params_.clip) / static_cast<double>(m);
-    }
-    loss_pi_ += -objective / static_cast<double>(m) - params_.entropy_coef * pi.entropy();
-    grad_.setZero();
-    pi.log_prob_backward(mb_.act.topRows(m), w, ws_, grad_);
-    if (params_.entropy_coef > 0) pi.entropy_backward(-params_.entropy_coef, grad_);
-    average_over_ranks(grad_, comm);
-    nn::clip_grad_norm(grad_, params_.max_grad_norm);
-    actor_opt_.step(pi.params(), grad_);
-    ++actor_steps_;
+// Minibatch k of the actor: the gradient of the PPO-clip loss
+// -mean(min(rho A, clip(rho) A)) - entropy_coef H on the mixed advantage into grad_.
+void PidLag::actor_gradient(GaussianPolicy& pi, const RolloutBuffer& b, double lambda, Index k) {
+  const Index m = mb_.gather(b, k);
+  auto logp = logp_.head(m);
+  auto adv = adv_.head(m);
+  auto w = weights_.head(m);
+  adv = (mb_.adv_r.head(m) - lambda * mb_.adv_c.head(m)) / (1.0 + lambda);
+  pi.log_prob(mb_.obs.topRows(m), mb_.act.topRows(m), ws_, logp);
+  double objective = 0.0;
+  for (Index i = 0; i < m; ++i) {
+    const double ratio = std::exp(logp[i] - mb_.logp[i]);
+    const double clipped = std::clamp(ratio, 1.0 - params_.clip, 1.0 + params_.clip);
+    objective += std::min(ratio * adv[i], clipped * adv[i]);
+    w[i] = -ppo_clip_weight(ratio, adv[i], params_.clip) / static_cast<double>(m);
   }
+  loss_pi_ += -objective / static_cast<double>(m) - params_.entropy_coef * pi.entropy();
+  grad_.setZero();
+  pi.log_prob_backward(mb_.act.topRows(m), w, ws_, grad_);
+  if (params_.entropy_coef > 0) pi.entropy_backward(-params_.entropy_coef, grad_);
+}
+
+// The actor's clipped Adam step on grad_.
+void PidLag::actor_apply(GaussianPolicy& pi) {
+  nn::clip_grad_norm(grad_, params_.max_grad_norm);
+  actor_opt_.step(pi.params(), grad_);
+  ++actor_steps_;
 }
 
 void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent, Rng& rng,
@@ -106,9 +108,15 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
   old_log_std_ = pi.log_std();
 
   // docs/parity.md 3.3: per minibatch reward critic, cost critic, actor; KL after each pass. The
-  // three networks do not read each other, so each pass runs them as three tasks on the
-  // same order (on two threads: the actor, and the two critics); the steps are those of
-  // the interleaved loop.
+  // three networks do not read each other, so each pass runs them as networks of one
+  // pass on the same order (on two threads: the actor, and the two critics; with several
+  // ranks one all-reduce per minibatch for all three); the steps are those of the
+  // interleaved loop.
+  const std::array<CriticKind, 3> kinds{CriticKind::kReward, CriticKind::kCost, CriticKind::kCost2};
+  const std::array<CriticTask*, 3> tasks{&reward_task_, &cost_task_, &cost2_task_};
+  const std::array<Vec*, 4> grads{&grad_, &critic_grad(agent, kinds[0]),
+                                  &critic_grad(agent, kinds[1]), &critic_grad(agent, kinds[2])};
+  const Index nets = 2 + cost_critic_tasks(agent);
   loss_pi_ = 0.0;
   actor_steps_ = 0;
   double kl = 0.0;
@@ -118,16 +126,20 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
     reward_task_.mb.follow(mb_);
     cost_task_.mb.follow(mb_);
     if (agent.twin_cost) cost2_task_.mb.follow(mb_);
-    run_tasks(pool, comm, 2 + cost_critic_tasks(agent), [&](Index task) {
-      if (task == 0)
-        actor_pass(pi, b, lambda, comm);
-      else if (task == 1)
-        critic_pass(agent, CriticKind::kReward, b, reward_task_, params_.max_grad_norm, comm);
-      else if (task == 2)
-        critic_pass(agent, CriticKind::kCost, b, cost_task_, params_.max_grad_norm, comm);
-      else
-        critic_pass(agent, CriticKind::kCost2, b, cost2_task_, params_.max_grad_norm, comm);
-    });
+    pass_networks(
+        pool, comm, nets, mb_.count(), std::span(grads).first(nets), joint_grad_,
+        [&](Index net, Index k) {
+          if (net == 0)
+            actor_gradient(pi, b, lambda, k);
+          else
+            critic_gradient(agent, kinds[net - 1], b, *tasks[net - 1], k);
+        },
+        [&](Index net) {
+          if (net == 0)
+            actor_apply(pi);
+          else
+            critic_apply(agent, kinds[net - 1], *tasks[net - 1], params_.max_grad_norm);
+        });
     ++passes;
     batch_.kl(pool, pi, b.obs(), old_mean_, old_log_std_, kl_);
     kl = comm.sum(kl_.sum()) / n_total;  // the mean over every rank's rows

@@ -37,8 +37,10 @@ class PidLag final : public Algorithm {
  private:
   PidLagParams params_;
   lagrange::PidLagrange pid_;
-  // One pass of the actor over every minibatch of mb_ (PPO-clip, one Adam step each).
-  void actor_pass(GaussianPolicy& pi, const RolloutBuffer& b, double lambda, Comm& comm);
+  // The actor's step on minibatch k of mb_ (PPO-clip), in the two halves pass_networks
+  // calls: the gradient into grad_, then the clipped Adam step.
+  void actor_gradient(GaussianPolicy& pi, const RolloutBuffer& b, double lambda, Index k);
+  void actor_apply(GaussianPolicy& pi);
 
   nn::Adam actor_opt_;
   PolicyWorkspace ws_;
@@ -47,6 +49,7 @@ class PidLag final : public Algorithm {
   Minibatches mb_;
   RowMat old_mean_;
   Vec adv_, logp_, weights_, grad_, old_log_std_, kl_;
+  Vec joint_grad_;        // the three networks' gradients of one minibatch, all-reduced together
   double loss_pi_ = 0.0;  // summed actor losses of this update
   Index actor_steps_ = 0;
 };

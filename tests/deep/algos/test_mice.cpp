@@ -276,9 +276,9 @@ TEST_CASE("td3 cost critic: a pass of the second cost critic trains it alone") {
   CriticTask task(b, agent.cost_critic2, 3);
   Rng order(1);
   task.mb.shuffle(order);
-  critic_pass(agent, CriticKind::kCost2, b, task, 40.0, serial_comm());
+  critic_pass(agent, CriticKind::kCost2, b, task, 40.0);
   const double loss_before = task.loss;
-  for (int i = 0; i < 50; ++i) critic_pass(agent, CriticKind::kCost2, b, task, 40.0, serial_comm());
+  for (int i = 0; i < 50; ++i) critic_pass(agent, CriticKind::kCost2, b, task, 40.0);
   CHECK(agent.cost_critic.params() == first);
   CHECK(agent.cost_critic2.params() != second);
   CHECK(task.loss / 51.0 < loss_before);  // the regression makes progress

@@ -1,0 +1,128 @@
+// The machinery the algorithms share for data parallelism: averaging several gradients
+// with one all-reduce, and the lockstep pass of several networks under several ranks.
+#include <array>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <vector>
+
+#include "deep/algos/common.hpp"
+#include "lib/thread_pool.hpp"
+
+using namespace mice;
+using namespace mice::deep;
+
+namespace {
+
+// A stand-in for `ranks` processes that all hold the same data but whose "sum" is an
+// elementwise map that is not linear (x -> ranks x + x^2 / 8), so a value moved to the
+// wrong offset or summed twice changes the result. Counts its all-reduces.
+class FakeComm final : public Comm {
+ public:
+  explicit FakeComm(int ranks, bool identical) : ranks_(ranks), identical_(identical) {}
+  int rank() const override { return 0; }
+  int size() const override { return ranks_; }
+  void allreduce_sum(double* data, Index n) override {
+    ++calls;
+    for (Index i = 0; i < n; ++i)
+      data[i] = ranks_ * data[i] + (identical_ ? 0.0 : data[i] * data[i] / 8.0);
+  }
+  void broadcast(double*, Index, int) override {}
+  std::vector<std::string> allgather(const std::string& text) override {
+    return std::vector<std::string>(static_cast<std::size_t>(ranks_), text);
+  }
+  [[noreturn]] void abort(int) override { throw std::runtime_error("abort"); }
+  int calls = 0;
+
+ private:
+  int ranks_;
+  bool identical_;
+};
+
+// A 12-step rollout of one environment with 2-dimensional observations.
+RolloutBuffer make_buffer() {
+  RolloutBuffer b(1, 12, 2, 1);
+  for (Index t = 0; t < 12; ++t) {
+    b.obs().row(t) << 0.3 * t - 1.0, std::cos(double(t));
+    b.actions().row(t) << 0.1 * t;
+    b.store(0, t, std::sin(0.7 * t), 0.2, t % 3 == 0 ? 1.0 : 0.0, 0.05 * t, 0.01 * t);
+  }
+  b.finish_path(0, 11, 0.0, 0.0, GaeParams{});
+  return b;
+}
+
+Agent make_agent() {
+  Agent agent;
+  Rng init(11);
+  agent.policy = GaussianPolicy(2, 1, GaussianPolicyParams{});
+  agent.policy.init(init);
+  agent.reward_critic = Critic(2);
+  agent.cost_critic = Critic(2);
+  agent.reward_critic.init(init);
+  agent.cost_critic.init(init);
+  agent.reward_opt = nn::Adam(agent.reward_critic.num_params(), nn::AdamParams{.lr = 1e-2});
+  agent.cost_opt = nn::Adam(agent.cost_critic.num_params(), nn::AdamParams{.lr = 1e-2});
+  return agent;
+}
+
+// Two passes of both critics through pass_networks on `comm` (4-row minibatches).
+Agent train_critics(Comm& comm, ThreadPool& pool) {
+  const RolloutBuffer b = make_buffer();
+  Agent agent = make_agent();
+  CriticTask reward(b, agent.reward_critic, 4), cost(b, agent.cost_critic, 4);
+  const std::array<CriticKind, 2> kinds{CriticKind::kReward, CriticKind::kCost};
+  const std::array<CriticTask*, 2> tasks{&reward, &cost};
+  const std::array<Vec*, 2> grads{&critic_grad(agent, kinds[0]), &critic_grad(agent, kinds[1])};
+  Vec joint;
+  Rng order(5);
+  for (int pass = 0; pass < 2; ++pass) {
+    reward.mb.shuffle(order);
+    cost.mb.follow(reward.mb);
+    pass_networks(
+        pool, comm, 2, reward.mb.count(), grads, joint,
+        [&](Index net, Index k) { critic_gradient(agent, kinds[net], b, *tasks[net], k); },
+        [&](Index net) { critic_apply(agent, kinds[net], *tasks[net], 40.0); });
+  }
+  CHECK(reward.steps == 6);
+  CHECK(cost.steps == 6);
+  return agent;
+}
+
+}  // namespace
+
+TEST_CASE("average over ranks: one all-reduce of several gradients equals one per gradient") {
+  Vec a(3), b(5), c(1);
+  a << 1.0, -2.0, 3.5;
+  b << 0.25, 8.0, -1.0, 0.0, 6.0;
+  c << -4.0;
+  Vec a1 = a, b1 = b, c1 = c;
+  FakeComm separate(3, false), together(3, false);
+  for (Vec* g : {&a1, &b1, &c1}) average_over_ranks(*g, separate);
+  Vec joint;
+  const std::array<Vec*, 3> grads{&a, &b, &c};
+  average_over_ranks(grads, joint, together);
+  CHECK(separate.calls == 3);
+  CHECK(together.calls == 1);
+  CHECK(joint.size() == 9);
+  CHECK(a == a1);
+  CHECK(b == b1);
+  CHECK(c == c1);
+  // One process: nothing is summed or scaled.
+  Vec d = a;
+  const std::array<Vec*, 1> one{&d};
+  average_over_ranks(one, joint, serial_comm());
+  CHECK(d == a);
+}
+
+TEST_CASE("pass networks: ranks in lockstep take the steps of the threaded one-process pass") {
+  // Every fake rank holds the same minibatch, so the average over ranks is the local
+  // gradient and the lockstep pass must leave both critics exactly where the one-process
+  // pass (each critic a task on a 2-thread pool) leaves them.
+  ThreadPool pool(2);
+  FakeComm ranks(2, true);
+  const Agent threaded = train_critics(serial_comm(), pool);
+  const Agent lockstep = train_critics(ranks, pool);
+  CHECK(ranks.calls == 6);  // one all-reduce per minibatch for both critics
+  CHECK(lockstep.reward_critic.params() == threaded.reward_critic.params());
+  CHECK(lockstep.cost_critic.params() == threaded.cost_critic.params());
+  CHECK(lockstep.reward_critic.params() != make_agent().reward_critic.params());
+}
