@@ -13,6 +13,7 @@ find_package(Threads REQUIRED)
 add_library(mice_lib
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   comm.cpp
+  file_writer.cpp
   json_io.cpp
   params.cpp
   parse.cpp

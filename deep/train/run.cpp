@@ -13,11 +13,13 @@
 #include <functional>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
 
 #include "lib/error.hpp"
+#include "lib/file_writer.hpp"
 #include "lib/progress.hpp"
 #include "lib/version.hpp"
 
@@ -147,11 +149,12 @@ class ProgressCsv {
     if (header_.empty()) header_ = join(row, [](const std::string& name, double) { return name; });
     rows_.push_back(join(row, [](const std::string&, double v) { return csv_number(v); }));
   }
-  void write(const std::string& path) const {
+  std::string text() const {
     std::string text = header_;
     for (const std::string& r : rows_) text += r;
-    write_file_atomic(path, text);
+    return text;
   }
+  void write(const std::string& path) const { write_file_atomic(path, text()); }
   // Reads the header and the first `rows` rows of an existing file, checking each: as
   // many cells as the header, every cell a number, Train/Epoch counting 1, 2, ...
   // Rows after them (an epoch whose checkpoint was not written, perhaps torn) are dropped.
@@ -253,6 +256,11 @@ class EvalLog {
     csv_.write(eval_csv_path(dir));
     write_file_atomic(eval_json_path(dir), last_.dump(2) + "\n");
   }
+  // The same through the run's background writer.
+  void write(const std::string& dir, FileWriter& files) const {
+    files.write(eval_csv_path(dir), csv_.text());
+    files.write(eval_json_path(dir), last_.dump(2) + "\n");
+  }
   // On resume: the rows up to the checkpoint's epoch, and eval.json rewritten from the
   // last one kept (both removed when none is), so the files describe saved policies only.
   void load(const std::string& dir, const TrainConfig& config, std::int64_t epoch) {
@@ -289,13 +297,21 @@ RunSummary drive(Trainer& trainer, const std::string& dir, ProgressCsv& csv, Pro
   const bool writer = trainer.comm().rank() == 0;
   ProgressBar bar(c.algo + " " + c.env, (last - first) * c.steps_per_epoch, "steps");
   const auto t0 = std::chrono::steady_clock::now();
-  if (writer) fs::create_directories(checkpoint_dir(dir));
+  // Rank 0's files go through one background writer in order (progress.csv, the MICE
+  // profile, the evaluation files, then the checkpoint), while the next epoch runs.
+  std::optional<FileWriter> files;
+  if (writer) {
+    fs::create_directories(checkpoint_dir(dir));
+    files.emplace(4);
+  }
   while (trainer.epoch() < last) {
     LogRow row;
     try {
       trainer.run_epoch(row);
     } catch (const NumericalError& e) {
-      // Nothing of the failed epoch is written: the last checkpoint stays good.
+      // Nothing of the failed epoch is written: the last checkpoint stays good (and is
+      // on disk once the writer has finished).
+      if (files) files->finish();
       const std::int64_t good = trainer.epoch();
       throw NumericalError(
           good > 0 ? fmt::format("{}; stopped, {} holds the last good state (epoch {}): `mice "
@@ -303,38 +319,43 @@ RunSummary drive(Trainer& trainer, const std::string& dir, ProgressCsv& csv, Pro
                                  e.what(), latest_path(dir), good, dir, dir)
                    : fmt::format("{}; stopped before any checkpoint was written", e.what()));
     }
-    const Json checkpoint = trainer.checkpoint();
+    Json checkpoint = trainer.checkpoint();
     s.last = row;
     if (!writer) continue;
     // progress.csv first, then the checkpoint: a stop between the two leaves one row
     // more than the checkpoint has, which resume drops.
     csv.add(row);
-    csv.write(progress_path(dir));
+    files->write(progress_path(dir), csv.text());
     if (trainer.has_intrinsic()) {
       // MICE: the epoch's c^I by step index within the episode, one row per epoch.
       LogRow by_step;
       trainer.intrinsic_profile(by_step);
       profile.add(by_step);
-      profile.write(profile_path(dir));
+      files->write(profile_path(dir), profile.text());
     }
     if (eval_due(c, trainer.epoch())) {
       // The evaluation protocol: fresh environments, frozen normalizer, own seeds.
       s.eval = evaluate_protocol(trainer);
       evals.add(*s.eval);
-      evals.write(dir);
+      evals.write(dir, *files);
     }
-    const std::string state = checkpoint.dump();
-    write_file_atomic(latest_path(dir), state);
-    if (c.checkpoint_every > 0 && trainer.epoch() % c.checkpoint_every == 0)
-      write_file_atomic(
-          (fs::path(checkpoint_dir(dir)) / fmt::format("epoch_{:06d}.json", trainer.epoch()))
-              .string(),
-          state);
+    // The checkpoint is serialized on the writer's thread too (10 MB with MICE's memory).
+    const std::string every =
+        c.checkpoint_every > 0 && trainer.epoch() % c.checkpoint_every == 0
+            ? (fs::path(checkpoint_dir(dir)) / fmt::format("epoch_{:06d}.json", trainer.epoch()))
+                  .string()
+            : std::string();
+    files->queue([checkpoint = std::move(checkpoint), latest = latest_path(dir), every] {
+      const std::string state = checkpoint.dump();
+      write_file_atomic(latest, state);
+      if (!every.empty()) write_file_atomic(every, state);
+    });
     if (options.progress)
       bar.update((trainer.epoch() - first) * c.steps_per_epoch,
                  fmt::format("epoch {}/{} EpRet {:.1f} EpCost {:.1f}", trainer.epoch(), c.epochs(),
                              row.get("Metrics/EpRet"), row.get("Metrics/EpCost")));
   }
+  if (files) files->finish();
   if (options.progress) bar.finish();
   s.epochs_done = trainer.epoch();
   s.steps = (trainer.epoch() - first) * c.steps_per_epoch;
