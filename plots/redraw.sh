@@ -31,6 +31,9 @@ draw hopper_1e7_pidlag_seeds $R/hopper_1e7/pidlag_* $R/hopper_1e7/mice-pidlag_*
 draw walker2d_1e7_seeds $R/walker_1e7/cpo_* $R/walker_1e7/pidlag_*
 draw walker2d_1e7_cpo_seeds $R/walker_1e7/cpo_* $R/walker_1e7/mice-cpo_*
 draw walker2d_1e7_pidlag_seeds $R/walker_1e7/pidlag_* $R/walker_1e7/mice-pidlag_*
+draw halfcheetah_1e7_seeds $R/halfcheetah_1e7/cpo_* $R/halfcheetah_1e7/pidlag_*
+draw halfcheetah_1e7_cpo_seeds $R/halfcheetah_1e7/cpo_* $R/halfcheetah_1e7/mice-cpo_*
+draw halfcheetah_1e7_pidlag_seeds $R/halfcheetah_1e7/pidlag_* $R/halfcheetah_1e7/mice-pidlag_*
 draw pointgoal1_2e6 $R/pointgoal1_2e6/*/
 draw mice_hopper_1e6 $M/cpo_${H}_s{0,5,10} $M/pidlag_${H}_s{0,5,10} $M/mice-cpo_*variant=* \
   $M/mice-pidlag_*variant=*
