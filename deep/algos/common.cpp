@@ -107,19 +107,25 @@ Index Minibatches::count() const {
   return (n + batch_size_ - 1) / batch_size_;
 }
 
-Index Minibatches::gather(const RolloutBuffer& b, Index k) {
+Index Minibatches::gather(const RolloutBuffer& b, Index k, unsigned fields) {
   const auto n = static_cast<Index>(perm_.size());
   const Index begin = k * batch_size_, size = std::min(batch_size_, n - begin);
-  for (Index i = 0; i < size; ++i) {
-    const Index r = perm_[static_cast<std::size_t>(begin + i)];
-    obs.row(i) = b.obs().row(r);
-    act.row(i) = b.actions().row(r);
-    logp[i] = b.log_probs()[r];
-    adv_r[i] = b.adv_r()[r];
-    adv_c[i] = b.adv_c()[r];
-    target_r[i] = b.target_r()[r];
-    target_c[i] = b.target_c()[r];
-  }
+  const Index* rows = perm_.data() + begin;
+  // One field at a time over the minibatch's rows: each pass reads one array of the
+  // buffer (a critic needs two of the seven).
+  if (fields & kObs)
+    for (Index i = 0; i < size; ++i) obs.row(i) = b.obs().row(rows[i]);
+  if (fields & kAct)
+    for (Index i = 0; i < size; ++i) act.row(i) = b.actions().row(rows[i]);
+  const auto column = [&](unsigned field, const Vec& from, Vec& to) {
+    if (fields & field)
+      for (Index i = 0; i < size; ++i) to[i] = from[rows[i]];
+  };
+  column(kLogp, b.log_probs(), logp);
+  column(kAdvR, b.adv_r(), adv_r);
+  column(kAdvC, b.adv_c(), adv_c);
+  column(kTargetR, b.target_r(), target_r);
+  column(kTargetC, b.target_c(), target_c);
   return size;
 }
 
@@ -184,8 +190,10 @@ Vec& critic_grad(Agent& agent, CriticKind kind) { return critic_of(agent, kind).
 void critic_gradient(Agent& agent, CriticKind kind, const RolloutBuffer& b, CriticTask& task,
                      Index k) {
   Critic& critic = critic_of(agent, kind);
-  const Vec& targets = kind == CriticKind::kReward ? task.mb.target_r : task.mb.target_c;
-  const Index n = task.mb.gather(b, k);
+  const bool reward = kind == CriticKind::kReward;
+  const Vec& targets = reward ? task.mb.target_r : task.mb.target_c;
+  const Index n = task.mb.gather(
+      b, k, Minibatches::kObs | (reward ? Minibatches::kTargetR : Minibatches::kTargetC));
   critic.zero_grad();
   task.loss += critic.loss_backward(task.mb.obs.topRows(n), targets.head(n), task.ws);
 }

@@ -94,8 +94,20 @@ class Minibatches {
   void follow(const Minibatches& other);
   /// Number of minibatches per pass (the last one may be smaller).
   Index count() const;
-  /// Gathers minibatch k of the current permutation; returns its size.
-  Index gather(const RolloutBuffer& buffer, Index k);
+  /// The fields of a row that gather() copies (a bit mask; kAll by default).
+  enum Field : unsigned {
+    kObs = 1u << 0,
+    kAct = 1u << 1,
+    kLogp = 1u << 2,
+    kAdvR = 1u << 3,
+    kAdvC = 1u << 4,
+    kTargetR = 1u << 5,
+    kTargetC = 1u << 6,
+    kAll = (1u << 7) - 1,
+  };
+  /// Gathers `fields` of minibatch k of the current permutation (the others keep what
+  /// they held); returns its size.
+  Index gather(const RolloutBuffer& buffer, Index k, unsigned fields = kAll);
 
   RowMat obs, act;  ///< gathered rows (the first size rows are valid)
   Vec logp, adv_r, adv_c, target_r, target_c;

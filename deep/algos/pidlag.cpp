@@ -41,7 +41,9 @@ void PidLag::load_state(const Json& j, const std::string& where) {
 // Minibatch k of the actor: the gradient of the PPO-clip loss
 // -mean(min(rho A, clip(rho) A)) - entropy_coef H on the mixed advantage into grad_.
 void PidLag::actor_gradient(GaussianPolicy& pi, const RolloutBuffer& b, double lambda, Index k) {
-  const Index m = mb_.gather(b, k);
+  const Index m = mb_.gather(b, k,
+                             Minibatches::kObs | Minibatches::kAct | Minibatches::kLogp |
+                                 Minibatches::kAdvR | Minibatches::kAdvC);
   auto logp = logp_.head(m);
   auto adv = adv_.head(m);
   auto w = weights_.head(m);
