@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <memory>
 #include <string>
 #include <thread>
@@ -529,8 +530,8 @@ void add_train_bench(CLI::App& bench, Action& action) {
   add_integer(cmd, "--envs", a->envs, Index{1}, Index{1} << 20,
               "environments, the `num_envs` key (default: the algorithm's)");
   add_integer(cmd, "--raw-steps", a->raw_steps, Index{1}, kMax,
-              "env steps of the raw baseline, half before and half after training "
-              "(default: one epoch's worth)");
+              "env steps of the raw baseline, in equal parts before the first epoch and "
+              "after each (default: one epoch's worth)");
   add_integer(cmd, "--seed", a->seed, std::uint64_t{0}, ~std::uint64_t{0}, "run seed (default 0)");
   cmd->add_option("assignments", a->assignments, "key=value overrides as for `mice train`");
   cmd->add_flag("--json", a->json, "print JSON");
@@ -550,38 +551,53 @@ void add_train_bench(CLI::App& bench, Action& action) {
       validate(c);
       const Index raw_steps = a->raw_steps > 0 ? a->raw_steps : c.steps_per_epoch;
 
-      // Raw stepping before and after training (the machine's load may drift), training
-      // in between; the epochs' own clocks give the rollout/update split.
+      // Raw stepping in equal parts before the first epoch and after each one, so that
+      // a drift of the machine's speed during the run reaches both rates alike (an epoch
+      // resets its environments, so the raw steps between epochs leave training
+      // unchanged); the epochs' own clocks give the rollout/update split.
       // Under mpirun every rank trains its share (rank 0 reports the whole run).
       Comm& comm = world_comm();
       validate_ranks(c, comm.size());
       Trainer trainer(c, comm);
+      const std::int64_t epochs = c.epochs();
+      const Index raw_part = std::max<Index>(1, raw_steps / (epochs + 1));
       double raw_seconds = 0.0;
       Index raw_done = 0;
-      auto raw = [&](Index steps) {
-        const double rate = trainer.raw_steps_per_second(steps);
-        raw_seconds += static_cast<double>(steps) / rate;
-        raw_done += steps;
+      std::vector<double> raw_rates;  // each part's rate on this rank
+      auto raw = [&] {
+        const double rate = trainer.raw_steps_per_second(raw_part);
+        raw_rates.push_back(rate);
+        raw_seconds += static_cast<double>(raw_part) / rate;
+        raw_done += raw_part;
       };
-      raw(raw_steps / 2);
+      raw();
       double rollout = 0.0, update = 0.0, epoch_time = 0.0;
-      ProgressBar bar("bench " + c.algo + " " + c.env, c.epochs() * c.steps_per_epoch, "steps",
-                      false);
-      for (std::int64_t e = 0; e < c.epochs(); ++e) {
+      std::vector<double> epoch_rates;
+      ProgressBar bar("bench " + c.algo + " " + c.env, epochs * c.steps_per_epoch, "steps", false);
+      for (std::int64_t e = 0; e < epochs; ++e) {
         LogRow row;
         trainer.run_epoch(row);
         rollout += row.get("Time/Rollout");
         update += row.get("Time/Update");
         epoch_time += row.get("Time/Epoch");
+        epoch_rates.push_back(static_cast<double>(c.steps_per_epoch) / row.get("Time/Epoch"));
         bar.update((e + 1) * c.steps_per_epoch, "");
+        raw();
       }
       bar.finish();
-      raw(raw_steps - raw_steps / 2);
 
-      // Raw stepping ran on every rank at once: their rates add up.
-      const double train_steps = static_cast<double>(c.epochs() * c.steps_per_epoch);
+      // Raw stepping ran on every rank at once: their rates add up. Each epoch's ratio
+      // sets its rate against the raw parts just before and after it.
+      const double train_steps = static_cast<double>(epochs * c.steps_per_epoch);
       const double train_rate = train_steps / epoch_time;
       const double raw_rate = comm.sum(static_cast<double>(raw_done) / raw_seconds);
+      double ratio_min = std::numeric_limits<double>::infinity(), ratio_max = 0.0;
+      for (std::size_t e = 0; e < epoch_rates.size(); ++e) {
+        const double around = comm.sum(0.5 * (raw_rates[e] + raw_rates[e + 1]));
+        const double ratio = epoch_rates[e] / around;
+        ratio_min = std::min(ratio_min, ratio);
+        ratio_max = std::max(ratio_max, ratio);
+      }
       if (comm.rank() != 0) return 0;
       Report r;
       r.add("benchmark", std::string("train"))
@@ -597,6 +613,8 @@ void add_train_bench(CLI::App& bench, Action& action) {
           .add("raw_env_steps", raw_done)
           .add("raw_env_steps_per_s", raw_rate)
           .add("ratio", train_rate / raw_rate)
+          .add("epoch_ratio_min", ratio_min)
+          .add("epoch_ratio_max", ratio_max)
           .add("rollout_seconds", rollout)
           .add("update_seconds", update)
           .add("rollout_share", rollout / epoch_time)

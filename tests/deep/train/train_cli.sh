@@ -96,9 +96,11 @@ for algo in cpo pidlag; do
   same "$work/$algo-t1.csv" "$work/$algo-t2.csv"
 done
 
-# The training benchmark reports both rates, their ratio and the peak RSS.
+# The training benchmark reports both rates, their ratio (and its range over the epochs,
+# each against the raw stepping just before and after it) and the peak RSS.
 expect 0 '"ratio"' "$mice" bench train --algo pidlag --steps 2400 --threads 2 --envs 2 \
   steps_per_epoch=1200 update_iters=1 --json
+expect 0 '"epoch_ratio_max"' "$mice" bench train --algo cpo --steps 2400 steps_per_epoch=1200 --json
 expect 0 "peak_rss_mb" "$mice" bench train --algo cpo --steps 1200 steps_per_epoch=1200
 expect 2 "at least one epoch" "$mice" bench train --algo cpo --steps 100
 
