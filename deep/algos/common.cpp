@@ -139,12 +139,6 @@ void Minibatches::follow(const Minibatches& other) {
 CriticTask::CriticTask(const RolloutBuffer& buffer, const Critic& critic, Index batch_size)
     : mb(buffer, batch_size), ws(critic.workspace(std::min(batch_size, buffer.size()))) {}
 
-void average_over_ranks(Vec& grad, Comm& comm) {
-  if (comm.size() == 1) return;
-  comm.allreduce_sum(grad);
-  grad *= 1.0 / static_cast<double>(comm.size());
-}
-
 void average_over_ranks(std::span<Vec* const> grads, Vec& joint, Comm& comm) {
   if (comm.size() == 1) return;
   Index total = 0;

@@ -147,18 +147,13 @@ Vec& critic_grad(Agent& agent, CriticKind kind);
 void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& buffer, CriticTask& task,
                  double max_grad_norm);
 
-/// The passes of an epoch over the cost critics: critic_pass of cost_task (and of
-/// cost2_task for a twin cost critic, on the same minibatch order). Number of networks
-/// they add to a pass: 1, or 2 with a twin.
+/// Number of cost critics an update trains (on the same minibatch order): 1, or 2 with
+/// a twin.
 inline Index cost_critic_tasks(const Agent& agent) { return agent.twin_cost ? 2 : 1; }
 
-/// The mean over the ranks of a gradient of a per-rank mean (equal rows per rank);
-/// nothing for one rank.
-void average_over_ranks(Vec& grad, Comm& comm);
-
-/// The same for several gradients at once, with one all-reduce: they are copied into
-/// `joint` (sized on first use to their total length), summed, scaled by 1 / size and
-/// copied back. Every element gets the same sum as from its own all-reduce.
+/// The mean over the ranks of gradients of per-rank means (equal rows per rank), with one
+/// all-reduce for all of them: they are copied into `joint` (sized on first use to their
+/// total length), summed, scaled by 1 / size and copied back. Nothing for one rank.
 void average_over_ranks(std::span<Vec* const> grads, Vec& joint, Comm& comm);
 
 /// The mean over the ranks of task.loss; resets task.loss and task.steps.

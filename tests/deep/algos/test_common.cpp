@@ -89,23 +89,27 @@ Agent train_critics(Comm& comm, ThreadPool& pool) {
 
 }  // namespace
 
-TEST_CASE("average over ranks: one all-reduce of several gradients equals one per gradient") {
+TEST_CASE("average over ranks: one all-reduce of several gradients, each element in place") {
   Vec a(3), b(5), c(1);
   a << 1.0, -2.0, 3.5;
   b << 0.25, 8.0, -1.0, 0.0, 6.0;
   c << -4.0;
-  Vec a1 = a, b1 = b, c1 = c;
-  FakeComm separate(3, false), together(3, false);
-  for (Vec* g : {&a1, &b1, &c1}) average_over_ranks(*g, separate);
+  // Independently: each element through the fake sum, then divided by the rank count.
+  const auto expected = [](const Vec& v) {
+    Vec e(v.size());
+    for (Index i = 0; i < v.size(); ++i) e[i] = (3.0 * v[i] + v[i] * v[i] / 8.0) / 3.0;
+    return e;
+  };
+  const Vec a1 = expected(a), b1 = expected(b), c1 = expected(c);
+  FakeComm together(3, false);
   Vec joint;
   const std::array<Vec*, 3> grads{&a, &b, &c};
   average_over_ranks(grads, joint, together);
-  CHECK(separate.calls == 3);
   CHECK(together.calls == 1);
   CHECK(joint.size() == 9);
-  CHECK(a == a1);
-  CHECK(b == b1);
-  CHECK(c == c1);
+  for (Index i = 0; i < 3; ++i) CHECK(a[i] == Approx(a1[i]).epsilon(1e-15));
+  for (Index i = 0; i < 5; ++i) CHECK(b[i] == Approx(b1[i]).epsilon(1e-15));
+  CHECK(c[0] == Approx(c1[0]).epsilon(1e-15));
   // One process: nothing is summed or scaled.
   Vec d = a;
   const std::array<Vec*, 1> one{&d};
