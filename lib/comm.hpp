@@ -23,6 +23,8 @@ class Comm {
   virtual int size() const = 0;
   /// data[i] <- the sum over processes of data[i], in place; allocates nothing.
   virtual void allreduce_sum(double* data, Index n) = 0;
+  /// The same in single precision (half the bytes; for gradients of float networks).
+  virtual void allreduce_sum(float* data, Index n) = 0;
   /// data <- root's data, in place; allocates nothing.
   virtual void broadcast(double* data, Index n, int root) = 0;
   /// Every process's text, in rank order (for configurations and random-engine states).
@@ -50,6 +52,7 @@ class SerialComm final : public Comm {
   int rank() const override { return 0; }
   int size() const override { return 1; }
   void allreduce_sum(double*, Index) override {}
+  void allreduce_sum(float*, Index) override {}
   void broadcast(double*, Index, int) override {}
   std::vector<std::string> allgather(const std::string& text) override { return {text}; }
   [[noreturn]] void abort(int status) override;

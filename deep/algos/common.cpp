@@ -139,23 +139,36 @@ void Minibatches::follow(const Minibatches& other) {
 CriticTask::CriticTask(const RolloutBuffer& buffer, const Critic& critic, Index batch_size)
     : mb(buffer, batch_size), ws(critic.workspace(std::min(batch_size, buffer.size()))) {}
 
-void average_over_ranks(std::span<Vec* const> grads, Vec& joint, Comm& comm) {
-  if (comm.size() == 1) return;
+namespace {
+// Lays grads side by side in `joint` (sized on first use), sums it over the ranks and
+// writes the means back, in joint's scalar type.
+template <typename JointVec>
+void average_in(std::span<Vec* const> grads, JointVec& joint, Comm& comm) {
+  using Scalar = typename JointVec::Scalar;
   Index total = 0;
   for (const Vec* g : grads) total += g->size();
   if (joint.size() != total) joint.resize(total);
   Index at = 0;
   for (const Vec* g : grads) {
-    joint.segment(at, g->size()) = *g;
+    joint.segment(at, g->size()) = g->template cast<Scalar>();
     at += g->size();
   }
-  comm.allreduce_sum(joint);
+  comm.allreduce_sum(joint.data(), joint.size());
   const double inv = 1.0 / static_cast<double>(comm.size());
   at = 0;
   for (Vec* g : grads) {
-    *g = joint.segment(at, g->size()) * inv;
+    *g = joint.segment(at, g->size()).template cast<double>() * inv;
     at += g->size();
   }
+}
+}  // namespace
+
+void average_over_ranks(std::span<Vec* const> grads, GradientExchange& exchange, Comm& comm) {
+  if (comm.size() == 1) return;
+  if (exchange.in_float)
+    average_in(grads, exchange.joint_f, comm);
+  else
+    average_in(grads, exchange.joint, comm);
 }
 
 double take_loss(CriticTask& task, Comm& comm) {

@@ -51,7 +51,15 @@ struct UpdateContext {
   /// The data-parallel processes (null: this process alone). Every sum over the batch
   /// is all-reduced, so every rank takes the same step.
   Comm* comm = nullptr;
+  /// Each rank's minibatch is the whole minibatch size, not its 1 / ranks share (the
+  /// `minibatch_per_rank` key); nothing changes with one process.
+  bool minibatch_per_rank = false;
 };
+
+/// The rows of one rank's minibatch: `batch` (per rank) or batch / ranks (its share).
+inline Index local_minibatch(Index batch, int ranks, bool per_rank) {
+  return per_rank ? batch : batch / ranks;
+}
 
 /// One progress.csv row in the making: named values in the order they were set.
 class LogRow {
@@ -151,40 +159,60 @@ void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& buffer, Cri
 /// a twin.
 inline Index cost_critic_tasks(const Agent& agent) { return agent.twin_cost ? 2 : 1; }
 
+/// The buffer in which average_over_ranks lays the gradients of one minibatch side by
+/// side: in double, or in float when the networks compute in float (`in_float`: half the
+/// bytes on the wire, the precision the gradients were computed in; OmniSafe all-reduces
+/// PyTorch's float32 gradients).
+struct GradientExchange {
+  bool in_float = false;
+  Vec joint;     ///< double layout (sized on first use)
+  VecF joint_f;  ///< float layout (sized on first use)
+};
+
 /// The mean over the ranks of gradients of per-rank means (equal rows per rank), with one
-/// all-reduce for all of them: they are copied into `joint` (sized on first use to their
-/// total length), summed, scaled by 1 / size and copied back. Nothing for one rank.
-void average_over_ranks(std::span<Vec* const> grads, Vec& joint, Comm& comm);
+/// all-reduce for all of them: they are copied into the exchange's buffer (in its
+/// precision), summed, scaled by 1 / size and copied back. Nothing for one rank.
+void average_over_ranks(std::span<Vec* const> grads, GradientExchange& exchange, Comm& comm);
 
 /// The mean over the ranks of task.loss; resets task.loss and task.steps.
 double take_loss(CriticTask& task, Comm& comm);
 
+/// What pass_networks runs after a network's pass when the caller gives nothing.
+struct NoPassEnd {
+  void operator()(Index) const {}
+};
+
 /// One pass of `nets` networks that never read each other over the same `count`
 /// minibatches. A network's step on minibatch k is gradient(net, k), which fills
-/// *grads[net], then apply(net), which clips and steps. With one process each network's
-/// pass is a task on the pool's threads. With several ranks the networks go in lockstep
-/// on this thread (MPI is called from one thread): per minibatch every gradient, one
-/// all-reduce of all of them, every step. Either way each network takes the same steps
-/// as in a pass of its own.
-template <typename Gradient, typename Apply>
+/// *grads[net], then apply(net), which clips and steps; after its last step comes
+/// pass_end(net). With one process each network's pass (and its pass_end) is a task on
+/// the pool's threads, so pass_end must not use the pool. With several ranks the
+/// networks go in lockstep on this thread (MPI is called from one thread): per minibatch
+/// every gradient, one all-reduce of all of them, every step; then pass_end of each
+/// network in order. Either way each network takes the same steps as in a pass of its own.
+template <typename Gradient, typename Apply, typename PassEnd = NoPassEnd>
 void pass_networks(ThreadPool& pool, Comm& comm, Index nets, Index count,
-                   std::span<Vec* const> grads, Vec& joint, Gradient gradient, Apply apply) {
+                   std::span<Vec* const> grads, GradientExchange& exchange, Gradient gradient,
+                   Apply apply, PassEnd pass_end = {}) {
   if (comm.size() == 1) {
     auto body = [&](Index first, Index last) {
-      for (Index net = first; net < last; ++net)
+      for (Index net = first; net < last; ++net) {
         for (Index k = 0; k < count; ++k) {
           gradient(net, k);
           apply(net);
         }
+        pass_end(net);
+      }
     };
     pool.parallel_for(nets, body);
     return;
   }
   for (Index k = 0; k < count; ++k) {
     for (Index net = 0; net < nets; ++net) gradient(net, k);
-    average_over_ranks(grads, joint, comm);
+    average_over_ranks(grads, exchange, comm);
     for (Index net = 0; net < nets; ++net) apply(net);
   }
+  for (Index net = 0; net < nets; ++net) pass_end(net);
 }
 
 }  // namespace mice::deep

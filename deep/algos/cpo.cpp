@@ -163,8 +163,9 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   const Index n = b.size(), np = pi.num_params();
   n_total_ = static_cast<Index>(comm.sum(static_cast<double>(n)));
   if (batch_.max_rows() < n) {
-    // Each rank's minibatch is its share of the critic minibatch.
-    const Index local_batch = params_.critic_batch / comm.size();
+    // Each rank's minibatch: its share of the critic minibatch, or all of it per rank.
+    const Index local_batch =
+        local_minibatch(params_.critic_batch, comm.size(), ctx.minibatch_per_rank);
     batch_ = ChunkedBatch(&pi, nullptr, n);
     reward_task_ = CriticTask(b, agent.reward_critic, local_batch);
     cost_task_ = CriticTask(b, agent.cost_critic, local_batch);
@@ -236,12 +237,13 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   const std::array<Vec*, 3> grads{&critic_grad(agent, kinds[0]), &critic_grad(agent, kinds[1]),
                                   &critic_grad(agent, kinds[2])};
   const Index nets = 1 + cost_critic_tasks(agent);
+  exchange_.in_float = agent.reward_critic.precision() == nn::Precision::kFloat;
   for (int it = 0; it < params_.critic_iters; ++it) {
     reward_task_.mb.shuffle(rng);
     cost_task_.mb.follow(reward_task_.mb);
     if (agent.twin_cost) cost2_task_.mb.follow(reward_task_.mb);
     pass_networks(
-        pool, comm, nets, reward_task_.mb.count(), std::span(grads).first(nets), joint_grad_,
+        pool, comm, nets, reward_task_.mb.count(), std::span(grads).first(nets), exchange_,
         [&](Index net, Index k) { critic_gradient(agent, kinds[net], b, *tasks[net], k); },
         [&](Index net) { critic_apply(agent, kinds[net], *tasks[net], params_.max_grad_norm); });
   }

@@ -131,7 +131,7 @@ class Cpo final : public Algorithm {
   RowMat old_mean_;
   Vec logp_, weights_, scaled_, g_, bgrad_, x_, p_, step_, theta0_, old_log_std_, kl_;
   Vec cg_r_, cg_d_, cg_z_, hv_;
-  Vec joint_grad_;  // the critics' gradients of one minibatch, all-reduced together
+  GradientExchange exchange_;  // the critics' gradients of one minibatch, all-reduced together
 };
 
 }  // namespace mice::deep

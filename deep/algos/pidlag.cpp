@@ -78,8 +78,9 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
   const Index n = b.size();
   const double n_total = comm.sum(static_cast<double>(n));
   if (batch_.max_rows() < n) {
-    // Each rank's minibatch is its share of the minibatch.
-    const Index local_batch = params_.batch_size / comm.size();
+    // Each rank's minibatch: its share of the minibatch, or all of it per rank.
+    const Index local_batch =
+        local_minibatch(params_.batch_size, comm.size(), ctx.minibatch_per_rank);
     ws_ = pi.workspace(local_batch);
     batch_ = ChunkedBatch(&pi, nullptr, n);
     reward_task_ = CriticTask(b, agent.reward_critic, local_batch);
@@ -113,12 +114,16 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
   // three networks do not read each other, so each pass runs them as networks of one
   // pass on the same order (on two threads: the actor, and the two critics; with several
   // ranks one all-reduce per minibatch for all three); the steps are those of the
-  // interleaved loop.
+  // interleaved loop. With one process the actor's thread computes the KL of its pass
+  // (in the same blocks as on the pool) while the other finishes the critics, whose
+  // pass is the longer one.
   const std::array<CriticKind, 3> kinds{CriticKind::kReward, CriticKind::kCost, CriticKind::kCost2};
   const std::array<CriticTask*, 3> tasks{&reward_task_, &cost_task_, &cost2_task_};
   const std::array<Vec*, 4> grads{&grad_, &critic_grad(agent, kinds[0]),
                                   &critic_grad(agent, kinds[1]), &critic_grad(agent, kinds[2])};
   const Index nets = 2 + cost_critic_tasks(agent);
+  const bool single = comm.size() == 1;
+  exchange_.in_float = pi.precision() == nn::Precision::kFloat;
   loss_pi_ = 0.0;
   actor_steps_ = 0;
   double kl = 0.0;
@@ -129,7 +134,7 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
     cost_task_.mb.follow(mb_);
     if (agent.twin_cost) cost2_task_.mb.follow(mb_);
     pass_networks(
-        pool, comm, nets, mb_.count(), std::span(grads).first(nets), joint_grad_,
+        pool, comm, nets, mb_.count(), std::span(grads).first(nets), exchange_,
         [&](Index net, Index k) {
           if (net == 0)
             actor_gradient(pi, b, lambda, k);
@@ -141,9 +146,12 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
             actor_apply(pi);
           else
             critic_apply(agent, kinds[net - 1], *tasks[net - 1], params_.max_grad_norm);
+        },
+        [&](Index net) {
+          if (net == 0 && single) batch_.kl(pi, b.obs(), old_mean_, old_log_std_, kl_);
         });
     ++passes;
-    batch_.kl(pool, pi, b.obs(), old_mean_, old_log_std_, kl_);
+    if (!single) batch_.kl(pool, pi, b.obs(), old_mean_, old_log_std_, kl_);
     kl = comm.sum(kl_.sum()) / n_total;  // the mean over every rank's rows
     if (params_.kl_early_stop && kl > params_.target_kl) break;
   }

@@ -32,14 +32,18 @@ Index ChunkedBatch::blocks(Index rows, bool policy) const {
 }
 
 template <typename Fn>
-void ChunkedBatch::for_blocks(ThreadPool& pool, Index rows, bool policy, Fn fn) {
+void ChunkedBatch::for_blocks(ThreadPool* pool, Index rows, bool policy, Fn fn) {
   auto body = [&](Index first, Index last) {
     for (Index k = first; k < last; ++k) {
       const Index begin = k * kBlockRows;
       fn(k, begin, std::min(kBlockRows, rows - begin));
     }
   };
-  pool.parallel_for(blocks(rows, policy), body);
+  const Index n = blocks(rows, policy);
+  if (pool != nullptr)
+    pool->parallel_for(n, body);
+  else
+    body(0, n);
 }
 
 void ChunkedBatch::add_shares(Index n_blocks, Vec& out) const {
@@ -49,7 +53,7 @@ void ChunkedBatch::add_shares(Index n_blocks, Vec& out) const {
 void ChunkedBatch::log_prob(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs,
                             const RowMat& act, Vec& out) {
   out.resize(obs.rows());
-  for_blocks(pool, obs.rows(), true, [&](Index k, Index begin, Index size) {
+  for_blocks(&pool, obs.rows(), true, [&](Index k, Index begin, Index size) {
     pi.log_prob(obs.middleRows(begin, size), act.middleRows(begin, size),
                 pws_[static_cast<std::size_t>(k)], out.segment(begin, size));
   });
@@ -58,7 +62,7 @@ void ChunkedBatch::log_prob(ThreadPool& pool, const GaussianPolicy& pi, const Ro
 void ChunkedBatch::log_prob_backward(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& act,
                                      const Vec& weights, Vec& grad) {
   const Index rows = weights.size();
-  for_blocks(pool, rows, true, [&](Index k, Index begin, Index size) {
+  for_blocks(&pool, rows, true, [&](Index k, Index begin, Index size) {
     Vec& share = share_[static_cast<std::size_t>(k)];
     share.setZero();
     pi.log_prob_backward(act.middleRows(begin, size), weights.segment(begin, size),
@@ -70,7 +74,7 @@ void ChunkedBatch::log_prob_backward(ThreadPool& pool, const GaussianPolicy& pi,
 void ChunkedBatch::mean(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs,
                         RowMat& out) {
   out.resize(obs.rows(), pi.act_dim());
-  for_blocks(pool, obs.rows(), true, [&](Index k, Index begin, Index size) {
+  for_blocks(&pool, obs.rows(), true, [&](Index k, Index begin, Index size) {
     out.middleRows(begin, size) =
         pi.mean(obs.middleRows(begin, size), pws_[static_cast<std::size_t>(k)]);
   });
@@ -78,6 +82,16 @@ void ChunkedBatch::mean(ThreadPool& pool, const GaussianPolicy& pi, const RowMat
 
 double ChunkedBatch::kl(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs,
                         const RowMat& old_mean, const Vec& old_log_std, Vec& per_sample) {
+  return kl_blocks(&pool, pi, obs, old_mean, old_log_std, per_sample);
+}
+
+double ChunkedBatch::kl(const GaussianPolicy& pi, const RowMat& obs, const RowMat& old_mean,
+                        const Vec& old_log_std, Vec& per_sample) {
+  return kl_blocks(nullptr, pi, obs, old_mean, old_log_std, per_sample);
+}
+
+double ChunkedBatch::kl_blocks(ThreadPool* pool, const GaussianPolicy& pi, const RowMat& obs,
+                               const RowMat& old_mean, const Vec& old_log_std, Vec& per_sample) {
   per_sample.resize(obs.rows());
   for_blocks(pool, obs.rows(), true, [&](Index k, Index begin, Index size) {
     pi.kl(obs.middleRows(begin, size), old_mean.middleRows(begin, size), old_log_std,
@@ -90,7 +104,7 @@ void ChunkedBatch::fisher_vector_product(ThreadPool& pool, const GaussianPolicy&
                                          const RowMat& obs, const Vec& v, Vec& out,
                                          bool reuse_forward, Index total_rows) {
   const Index rows = obs.rows(), total = total_rows > 0 ? total_rows : rows;
-  for_blocks(pool, rows, true, [&](Index k, Index begin, Index size) {
+  for_blocks(&pool, rows, true, [&](Index k, Index begin, Index size) {
     pi.fisher_vector_product(obs.middleRows(begin, size), v, pws_[static_cast<std::size_t>(k)],
                              share_[static_cast<std::size_t>(k)], total, reuse_forward);
   });
@@ -100,7 +114,7 @@ void ChunkedBatch::fisher_vector_product(ThreadPool& pool, const GaussianPolicy&
 
 void ChunkedBatch::values(ThreadPool& pool, const Critic& reward, const Critic& cost,
                           const RowMat& obs, Index rows, Vec& out_r, Vec& out_c) {
-  for_blocks(pool, rows, false, [&](Index k, Index begin, Index size) {
+  for_blocks(&pool, rows, false, [&](Index k, Index begin, Index size) {
     CriticWorkspace& ws = cws_[static_cast<std::size_t>(k)];
     out_r.segment(begin, size) = reward.values(obs.middleRows(begin, size), ws);
     out_c.segment(begin, size) = cost.values(obs.middleRows(begin, size), ws);

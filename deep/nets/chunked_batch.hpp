@@ -43,6 +43,10 @@ class ChunkedBatch {
   /// KL(old || pi) per row into `per_sample`; returns its mean.
   double kl(ThreadPool& pool, const GaussianPolicy& pi, const RowMat& obs, const RowMat& old_mean,
             const Vec& old_log_std, Vec& per_sample);
+  /// The same blocks on the calling thread alone (bit-identical to the pooled call), for a
+  /// KL computed inside a task that already runs on one of the pool's threads.
+  double kl(const GaussianPolicy& pi, const RowMat& obs, const RowMat& old_mean,
+            const Vec& old_log_std, Vec& per_sample);
   /// out = F v of the whole batch (GaussianPolicy::fisher_vector_product, block shares).
   /// With reuse_forward, the blocks' forward passes of the last call on the same rows
   /// and parameters are reused (CPO's conjugate gradient after the surrogates).
@@ -59,9 +63,13 @@ class ChunkedBatch {
   // Number of blocks of a batch of `rows` rows; throws when rows exceeds max_rows or
   // the workspaces of the policy (or of the critic) were not planned.
   Index blocks(Index rows, bool policy) const;
-  // Runs fn(k, begin, size) for every block k of `rows` rows on the pool.
+  // Runs fn(k, begin, size) for every block k of `rows` rows on the pool (null: on the
+  // calling thread, in block order).
   template <typename Fn>
-  void for_blocks(ThreadPool& pool, Index rows, bool policy, Fn fn);
+  void for_blocks(ThreadPool* pool, Index rows, bool policy, Fn fn);
+  // KL(old || pi) per row of the blocks, on `pool` or (null) the calling thread.
+  double kl_blocks(ThreadPool* pool, const GaussianPolicy& pi, const RowMat& obs,
+                   const RowMat& old_mean, const Vec& old_log_std, Vec& per_sample);
   // Adds the first n_blocks shares in block order into `out`.
   void add_shares(Index n_blocks, Vec& out) const;
 

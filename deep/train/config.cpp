@@ -130,7 +130,10 @@ params::Table<C> make_table() {
       .in(Range::at_least(0))
       .add("eval_episodes", &C::eval_episodes,
            "episodes per evaluation, mean action and sampled each (0: no evaluation)")
-      .in(Range::closed(0, 1e5));
+      .in(Range::closed(0, 1e5))
+      .add("minibatch_per_rank", &C::minibatch_per_rank,
+           "under mpirun, each rank's minibatch is batch_size rows (OmniSafe's distributed "
+           "update) instead of batch_size / ranks (the one-process update)");
   // MICE (docs/deep.md): how the cost model enters the update, then every key of the cost
   // model itself (lib/cost_model/params.hpp) as mice.<key>.
   t.add("mice.constraint_offset", MICE_FIELD(c.mice.offset),
@@ -199,7 +202,7 @@ void validate_ranks(const TrainConfig& c, int ranks) {
                                      std::to_string(c.num_envs));
   const bool cpo = c.info().family == Family::kCpo;
   const Index batch = cpo ? c.cpo.critic_batch : c.pidlag.batch_size;
-  if (batch % ranks != 0)
+  if (!c.minibatch_per_rank && batch % ranks != 0)
     throw InputError("batch_size", "must be a multiple of the number of ranks (" +
                                        std::to_string(ranks) + "), got " + std::to_string(batch));
 }

@@ -57,6 +57,12 @@ struct TrainConfig {
   /// table evaluates after training with the mean action over 10 episodes.
   std::int64_t eval_every = 0;
   std::int64_t eval_episodes = 10;  ///< 10 (OmniSafe's evaluator); 0 turns evaluation off
+  /// Under mpirun: false (default), each rank's minibatch is its batch_size / N share of
+  /// the minibatch, so N ranks take the one-process update; true, each rank's minibatch
+  /// is batch_size rows of its own share (a global minibatch of N x batch_size and N times
+  /// fewer steps per pass), as in OmniSafe's distributed training (each process a
+  /// DataLoader of batch_size over its steps_per_epoch / N rows, gradients averaged).
+  bool minibatch_per_rank = false;
 
   /// The registry entry of `algo`.
   const AlgorithmInfo& info() const { return find_algorithm(algo, "algo"); }
@@ -80,7 +86,8 @@ void apply_json(TrainConfig& c, const Json& j, const std::string& where);
 void validate(const TrainConfig& c);
 /// Throws InputError unless the run splits over `ranks` data-parallel processes: num_envs
 /// a multiple of ranks (so at least one environment each), and the algorithm's minibatch
-/// a multiple of ranks (each rank takes minibatch / ranks rows of its own share).
+/// a multiple of ranks (each rank takes minibatch / ranks rows of its own share) unless
+/// minibatch_per_rank.
 void validate_ranks(const TrainConfig& c, int ranks);
 /// Every key of the algorithm with its value.
 Json params_to_json(const TrainConfig& c);

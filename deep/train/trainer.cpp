@@ -376,6 +376,7 @@ void Trainer::run_epoch(LogRow& row) {
   ctx.total_epochs = static_cast<int>(config_.epochs());
   ctx.pool = pool_.get();
   ctx.comm = comm_;
+  ctx.minibatch_per_rank = config_.minibatch_per_rank;
 
   row.set("Train/Epoch", static_cast<double>(epoch_ + 1));
   row.set("TotalEnvSteps", static_cast<double>((epoch_ + 1) * config_.steps_per_epoch));
@@ -518,9 +519,15 @@ void Trainer::restore(const Json& j, const std::string& where) {
   if (json_get<std::int64_t>(j, "version", where) != kCheckpointVersion)
     throw InputError(where + ".version", "unsupported checkpoint version (this build reads " +
                                              std::to_string(kCheckpointVersion) + ")");
-  // A checkpoint of a build before the precision key was computed in double.
+  // A checkpoint of a build before the precision key was computed in double; any other
+  // key added since it was written (minibatch_per_rank) had its default's behaviour.
   Json params = j.contains("params") ? j.at("params") : Json();
-  if (params.is_object() && !params.contains("precision")) params["precision"] = "double";
+  if (params.is_object()) {
+    if (!params.contains("precision")) params["precision"] = "double";
+    const Json defaults = params_to_json(TrainConfig::for_algorithm(config_.algo));
+    for (const auto& [key, value] : defaults.items())
+      if (!params.contains(key)) params[key] = value;
+  }
   if (json_get<std::string>(j, "algo", where) != config_.algo || !params.is_object() ||
       params != params_to_json(config_))
     throw InputError(where, "belongs to another configuration than the run's config.json");

@@ -58,6 +58,12 @@ class MpiComm final : public Comm {
       MPI_Allreduce(MPI_IN_PLACE, data + begin, count, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
     }
   }
+  void allreduce_sum(float* data, Index n) override {
+    for (Index begin = 0; begin < n; begin += kChunk) {
+      const int count = static_cast<int>(std::min<Index>(kChunk, n - begin));
+      MPI_Allreduce(MPI_IN_PLACE, data + begin, count, MPI_FLOAT, MPI_SUM, MPI_COMM_WORLD);
+    }
+  }
   void broadcast(double* data, Index n, int root) override {
     for (Index begin = 0; begin < n; begin += kChunk) {
       const int count = static_cast<int>(std::min<Index>(kChunk, n - begin));

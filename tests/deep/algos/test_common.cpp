@@ -26,12 +26,18 @@ class FakeComm final : public Comm {
     for (Index i = 0; i < n; ++i)
       data[i] = ranks_ * data[i] + (identical_ ? 0.0 : data[i] * data[i] / 8.0);
   }
+  void allreduce_sum(float* data, Index n) override {
+    ++float_calls;
+    for (Index i = 0; i < n; ++i)
+      data[i] =
+          static_cast<float>(ranks_) * data[i] + (identical_ ? 0.0f : data[i] * data[i] / 8.0f);
+  }
   void broadcast(double*, Index, int) override {}
   std::vector<std::string> allgather(const std::string& text) override {
     return std::vector<std::string>(static_cast<std::size_t>(ranks_), text);
   }
   [[noreturn]] void abort(int) override { throw std::runtime_error("abort"); }
-  int calls = 0;
+  int calls = 0, float_calls = 0;
 
  private:
   int ranks_;
@@ -72,15 +78,27 @@ Agent train_critics(Comm& comm, ThreadPool& pool) {
   const std::array<CriticKind, 2> kinds{CriticKind::kReward, CriticKind::kCost};
   const std::array<CriticTask*, 2> tasks{&reward, &cost};
   const std::array<Vec*, 2> grads{&critic_grad(agent, kinds[0]), &critic_grad(agent, kinds[1])};
-  Vec joint;
+  GradientExchange joint;
   Rng order(5);
+  // pass_end: once per network and pass, after its last step (each network writes only
+  // its own slot, so the threads do not race).
+  std::array<int, 2> ends{};
+  std::array<Index, 2> steps_at_end{};
   for (int pass = 0; pass < 2; ++pass) {
     reward.mb.shuffle(order);
     cost.mb.follow(reward.mb);
     pass_networks(
         pool, comm, 2, reward.mb.count(), grads, joint,
         [&](Index net, Index k) { critic_gradient(agent, kinds[net], b, *tasks[net], k); },
-        [&](Index net) { critic_apply(agent, kinds[net], *tasks[net], 40.0); });
+        [&](Index net) { critic_apply(agent, kinds[net], *tasks[net], 40.0); },
+        [&](Index net) {
+          ++ends[static_cast<std::size_t>(net)];
+          steps_at_end[static_cast<std::size_t>(net)] = tasks[static_cast<std::size_t>(net)]->steps;
+        });
+    for (std::size_t net = 0; net < 2; ++net) {
+      CHECK(ends[net] == pass + 1);
+      CHECK(steps_at_end[net] == 3 * (pass + 1));
+    }
   }
   CHECK(reward.steps == 6);
   CHECK(cost.steps == 6);
@@ -102,11 +120,11 @@ TEST_CASE("average over ranks: one all-reduce of several gradients, each element
   };
   const Vec a1 = expected(a), b1 = expected(b), c1 = expected(c);
   FakeComm together(3, false);
-  Vec joint;
+  GradientExchange joint;
   const std::array<Vec*, 3> grads{&a, &b, &c};
   average_over_ranks(grads, joint, together);
   CHECK(together.calls == 1);
-  CHECK(joint.size() == 9);
+  CHECK(joint.joint.size() == 9);
   for (Index i = 0; i < 3; ++i) CHECK(a[i] == Approx(a1[i]).epsilon(1e-15));
   for (Index i = 0; i < 5; ++i) CHECK(b[i] == Approx(b1[i]).epsilon(1e-15));
   CHECK(c[0] == Approx(c1[0]).epsilon(1e-15));
@@ -115,6 +133,25 @@ TEST_CASE("average over ranks: one all-reduce of several gradients, each element
   const std::array<Vec*, 1> one{&d};
   average_over_ranks(one, joint, serial_comm());
   CHECK(d == a);
+
+  // In float: one float all-reduce (no double one), each element the map within float
+  // rounding, and not the double result (0.1 and 1/3 are not floats).
+  Vec p(2), q(1);
+  p << 0.1, 1.0 / 3.0;
+  q << -7.3;
+  const Vec p1 = expected(p), q1 = expected(q);
+  GradientExchange in_float{.in_float = true};
+  const std::array<Vec*, 2> fgrads{&p, &q};
+  FakeComm floats(3, false);
+  average_over_ranks(fgrads, in_float, floats);
+  CHECK(floats.calls == 0);
+  CHECK(floats.float_calls == 1);
+  CHECK(in_float.joint_f.size() == 3);
+  for (Index i = 0; i < 2; ++i) {
+    CHECK(p[i] == Approx(p1[i]).epsilon(1e-6));
+    CHECK(p[i] != p1[i]);
+  }
+  CHECK(q[0] == Approx(q1[0]).epsilon(1e-6));
 }
 
 TEST_CASE("pass networks: ranks in lockstep take the steps of the threaded one-process pass") {

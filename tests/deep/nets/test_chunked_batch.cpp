@@ -81,6 +81,10 @@ TEST_CASE("chunked batch: every pass equals the whole-batch pass", "[nn][chunked
   const double m_blocks = cb.kl(pool, f.pi, f.obs, f.old_mean, f.old_log_std, kl_blocks);
   CHECK(rel(kl_whole, kl_blocks) < 1e-14);
   CHECK(std::abs(m_whole - m_blocks) <= 1e-14 * std::abs(m_whole));
+  // the same blocks on the calling thread: bit-identical to the pooled call
+  Vec kl_here;
+  CHECK(cb.kl(f.pi, f.obs, f.old_mean, f.old_log_std, kl_here) == m_blocks);
+  CHECK(kl_here == kl_blocks);
 
   // critic values of a prefix of the rows
   const Index rows = n - 17;

@@ -48,6 +48,35 @@ for algo in cpo pidlag; do
     "$algo (float): 2 ranks equal 1 process within 1e-5 on every progress column"
 done
 
+# minibatch_per_rank (OmniSafe's distributed update): each rank's minibatch is batch_size
+# rows of its own share, so 2 ranks with batch_size=1200 (each rank's whole share) take
+# the one-process update of batch_size=2400, and with one process the key changes nothing.
+for algo in cpo pidlag; do
+  args=(--algo "$algo" --steps 4800 --seed 4 steps_per_epoch=2400 num_envs=2 update_iters=2
+    precision=double)
+  expect 0 "ranks +2" "${mpi2[@]}" "$mice" train "${args[@]}" batch_size=1200 \
+    minibatch_per_rank=true --out "$work/$algo-pr2"
+  check 'close "$work/$algo-1/progress.csv" "$work/$algo-pr2/progress.csv" 1e-9' \
+    "$algo: 2 ranks of 1200-row minibatches per rank equal 1 process of 2400 within 1e-9"
+  expect 0 "epochs_done +2" "$mice" train "${args[@]}" batch_size=64 --out "$work/$algo-b1"
+  expect 0 "epochs_done +2" "$mice" train "${args[@]}" batch_size=64 minibatch_per_rank=true \
+    --out "$work/$algo-pr1"
+  check 'cmp -s <(strip_time "$work/$algo-b1/progress.csv") <(strip_time "$work/$algo-pr1/progress.csv")' \
+    "$algo: minibatch_per_rank changes nothing for one process"
+  # 64-row minibatches per rank: half the steps of 32-row shares, a different update.
+  expect 0 "ranks +2" "${mpi2[@]}" "$mice" train "${args[@]}" batch_size=64 \
+    --out "$work/$algo-sh2"
+  expect 0 "ranks +2" "${mpi2[@]}" "$mice" train "${args[@]}" batch_size=64 \
+    minibatch_per_rank=true --out "$work/$algo-pr64"
+  check '! cmp -s <(strip_time "$work/$algo-sh2/progress.csv") <(strip_time "$work/$algo-pr64/progress.csv")' \
+    "$algo: 2 ranks with 64 rows each take another update than 2 ranks with 32 each"
+done
+# An odd minibatch is refused for 2 ranks unless each rank takes all of it.
+expect 2 "batch_size" "${mpi2[@]}" "$mice" train --algo pidlag --steps 2400 steps_per_epoch=2400 \
+  num_envs=2 batch_size=63 --out "$work/odd"
+expect 0 "ranks +2" "${mpi2[@]}" "$mice" train --algo pidlag --steps 2400 steps_per_epoch=2400 \
+  num_envs=2 batch_size=63 minibatch_per_rank=true update_iters=1 --out "$work/odd-pr"
+
 # MICE: the paper variant's memory takes every rank's unsafe paths in the one-process
 # order (cost_limit=2 so that many paths are unsafe), the release variant keeps one
 # memory per environment on its rank; both equal one process, and a 2-rank release run

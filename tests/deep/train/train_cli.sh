@@ -45,6 +45,15 @@ check '! grep -q precision "$work/dbl-old/config.json" "$work/dbl-old/checkpoint
 expect 0 "epochs_done +3" "$mice" train --resume "$work/dbl-old"
 strip_time "$work/dbl-old/progress.csv" >"$work/dbl-old.csv"
 same "$work/dbl.csv" "$work/dbl-old.csv"
+# A key added later (minibatch_per_rank) missing from an older run directory: its default.
+expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/key-old" --stop-after 1
+sed -i '/"minibatch_per_rank": false,/d' "$work/key-old/config.json"
+sed -i 's/"minibatch_per_rank":false,//' "$work/key-old/checkpoints/latest.json"
+check '! grep -q minibatch_per_rank "$work/key-old/config.json" "$work/key-old/checkpoints/latest.json"' \
+  "config.json and checkpoint without the minibatch_per_rank key"
+expect 0 "epochs_done +3" "$mice" train --resume "$work/key-old"
+strip_time "$work/key-old/progress.csv" >"$work/key-old.csv"
+same "$work/cpo-a.csv" "$work/key-old.csv"
 
 # The evaluation protocol (docs/deep.md "Evaluation"): eval.csv and eval.json after the
 # last epoch by default and every eval_every epochs; it does not change training.
