@@ -71,9 +71,8 @@ for algo in cpo pidlag; do
   check '! cmp -s <(strip_time "$work/$algo-sh2/progress.csv") <(strip_time "$work/$algo-pr64/progress.csv")' \
     "$algo: 2 ranks with 64 rows each take another update than 2 ranks with 32 each"
 done
-# An odd minibatch is refused for 2 ranks unless each rank takes all of it.
-expect 2 "batch_size" "${mpi2[@]}" "$mice" train --algo pidlag --steps 2400 steps_per_epoch=2400 \
-  num_envs=2 batch_size=63 --out "$work/odd"
+# An odd minibatch, refused for 2 ranks below ("minibatch not divisible"), runs when each
+# rank takes all of it.
 expect 0 "ranks +2" "${mpi2[@]}" "$mice" train --algo pidlag --steps 2400 steps_per_epoch=2400 \
   num_envs=2 batch_size=63 minibatch_per_rank=true update_iters=1 --out "$work/odd-pr"
 
