@@ -49,9 +49,8 @@ class PidLag final : public Algorithm {
   Minibatches mb_;
   RowMat old_mean_;
   Vec adv_, logp_, weights_, grad_, old_log_std_, kl_;
-  GradientExchange
-      exchange_;          // the three networks' gradients of one minibatch, all-reduced together
-  double loss_pi_ = 0.0;  // summed actor losses of this update
+  GradientExchange exchange_;  // the networks' gradients of a minibatch, all-reduced together
+  double loss_pi_ = 0.0;       // summed actor losses of this update
   Index actor_steps_ = 0;
 };
 

@@ -49,21 +49,12 @@ class MpiComm final : public Comm {
   int rank() const override { return rank_; }
   int size() const override { return size_; }
 
-  // One MPI_Allreduce. Open MPI's algorithms give every rank the same bits (each sum
-  // is formed once and sent, or pairwise in both orders, and addition commutes); the
-  // trainer checks after every epoch that the ranks' parameters are still identical.
-  void allreduce_sum(double* data, Index n) override {
-    for (Index begin = 0; begin < n; begin += kChunk) {
-      const int count = static_cast<int>(std::min<Index>(kChunk, n - begin));
-      MPI_Allreduce(MPI_IN_PLACE, data + begin, count, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
-    }
-  }
-  void allreduce_sum(float* data, Index n) override {
-    for (Index begin = 0; begin < n; begin += kChunk) {
-      const int count = static_cast<int>(std::min<Index>(kChunk, n - begin));
-      MPI_Allreduce(MPI_IN_PLACE, data + begin, count, MPI_FLOAT, MPI_SUM, MPI_COMM_WORLD);
-    }
-  }
+  // One MPI_Allreduce per chunk. Open MPI's algorithms give every rank the same bits
+  // (each sum is formed once and sent, or pairwise in both orders, and addition
+  // commutes); the trainer checks after every epoch that the ranks' parameters are still
+  // identical.
+  void allreduce_sum(double* data, Index n) override { allreduce_chunks(data, n, MPI_DOUBLE); }
+  void allreduce_sum(float* data, Index n) override { allreduce_chunks(data, n, MPI_FLOAT); }
   void broadcast(double* data, Index n, int root) override {
     for (Index begin = 0; begin < n; begin += kChunk) {
       const int count = static_cast<int>(std::min<Index>(kChunk, n - begin));
@@ -94,6 +85,13 @@ class MpiComm final : public Comm {
   }
 
  private:
+  template <typename T>
+  static void allreduce_chunks(T* data, Index n, MPI_Datatype type) {
+    for (Index begin = 0; begin < n; begin += kChunk) {
+      const int count = static_cast<int>(std::min<Index>(kChunk, n - begin));
+      MPI_Allreduce(MPI_IN_PLACE, data + begin, count, type, MPI_SUM, MPI_COMM_WORLD);
+    }
+  }
   static constexpr Index kChunk = INT_MAX / 2;
   int rank_ = 0, size_ = 1;
 };
