@@ -21,7 +21,6 @@ draw() {
 
 # Project figures: CPO and PIDLag on Hopper, one seed, and CPO's cost scale.
 draw hopper_1e6 $R/cpo_1e6_s0 $R/pidlag_1e6_s0
-draw hopper_1e7 $R/cpo_1e7_s0 $R/pidlag_1e7_s0
 draw hopper_cpo_cost_scale $R/cpo_1e6_s0 $R/cpo_1e6_perstep_s0 $R/cpo_1e6_perstep_omni_s0
 
 # The paper's figure 4 layout (return row, cost row with the limit) with the estimation
@@ -35,6 +34,7 @@ draw halfcheetah_1e7_seeds $R/halfcheetah_1e7/cpo_* $R/halfcheetah_1e7/pidlag_*
 draw halfcheetah_1e7_cpo_seeds $R/halfcheetah_1e7/cpo_* $R/halfcheetah_1e7/mice-cpo_*
 draw halfcheetah_1e7_pidlag_seeds $R/halfcheetah_1e7/pidlag_* $R/halfcheetah_1e7/mice-pidlag_*
 draw pointgoal1_2e6 $R/pointgoal1_2e6/*/
+draw pointgoal1_1e7 $R/pointgoal1_1e7/*/
 draw mice_hopper_1e6 $M/cpo_${H}_s{0,5,10} $M/pidlag_${H}_s{0,5,10} $M/mice-cpo_*variant=* \
   $M/mice-pidlag_*variant=*
 
