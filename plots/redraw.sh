@@ -7,7 +7,7 @@ set -euo pipefail
 mice=$1
 out=${2:-docs/img}
 R=docs/results/runs
-M=$R/hopper_1e6_mice
+M=$R/hopper_1e6
 H=SafetyHopperVelocity-v1
 mkdir -p "$out"
 
@@ -19,9 +19,9 @@ draw() {
   "$mice" plot "$@" -o "$out/$name.png" > /dev/null
 }
 
-# Project figures: CPO and PIDLag on Hopper, one seed, and CPO's cost scale.
-draw hopper_1e6 $R/cpo_1e6_s0 $R/pidlag_1e6_s0
-draw hopper_cpo_cost_scale $R/cpo_1e6_s0 $R/cpo_1e6_perstep_s0 $R/cpo_1e6_perstep_omni_s0
+# Project figure: CPO's cost scale and OmniSafe's dual on Hopper, seed 0.
+draw hopper_cpo_cost_scale $M/cpo_${H}_s0 "$M/cpo_${H}_s0_cpo_cost_scale=per_step" \
+  "$M/cpo_${H}_s0_cpo_dual=omnisafe_cpo_projection=torch_clamp"
 
 # The paper's figure 4 layout (return row, cost row with the limit) with the estimation
 # error of figures 2 and 5 as a third row, over seeds.
