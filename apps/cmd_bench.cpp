@@ -22,6 +22,7 @@
 #include "deep/envs/vector_env.hpp"
 #include "deep/nets/gaussian_policy.hpp"
 #include "deep/train/config.hpp"
+#include "deep/train/preset.hpp"
 #include "deep/train/trainer.hpp"
 #include "deep/train/world_comm.hpp"
 #include "finite_cmdp/evaluate.hpp"
@@ -512,7 +513,7 @@ void add_train_bench(CLI::App& bench, Action& action) {
       "training env-steps/s against raw stepping of the same vector env and policy, with the "
       "rollout/update split and peak RSS");
   struct Args {
-    std::string algo = "cpo", env = "SafetyHopperVelocity-v1";
+    std::string algo = "cpo", env = "SafetyHopperVelocity-v1", preset;
     Index steps = 100000, raw_steps = 0;
     Index threads = 1, envs = 0;
     std::uint64_t seed = 0;
@@ -533,12 +534,14 @@ void add_train_bench(CLI::App& bench, Action& action) {
               "env steps of the raw baseline, in equal parts before the first epoch and "
               "after each (default: one epoch's worth)");
   add_integer(cmd, "--seed", a->seed, std::uint64_t{0}, ~std::uint64_t{0}, "run seed (default 0)");
+  cmd->add_option("--preset", a->preset, "start from a preset, as `mice train --preset`");
   cmd->add_option("assignments", a->assignments, "key=value overrides as for `mice train`");
   cmd->add_flag("--json", a->json, "print JSON");
   cmd->callback([&action, a] {
     action = [a] {
       // The configuration as `mice train` resolves it, for a short run.
       TrainConfig c = TrainConfig::for_algorithm(a->algo);
+      if (!a->preset.empty()) apply_preset(c, find_preset(a->preset));
       set_key(c, "env", a->env, "--env");
       c.total_steps = a->steps;
       c.threads = a->threads;

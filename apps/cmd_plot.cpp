@@ -6,12 +6,14 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <regex>
 #include <string>
 #include <vector>
 
 #include <fmt/format.h>
 
 #include "apps/commands.hpp"
+#include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "deep/train/curves.hpp"
 #include "lib/error.hpp"
@@ -28,8 +30,77 @@ using namespace mice::deep;
 struct PlotArgs {
   std::vector<std::string> dirs;
   std::string out;
-  bool json = false;
+  bool json = false, by_step = false;
+  std::int64_t epoch = 0;  // --by-step: the epoch's row (0: the last)
 };
+
+// `mice plot --by-step`: c^I by step within the episode (intrinsic_by_step.csv, bins of 50
+// steps) of one epoch of each MICE run, one curve per run.
+int run_by_step(const PlotArgs& a) {
+  std::vector<plot::Series> series;
+  Json j = Json::array();
+  for (const std::string& dir : a.dirs) {
+    const std::string path = (std::filesystem::path(dir) / "intrinsic_by_step.csv").string();
+    const ProgressTable t = read_progress(path);
+    if (t.rows.empty()) throw InputError(path, "has no epoch rows (no epoch finished yet)");
+    if (a.epoch > static_cast<std::int64_t>(t.rows.size()))
+      throw InputError(
+          path, fmt::format("has {} epoch rows, fewer than --epoch {}", t.rows.size(), a.epoch));
+    const std::vector<double>& values =
+        t.rows[a.epoch > 0 ? static_cast<std::size_t>(a.epoch - 1) : t.rows.size() - 1];
+    // The legend: the directory's name, or what follows its seed in a sweep's run name
+    // (mice-cpo_SafetyHopperVelocity-v1_s0_mice.variant=paper: "mice.variant=paper").
+    plot::Series s;
+    s.name = std::filesystem::path(dir).filename().string();
+    if (s.name.empty()) s.name = std::filesystem::path(dir).parent_path().filename().string();
+    static const std::regex after_seed(".*_s[0-9]+_(.+)");
+    std::smatch m;
+    if (std::regex_match(s.name, m, after_seed)) s.name = m[1].str();
+    Json bins = Json::array();
+    for (std::size_t k = 1; k < t.columns.size(); ++k) {
+      const std::string& name = t.columns[k];
+      if (name.rfind("Step/", 0) != 0)
+        throw InputError(path, "column " + name + " is not a Step/N bin");
+      const double v = values[k];
+      bins.push_back(std::isfinite(v) ? Json(v) : Json(nullptr));
+      if (!std::isfinite(v)) continue;
+      s.x.push_back(std::stod(name.substr(5)));
+      s.y.push_back(v);
+    }
+    j.push_back({{"run", dir}, {"epoch", values[0]}, {"ci_by_bin", bins}});
+    if (!s.x.empty()) series.push_back(std::move(s));
+  }
+  const std::string out =
+      a.out.empty() ? (std::filesystem::path(a.dirs[0]) / "plots" / "ci_by_step.png").string()
+                    : a.out;
+  std::string picture = "not drawn (gnuplot not found)";
+  if (plot::gnuplot_available() && !series.empty()) {
+    const auto parent = std::filesystem::path(out).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
+    plot::LinePlotAxes axes;
+    axes.x_label = "step within the episode (start of a 50-step bin)";
+    axes.y_label = "mean c^I of the bin";
+    // A logarithmic axis when every value is positive: the readings differ by orders.
+    axes.log_y = std::all_of(series.begin(), series.end(), [](const plot::Series& s) {
+      return std::all_of(s.y.begin(), s.y.end(), [](double v) { return v > 0.0; });
+    });
+    plot::PlotOptions options;
+    options.width_px = 1000;
+    options.height_px = 700;
+    options.key = "below";
+    plot::line_plot(series, axes, "intrinsic cost along the episode", out, options);
+    picture = out;
+  }
+  if (a.json) {
+    std::cout << Json{{"runs", j}, {"picture", picture}}.dump(2) << "\n";
+  } else {
+    for (const Json& r : j)
+      std::cout << r.at("run").get<std::string>() << ": epoch " << r.at("epoch").dump()
+                << ", first bin " << r.at("ci_by_bin")[0].dump() << "\n";
+    std::cout << "picture: " << picture << "\n";
+  }
+  return 0;
+}
 
 // The finite points of one curve (epochs where no episode had ended yet are skipped).
 plot::Series curve(const std::string& name, const std::vector<double>& x,
@@ -47,6 +118,7 @@ plot::Series curve(const std::string& name, const std::vector<double>& x,
 }
 
 int run_plot(const PlotArgs& a) {
+  if (a.by_step) return run_by_step(a);
   const std::vector<CurveGroup> groups = learning_curves(a.dirs);
 
   // Summary: the last common epoch of each group, and its last common evaluation.
@@ -204,6 +276,10 @@ void add_plot_command(CLI::App& root, Action& action) {
   cmd->add_option("dirs", a->dirs, "run directories")->required();
   cmd->add_option("-o,--out", a->out, "PNG file (default DIR/plots/learning_curves.png)");
   cmd->add_flag("--json", a->json, "print the summary as JSON");
+  cmd->add_flag("--by-step", a->by_step,
+                "instead: c^I by step within the episode of MICE runs (intrinsic_by_step.csv)");
+  add_integer(cmd, "--epoch", a->epoch, std::int64_t{1}, std::int64_t{1} << 40,
+              "with --by-step: the epoch to draw (default the last)");
   cmd->callback([&action, a] { action = [a] { return run_plot(*a); }; });
 }
 

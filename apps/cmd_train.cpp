@@ -17,6 +17,7 @@
 #include "apps/options.hpp"
 #include "apps/report.hpp"
 #include "deep/train/evaluate.hpp"
+#include "deep/train/preset.hpp"
 #include "deep/train/run.hpp"
 #include "deep/train/world_comm.hpp"
 #include "lib/error.hpp"
@@ -31,19 +32,20 @@ using namespace mice::deep;
 constexpr std::int64_t kMaxSteps = std::int64_t{1} << 53;
 
 struct TrainArgs {
-  std::string algo, env, out, config_file, resume;
+  std::string algo, env, out, config_file, resume, preset;
   std::optional<std::int64_t> steps;
   std::optional<std::uint64_t> seed;
   std::int64_t stop_after = 0;
   std::vector<std::string> assignments;
-  bool list_keys = false, json = false;
+  bool list_keys = false, list_presets = false, json = false;
 };
 
-// The configuration: algorithm defaults, then the config file, then the flags, then
-// key=value in the order given.
+// The configuration: algorithm defaults, then the preset, then the config file, then the
+// flags, then key=value in the order given.
 TrainConfig resolve(const TrainArgs& a) {
   if (a.algo.empty()) throw InputError("--algo", "required (known: " + algorithm_list() + ")");
   TrainConfig c = TrainConfig::for_algorithm(a.algo);
+  if (!a.preset.empty()) apply_preset(c, find_preset(a.preset));
   if (!a.config_file.empty()) apply_json(c, read_json_file(a.config_file), a.config_file);
   if (!a.env.empty()) set_key(c, "env", a.env, "--env");
   if (a.steps) c.total_steps = *a.steps;
@@ -54,10 +56,15 @@ TrainConfig resolve(const TrainArgs& a) {
 }
 
 int run_train(const TrainArgs& a) {
+  if (a.list_presets) {
+    for (const Preset& p : presets()) std::cout << p.name << "  " << p.about << "\n";
+    return 0;
+  }
   if (a.list_keys) {
     const TrainConfig c = TrainConfig::for_algorithm(a.algo.empty() ? "cpo" : a.algo);
     std::cout << "keys of " << c.algo << " (name, type, default, meaning):\n"
               << describe_keys(c.algo);
+    if (!a.preset.empty()) std::cout << describe_preset(find_preset(a.preset), c.algo);
     return 0;
   }
   RunOptions options;
@@ -68,7 +75,7 @@ int run_train(const TrainArgs& a) {
   RunSummary s;
   if (!a.resume.empty()) {
     if (!a.algo.empty() || !a.env.empty() || !a.config_file.empty() || !a.assignments.empty() ||
-        a.steps || a.seed || !a.out.empty())
+        a.steps || a.seed || !a.out.empty() || !a.preset.empty())
       throw InputError("--resume", "takes the run's own configuration; drop the other options");
     if (!quiet) std::cerr << "mice train: resuming " << a.resume << "\n";
     s = resume_run(a.resume, options, comm);
@@ -76,7 +83,8 @@ int run_train(const TrainArgs& a) {
     const TrainConfig c = resolve(a);
     const std::string dir = a.out.empty() ? default_run_dir(c) : a.out;
     if (!quiet)
-      std::cerr << "mice train: " << c.algo << " on " << c.env << ", " << c.total_steps
+      std::cerr << "mice train: " << c.algo << " on " << c.env
+                << (c.preset.empty() ? "" : " (preset " + c.preset + ")") << ", " << c.total_steps
                 << " steps, seed " << c.seed << ", " << comm.size()
                 << (comm.size() == 1 ? " process" : " ranks") << "; run directory " << dir << "\n";
     s = start_run(c, dir, options, comm);
@@ -118,11 +126,15 @@ void add_train(CLI::App& root, Action& action) {
               "total environment steps (default 1e7)");
   add_integer(cmd, "--seed", a->seed, std::uint64_t{0}, ~std::uint64_t{0}, "run seed (default 0)");
   cmd->add_option("--out", a->out, "run directory (default runs/<date>_<algo>_<env>_s<seed>)");
+  cmd->add_option("--preset", a->preset,
+                  "start from a named configuration (--list-presets); later keys override it");
   cmd->add_option("--config", a->config_file, "JSON file of key: value (or a run's config.json)");
   cmd->add_option("--resume", a->resume, "continue the run in this directory");
   add_integer(cmd, "--stop-after", a->stop_after, std::int64_t{0}, kMaxSteps,
               "stop after this many epochs (resume later)");
-  cmd->add_flag("--list-keys", a->list_keys, "print the keys of --algo with defaults and exit");
+  cmd->add_flag("--list-keys", a->list_keys,
+                "print the keys of --algo with defaults (and what --preset sets) and exit");
+  cmd->add_flag("--list-presets", a->list_presets, "print the presets and exit");
   cmd->add_flag("--json", a->json, "print the summary as JSON");
   cmd->add_option("assignments", a->assignments, "key=value overrides (see --list-keys)");
   cmd->callback([&action, a] { action = [a] { return run_train(*a); }; });

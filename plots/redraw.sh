@@ -43,3 +43,8 @@ draw mice_cpo_ablations_1e6 $M/cpo_${H}_s0 "$M/cpo_${H}_s0_td3_cost_critic=true"
   "$M/mice-cpo_${H}_s0_mice.variant=paper" "$M/mice-cpo_${H}_s0_mice.variant=release" \
   $M/mice-cpo_${H}_s0_mice.aggregate=mean $M/mice-cpo_${H}_s0_mice.empty_memory=zero \
   $M/mice-cpo_${H}_s0_mice.constant=*
+
+# c^I by step within the episode, last epoch: eq. 3 as printed, the release variant and
+# the proximity reading (docs/deep.md "What each variant's effect measures").
+draw mice_readings_by_step --by-step "$M/mice-cpo_${H}_s0_mice.variant=paper" \
+  "$M/mice-cpo_${H}_s0_mice.variant=release" "$M/mice-cpo_${H}_s0_mice.reading=proximity"

@@ -13,8 +13,8 @@ RolloutBuffer::RolloutBuffer(Index num_envs, Index steps_per_env, Index obs_dim,
   const Index n = size();
   obs_.resize(n, obs_dim);
   act_.resize(n, act_dim);
-  for (Vec* v : {&logp_, &rew_, &cost_, &val_r_, &val_c_, &adv_r_, &adv_c_, &ret_r_, &ret_c_,
-                 &intr_, &cost_ei_})
+  for (Vec* v : {&logp_, &rew_, &cost_, &raw_cost_, &val_r_, &val_c_, &adv_r_, &adv_c_, &ret_r_,
+                 &ret_c_, &intr_, &cost_ei_})
     v->setZero(n);
   path_start_.assign(static_cast<std::size_t>(num_envs), 0);
 }
@@ -29,10 +29,16 @@ void RolloutBuffer::store(Index e, Index t, double log_prob, double reward, doub
 }
 
 void RolloutBuffer::store(Index e, Index t, double log_prob, double reward, double cost) {
+  store(e, t, log_prob, reward, cost, cost);
+}
+
+void RolloutBuffer::store(Index e, Index t, double log_prob, double reward, double cost,
+                          double raw_cost) {
   const Index i = row(e, t);
   logp_[i] = log_prob;
   rew_[i] = reward;
   cost_[i] = cost;
+  raw_cost_[i] = raw_cost;
 }
 
 // delta_t = x_t + gamma V(s_{t+1}) - V(s_t); A_t = sum_k (gamma lam)^k delta_{t+k};

@@ -51,7 +51,10 @@ class RolloutBuffer {
              double value_c);
   /// The same without the values, which the caller writes into values_r()/values_c()
   /// before finishing the paths (the trainer evaluates the critics once per epoch).
+  /// `raw_cost` is the environment's cost before any cost normalization (the default:
+  /// `cost` itself); the GAE reads `cost`, raw_costs() keeps the other.
   void store(Index e, Index t, double log_prob, double reward, double cost);
+  void store(Index e, Index t, double log_prob, double reward, double cost, double raw_cost);
   /// Critic values (size() rows) for writing after the rollout.
   Vec& values_r() { return val_r_; }
   Vec& values_c() { return val_c_; }
@@ -79,6 +82,9 @@ class RolloutBuffer {
   const Vec& log_probs() const { return logp_; }
   const Vec& rewards() const { return rew_; }
   const Vec& costs() const { return cost_; }
+  /// The environment's costs before cost normalization (equal to costs() without it):
+  /// what is compared with the cost limit d (MICE's flashbulb memory).
+  const Vec& raw_costs() const { return raw_cost_; }
   const Vec& values_r() const { return val_r_; }
   const Vec& values_c() const { return val_c_; }
   const Vec& adv_r() const { return adv_r_; }
@@ -95,7 +101,7 @@ class RolloutBuffer {
 
   Index num_envs_ = 0, steps_ = 0;
   RowMat obs_, act_;
-  Vec logp_, rew_, cost_, val_r_, val_c_, adv_r_, adv_c_, ret_r_, ret_c_;
+  Vec logp_, rew_, cost_, raw_cost_, val_r_, val_c_, adv_r_, adv_c_, ret_r_, ret_c_;
   Vec intr_, cost_ei_;  // intrinsic term and c^E + intrinsic (MICE)
   bool use_intrinsic_ = false;
   std::vector<Index> path_start_;  // first step of the open path of each environment

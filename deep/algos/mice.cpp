@@ -82,13 +82,15 @@ MiceCost::MiceCost(const MiceParams& p, Index num_envs, Index steps_per_env, Ind
 
 void MiceCost::store_unsafe_paths(const RolloutBuffer& buffer, const std::vector<PathSpan>& paths,
                                   double cost_limit) {
+  // The environment's own costs (before any cost normalization) against d and in eq. 4.
   // One process: the paths in their own order (by last step, then by environment).
   if (comm_->size() == 1) {
     for (const PathSpan& path : paths) {
       const Index len = path.end - path.begin;
-      if (!memory_.is_unsafe(buffer.costs().segment(path.begin, len).sum(), cost_limit)) continue;
+      if (!memory_.is_unsafe(buffer.raw_costs().segment(path.begin, len).sum(), cost_limit))
+        continue;
       embed_path(buffer, path);
-      memory_.insert(x_.topRows(len), buffer.costs().segment(path.begin, len));
+      memory_.insert(x_.topRows(len), buffer.raw_costs().segment(path.begin, len));
       stored_ += 1.0;
     }
     return;
@@ -99,14 +101,14 @@ void MiceCost::store_unsafe_paths(const RolloutBuffer& buffer, const std::vector
   send_.clear();
   for (const PathSpan& path : paths) {
     const Index len = path.end - path.begin;
-    if (!memory_.is_unsafe(buffer.costs().segment(path.begin, len).sum(), cost_limit)) continue;
+    if (!memory_.is_unsafe(buffer.raw_costs().segment(path.begin, len).sum(), cost_limit)) continue;
     embed_path(buffer, path);
     send_.push_back(static_cast<double>(path.end - 1 - buffer.row(path.env, 0)));
     send_.push_back(static_cast<double>(first_env_ + path.env));
     send_.push_back(static_cast<double>(len));
     for (Index t = 0; t < len; ++t)
       for (Index k = 0; k < dim; ++k) send_.push_back(x_(t, k));
-    for (Index t = 0; t < len; ++t) send_.push_back(buffer.costs()[path.begin + t]);
+    for (Index t = 0; t < len; ++t) send_.push_back(buffer.raw_costs()[path.begin + t]);
   }
   comm_->gather_concat(send_, gathered_);
   std::vector<std::tuple<double, double, std::size_t>> order;  // (last step, env, offset)
@@ -175,12 +177,10 @@ void MiceCost::apply_paper(RolloutBuffer& buffer, const std::vector<PathSpan>& p
     if (network) {
       intr.segment(path.begin, len) = generator_->intrinsic_costs(x_.topRows(len), k);
     } else {
-      // Eq. 3 exactly: step t sees the prefix x_0..x_{t-1}.
+      // Eq. 3 exactly (printed: step t sees the prefix x_0..x_{t-1}).
       cursor_->reset();
-      for (Index t = 0; t < len; ++t) {
-        intr[path.begin + t] = cursor_->cost(k);
-        cursor_->push(x_.row(t).transpose());
-      }
+      for (Index t = 0; t < len; ++t)
+        intr[path.begin + t] = cursor_->step_cost(x_.row(t).transpose(), k);
     }
     double discount = 1.0;
     for (Index t = 0; t < len; ++t) {
@@ -195,7 +195,7 @@ void MiceCost::apply_paper(RolloutBuffer& buffer, const std::vector<PathSpan>& p
 }
 
 // The released code (docs/parity.md 7): per environment, every step's embedded state enters
-// that environment's kNN memory when its cost is > 0, then c^I_t is the kNN kernel cost;
+// that environment's kNN memory when its raw cost is > 0, then c^I_t is the kNN kernel cost;
 // per path the adaptive beta_t weights it in the cost GAE, and the offset is the mean over
 // the buffer's rows of each path's sum_t gamma^t beta_t c^I_t (broadcast over the path).
 void MiceCost::apply_release(RolloutBuffer& buffer, const std::vector<PathSpan>& paths, int epoch,
@@ -208,13 +208,15 @@ void MiceCost::apply_release(RolloutBuffer& buffer, const std::vector<PathSpan>&
     for (Index t = 0; t < len; ++t) {
       const Index i = path.begin + t;
       embedding_.apply(buffer.obs().row(i).transpose(), emb_);
-      ci_[t] = knn_[e].step(emb_, buffer.costs()[i], epoch);
+      ci_[t] = knn_[e].step(emb_, buffer.raw_costs()[i], epoch);
     }
     // Values V_0..V_T of the path (V_T the bootstrap) for beta_t.
     Vec values(len + 1);
     values.head(len) = buffer.values_c().segment(path.begin, len);
     values[len] = path.boot_c;
     const Vec ci = ci_.head(len);
+    // beta_t from the cost TD errors in the critic's units (the normalized cost with
+    // cost_normalize, as mice_buffer.py does).
     const Vec beta_t = beta_[e].path(buffer.costs().segment(path.begin, len), ci, values, gamma);
     intr.segment(path.begin, len) = beta_t.cwiseProduct(ci);
     weighted += static_cast<double>(len) * cost::discounted_weighted_intrinsic(beta_t, ci, gamma);

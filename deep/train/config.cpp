@@ -68,6 +68,11 @@ params::Table<C> make_table() {
            "standardize the reward advantage")
       .add("standardized_cost_adv", MICE_FIELD(c.gae.center_cost_adv), "centre the cost advantage")
       .add("obs_normalize", &C::obs_normalize, "running observation normalization")
+      .add("reward_normalize", &C::reward_normalize,
+           "running standardization of each step's reward (OmniSafe's RewardNormalize)")
+      .add("cost_normalize", &C::cost_normalize,
+           "running standardization of each step's cost (OmniSafe's CostNormalize); "
+           "EpCost and J_C stay raw")
       .add("critic_lr", &C::critic_lr, "Adam lr of the critics (CPO 1e-3, CPPOPID 3e-4)")
       .in(Range::above(0))
       .add("critic_norm_coef", &C::critic_norm_coef, "L2 coefficient of the critic loss")
@@ -186,6 +191,12 @@ void validate(const TrainConfig& c) {
     PidLag{c.pidlag};
   if (info.mice) validate(c.mice);
 }
+
+bool is_key_of(const std::string& algo, const std::string& key) {
+  return table().find(key, tags_of(algo)) != nullptr;
+}
+
+bool is_known_key(const std::string& key) { return table().find(key) != nullptr; }
 
 Json params_to_json(const TrainConfig& c) { return table().to_json(c, tags_of(c.algo)); }
 

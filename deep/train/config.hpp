@@ -19,7 +19,10 @@ namespace mice::deep {
 /// Everything a run depends on. Defaults: OmniSafe's CPO.yaml / CPPOPID.yaml
 /// (docs/parity.md 1.6, 2.1, 3.1); the algorithm-dependent ones are set by for_algorithm.
 struct TrainConfig {
-  std::string algo = "cpo";                     ///< a name of algorithms() (registry.hpp)
+  std::string algo = "cpo";  ///< a name of algorithms() (registry.hpp)
+  /// The preset the keys were started from (deep/train/preset.hpp; "" for none). Not a
+  /// key: recorded in config.json beside the keys, which alone define the run.
+  std::string preset;
   std::string env = "SafetyHopperVelocity-v1";  ///< task id (deep/envs/tasks.hpp)
   std::uint64_t seed = 0;                       ///< run seed (OmniSafe benchmark seeds 0,5,..)
   std::int64_t total_steps = 10'000'000;        ///< train_cfgs.total_steps (docs/parity.md 1.6)
@@ -30,9 +33,16 @@ struct TrainConfig {
   /// conjugate gradient stay double). Float: OmniSafe's networks are PyTorch float32, and
   /// it halves the update time here (docs/benchmarks.md); double for exact comparisons.
   nn::Precision precision = nn::Precision::kFloat;
-  double cost_limit = 25.0;        ///< d (docs/parity.md 2.1 / 3.1: cost_limit 25)
-  GaeParams gae = {};              ///< gamma, lam, lam_c, advantage normalization
-  bool obs_normalize = true;       ///< docs/parity.md 1.2: obs_normalize True
+  double cost_limit = 25.0;   ///< d (docs/parity.md 2.1 / 3.1: cost_limit 25)
+  GaeParams gae = {};         ///< gamma, lam, lam_c, advantage normalization
+  bool obs_normalize = true;  ///< docs/parity.md 1.2: obs_normalize True
+  /// Standardize each step's reward with a running scalar normalizer before it enters the
+  /// buffer (OmniSafe's RewardNormalize, docs/parity.md 1.2). Default false (CPO.yaml,
+  /// CPPOPID.yaml); the MICE authors' MICE.yaml sets it (the mice-authors preset).
+  bool reward_normalize = false;
+  /// The same for each step's cost (OmniSafe's CostNormalize). Default false (CPO.yaml,
+  /// CPPOPID.yaml); MICE.yaml sets it. Metrics/EpCost and J_C stay in raw units.
+  bool cost_normalize = false;
   double critic_lr = 1e-3;         ///< Adam lr of both critics (CPO 1e-3, CPPOPID 3e-4)
   double critic_norm_coef = 1e-3;  ///< docs/parity.md 1.5: L2 coefficient of the critic loss
   /// Episodes averaged for EpRet/EpCost: 100, OmniSafe's default today (docs/parity.md
@@ -89,6 +99,10 @@ void validate(const TrainConfig& c);
 /// a multiple of ranks (each rank takes minibatch / ranks rows of its own share) unless
 /// minibatch_per_rank.
 void validate_ranks(const TrainConfig& c, int ranks);
+/// Whether `key` is a key of `algo` (some keys belong to one family, or to MICE only).
+bool is_key_of(const std::string& algo, const std::string& key);
+/// Whether `key` is a key of any algorithm.
+bool is_known_key(const std::string& key);
 /// Every key of the algorithm with its value.
 Json params_to_json(const TrainConfig& c);
 /// One line per key: name, type, default and meaning (for --help and docs).

@@ -404,11 +404,12 @@ RunSummary start_run(const TrainConfig& config, const std::string& dir, const Ru
   });
   if (comm.rank() != 0) return drive_quiet(trainer, dir, options);
   refuse_nonempty();
-  const Json cfg{{"format", "mice-run"},
-                 {"version", 1},
-                 {"algo", config.algo},
-                 {"git_revision", git_revision()},
-                 {"params", params_to_json(config)}};
+  Json cfg{{"format", "mice-run"},
+           {"version", 1},
+           {"algo", config.algo},
+           {"git_revision", git_revision()},
+           {"params", params_to_json(config)}};
+  if (!config.preset.empty()) cfg["preset"] = config.preset;
   write_file_atomic(config_path(dir), cfg.dump(2) + "\n");
   ProgressCsv csv, profile;
   EvalLog evals;
@@ -429,6 +430,7 @@ TrainConfig load_run_config(const std::string& dir) {
   if (j.at("params").is_object() && !j.at("params").contains("precision"))
     c.precision = nn::Precision::kDouble;
   apply_json(c, j, path);
+  if (j.contains("preset")) c.preset = json_get<std::string>(j, "preset", path);
   validate(c);
   return c;
 }

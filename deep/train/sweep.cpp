@@ -17,6 +17,7 @@
 
 #include <fmt/format.h>
 
+#include "deep/train/preset.hpp"
 #include "deep/train/run.hpp"
 #include "lib/error.hpp"
 
@@ -131,12 +132,17 @@ void write_record(const SweepGrid& grid, const SweepOptions& o,
 
 SweepGrid parse_sweep(const Json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(where, "expected a JSON object");
-  static const std::set<std::string> fields = {"out",   "algos", "tasks", "seeds",
-                                               "steps", "keys",  "common"};
+  static const std::set<std::string> fields = {"out",   "algos", "tasks",  "seeds",
+                                               "steps", "keys",  "common", "preset"};
   for (const auto& [key, value] : j.items())
     if (!fields.count(key))
       throw InputError(where + ": " + key,
-                       "unknown field (known: out, algos, tasks, seeds, steps, keys, common)");
+                       "unknown field (known: out, algos, tasks, seeds, "
+                       "steps, keys, common, preset)");
+  // The preset every run starts from (before "common" and "keys").
+  const Preset* preset = nullptr;
+  if (j.contains("preset"))
+    preset = &find_preset(json_get<std::string>(j, "preset", where), where + ": preset");
 
   SweepGrid grid;
   grid.out = j.contains("out") ? json_get<std::string>(j, "out", where) : "";
@@ -180,6 +186,7 @@ SweepGrid parse_sweep(const Json& j, const std::string& where) {
         for (const auto& combo : combos) {
           SweepRun run;
           run.config = TrainConfig::for_algorithm(algo);
+          if (preset) apply_preset(run.config, *preset);
           apply_json(run.config, common, where + ": common");
           set_key(run.config, "env", tasks[t].get<std::string>(), tt);
           run.config.seed = seeds[s].get<std::uint64_t>();

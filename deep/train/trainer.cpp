@@ -56,6 +56,8 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
       env_(load_task(config.env), config.num_envs / comm.size(), pool_),
       algo_(make_algorithm(config)),
       normalizer_(env_.obs_dim()),
+      reward_norm_(1),
+      cost_norm_(1),
       window_(static_cast<std::size_t>(config.window_lens)),
       buffer_(config.num_envs / comm.size(), config.steps_per_epoch / config.num_envs,
               env_.obs_dim(), env_.act_dim()),
@@ -116,7 +118,10 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
   final_obs_.resize(1, env_.obs_dim());
   const Index max_steps = std::max(1, env_.task().spec().max_episode_steps);
   boot_obs_.resize(n * (steps / max_steps + 1), env_.obs_dim());
-  for (Vec* v : {&logp_, &ep_ret_, &ep_cost_, &ep_len_}) v->setZero(n);
+  for (Vec* v : {&logp_, &ep_ret_, &ep_cost_, &ep_len_, &step_r_, &step_c_}) v->setZero(n);
+  step_in_.setZero(n, 1);
+  step_out_.setZero(n, 1);
+  if (comm.size() > 1) global_step_.setZero(config.num_envs, 1);
   boot_r_.setZero(boot_obs_.rows());
   boot_c_.setZero(boot_obs_.rows());
   path_ends_.reserve(static_cast<std::size_t>(buffer_.size()));
@@ -228,6 +233,22 @@ void Trainer::update_normalizer() {
   normalizer_.update(global_obs_);
 }
 
+void Trainer::normalize_step(RunningNormalizer& norm, const Vec& values, Vec& out) {
+  // OmniSafe's Normalizer.normalize: push the step's values, then standardize them with
+  // the updated statistics (docs/parity.md 1.2).
+  step_in_.col(0) = values;
+  if (comm_->size() == 1) {
+    norm.update(step_in_);
+  } else {
+    global_step_.setZero();
+    global_step_.middleRows(first_env_, env_.num_envs()) = step_in_;
+    comm_->allreduce_sum(global_step_.data(), global_step_.size());
+    norm.update(global_step_);
+  }
+  norm.normalize(step_in_, step_out_);
+  out = step_out_.col(0);
+}
+
 void Trainer::push_episodes() {
   if (comm_->size() == 1) {
     for (const Finished& f : finished_) window_.push(f.episode);
@@ -293,10 +314,17 @@ double Trainer::rollout() {
     if (norm) update_normalizer();
     normalize_obs(normalizer_, norm, env_.observations(), obs_);
 
+    // The buffer's rewards and costs, standardized when their key is on (OmniSafe's
+    // RewardNormalize and CostNormalize); the episode sums stay raw.
+    if (config_.reward_normalize) normalize_step(reward_norm_, env_.rewards(), step_r_);
+    if (config_.cost_normalize) normalize_step(cost_norm_, env_.costs(), step_c_);
+    const Vec& step_r = config_.reward_normalize ? step_r_ : env_.rewards();
+    const Vec& step_c = config_.cost_normalize ? step_c_ : env_.costs();
+
     // Book-keeping per environment: rewards, costs, ends of paths and episodes.
     for (Index e = 0; e < n; ++e) {
       const double r = env_.rewards()[e], c = env_.costs()[e];
-      buffer_.store(e, t, logp_[e], r, c);
+      buffer_.store(e, t, logp_[e], step_r[e], step_c[e], c);
       ep_ret_[e] += r;
       ep_cost_[e] += c;
       ep_len_[e] += 1;
@@ -454,7 +482,14 @@ void Trainer::estimate_cost_value(LogRow& row) {
       for (Index e = 0; e < m; ++e) {
         const auto ue = static_cast<std::size_t>(e);
         if (done[ue]) continue;
-        discounted[e] += discount * est_env_->costs()[e];
+        double c = est_env_->costs()[e];
+        if (config_.cost_normalize) {
+          // In the cost critic's units: standardized with the frozen cost statistics.
+          step_in_(0, 0) = c;
+          cost_norm_.normalize(step_in_.topRows(1), step_out_.topRows(1));
+          c = step_out_(0, 0);
+        }
+        discounted[e] += discount * c;
         if (est_env_->terminated()[ue] || est_env_->truncated()[ue]) {
           done[ue] = 1;
           --open;
@@ -510,6 +545,8 @@ Json Trainer::checkpoint() const {
          {"window", window_.to_json()},
          {"rng", {{"sample", sample}, {"update", update}}}};
   if (mice_) j["mice"] = mice_->state();
+  if (config_.reward_normalize) j["reward_normalizer"] = reward_norm_.to_json();
+  if (config_.cost_normalize) j["cost_normalizer"] = cost_norm_.to_json();
   return j;
 }
 
@@ -551,6 +588,17 @@ void Trainer::restore(const Json& j, const std::string& where) {
   RunningNormalizer norm = RunningNormalizer::from_json(j.at("normalizer"), where + ".normalizer");
   if (norm.dim() != normalizer_.dim())
     throw InputError(where + ".normalizer", "has the wrong dimension");
+  // The scalar normalizers of reward_normalize / cost_normalize.
+  RunningNormalizer reward_norm = reward_norm_, cost_norm = cost_norm_;
+  const auto scalar = [&](bool on, const char* field, RunningNormalizer& out) {
+    if (!on) return;
+    const std::string at = where + "." + field;
+    if (!j.contains(field)) throw InputError(where, std::string("missing field ") + field);
+    out = RunningNormalizer::from_json(j.at(field), at);
+    if (out.dim() != 1) throw InputError(at, "must be a scalar normalizer (dimension 1)");
+  };
+  scalar(config_.reward_normalize, "reward_normalizer", reward_norm);
+  scalar(config_.cost_normalize, "cost_normalizer", cost_norm);
   EpisodeWindow window(window_.capacity());
   window.from_json(j.at("window"), where + ".window");
   const Json& rng = j.at("rng");
@@ -582,6 +630,8 @@ void Trainer::restore(const Json& j, const std::string& where) {
   algo_ = std::move(algo);
   if (mice) mice_ = std::move(mice);
   normalizer_ = std::move(norm);
+  reward_norm_ = std::move(reward_norm);
+  cost_norm_ = std::move(cost_norm);
   window_ = std::move(window);
   sample_rngs_ = std::move(sample);
   update_rng_ = update;

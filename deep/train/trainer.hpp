@@ -47,7 +47,13 @@ class Trainer {
   std::int64_t epoch() const { return epoch_; }
   std::int64_t total_env_steps() const { return epoch_ * config_.steps_per_epoch; }
   const Agent& agent() const { return agent_; }
+  /// The last epoch's rollout (rewards and costs as the update saw them, raw costs).
+  const RolloutBuffer& buffer() const { return buffer_; }
   const RunningNormalizer& normalizer() const { return normalizer_; }
+  /// The scalar normalizers of rewards and costs (reward_normalize, cost_normalize;
+  /// untouched when their key is off).
+  const RunningNormalizer& reward_normalizer() const { return reward_norm_; }
+  const RunningNormalizer& cost_normalizer() const { return cost_norm_; }
 
   /// Runs the next epoch and fills `row` with its metrics (Time/* columns are wall
   /// clock; everything else is a function of the seed). Throws NumericalError when the
@@ -104,6 +110,10 @@ class Trainer {
   void check_ranks_agree() const;
   // Updates the normalizer with the current observations of every rank's environments.
   void update_normalizer();
+  // OmniSafe's RewardNormalize / CostNormalize on one step of this rank's environments:
+  // the scalar normalizer takes every rank's values of the step (global order), then
+  // `values` are standardized into `out` (raw while it has seen at most one sample).
+  void normalize_step(RunningNormalizer& norm, const Vec& values, Vec& out);
   // Pushes this epoch's finished episodes of every rank into the window, in (step,
   // global environment) order.
   void push_episodes();
@@ -131,6 +141,7 @@ class Trainer {
   double mice_offset_ = 0.0;        // the epoch's constraint offset
   double mice_seconds_ = 0.0;       // wall time of the epoch's MICE step
   RunningNormalizer normalizer_;
+  RunningNormalizer reward_norm_, cost_norm_;  // scalar (reward_normalize, cost_normalize)
   EpisodeWindow window_;
   RolloutBuffer buffer_;
   std::vector<Rng> sample_rngs_;  // one action stream per environment of this rank
@@ -159,6 +170,8 @@ class Trainer {
   std::vector<char> est_done_;
   Vec twin_r_, twin_c_;  // the twin cost critic's pass (td3_cost_critic)
   RowMat global_obs_;    // every rank's observations of a step (several ranks only)
+  RowMat step_in_, step_out_, global_step_;  // one step's rewards or costs as a column
+  Vec step_r_, step_c_;                      // the normalized rewards and costs of a step
   std::vector<double> send_,
       gathered_;  // this rank's and every rank's finished episodes (several ranks only)
 };

@@ -34,10 +34,9 @@ void EpisodeIntrinsic::process(const EpisodeBatch& batch, double threshold, doub
   out.resize(static_cast<std::size_t>(batch.steps()));
   for (Index e = 0; e < batch.episodes(); ++e) {
     cursor.reset();
-    for (Index t = batch.begin[e]; t < batch.begin[e + 1]; ++t) {
-      out[t] = cursor.cost(k);
-      cursor.push(embedded_.row(m_.sa(batch.state[t], batch.action[t])).transpose());
-    }
+    for (Index t = batch.begin[e]; t < batch.begin[e + 1]; ++t)
+      out[t] =
+          cursor.step_cost(embedded_.row(m_.sa(batch.state[t], batch.action[t])).transpose(), k);
   }
 }
 

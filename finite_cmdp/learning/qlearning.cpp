@@ -226,14 +226,12 @@ double QLearner::noisy_bootstrap(Index next_state) {
 }
 
 double QLearner::memory_label(Index sa) {
-  // G of eq. 3 for the prefix before this step, then the step joins the prefix.
+  // G of eq. 3 for this step (printed: of the prefix before it), the step joining the prefix.
   Memory& mem = *memory_;
-  const double label = mem.cursor.generator_label();
   mem.steps.row(mem.length) = mem.embedded.row(sa);
   mem.costs[mem.length] = m_.C.data()[sa];
   ++mem.length;
-  mem.cursor.push(mem.embedded.row(sa).transpose());
-  return label;
+  return mem.cursor.step_label(mem.embedded.row(sa).transpose());
 }
 
 void QLearner::end_episode() {

@@ -40,6 +40,7 @@ void IntrinsicCursor::push(const Eigen::Ref<const Vec>& x) {
   // last `window` steps (a running difference would leave rounding residue that the
   // square root of eq. 3 magnifies when the true sum is 0).
   const Index j = t_++;
+  if (params_.reading == Reading::Proximity) return;  // proximity_label reads the prefix
   for (std::size_t i = 0; i < squared_.size(); ++i) {
     const Index len = memory_.entries()[i].x.rows();
     if (params_.window == 0) {
@@ -71,13 +72,44 @@ double IntrinsicCursor::cost(double k) const {
   return params_.h * std::pow(params_.gamma_I, k) * generator_label();
 }
 
+double IntrinsicCursor::proximity_label() const {
+  // kappa_i: the mean over the window's steps that entry i has of w_j exp(-d_j^2 / (2
+  // sigma^2 D)); steps past the end of a short entry are left out of its mean.
+  const Index last = t_ - 1, first = std::max<Index>(0, t_ - params_.proximity_window);
+  const double dim = static_cast<double>(prefix_.cols());
+  const double scale = 1.0 / (2.0 * params_.proximity_scale * params_.proximity_scale * dim);
+  double total = 0.0;
+  for (const MemoryEntry& e : memory_.entries()) {
+    const Index end = std::min(last + 1, e.x.rows());
+    if (end <= first) continue;
+    double kernel = 0.0;
+    for (Index j = first; j < end; ++j)
+      kernel += e.weight[j] * std::exp(-scale * (e.x.row(j) - prefix_.row(j)).squaredNorm());
+    total += kernel / static_cast<double>(end - first);
+  }
+  return 0.5 * (1.0 - std::exp(-total));
+}
+
+double IntrinsicCursor::step_label(const Eigen::Ref<const Vec>& x) {
+  if (params_.reading == Reading::Proximity) {
+    push(x);
+    return proximity_label();
+  }
+  const double label = generator_label();
+  push(x);
+  return label;
+}
+
+double IntrinsicCursor::step_cost(const Eigen::Ref<const Vec>& x, double k) {
+  const double label = step_label(x);
+  if (memory_.size() == 0 && params_.empty_memory == EmptyMemory::Zero) return 0.0;
+  return params_.h * std::pow(params_.gamma_I, k) * label;
+}
+
 Vec generator_labels(const CostModelParams& p, const FlashbulbMemory& memory, const RowMat& x) {
   IntrinsicCursor cursor(p, memory);
   Vec labels(x.rows());
-  for (Index t = 0; t < x.rows(); ++t) {
-    labels[t] = cursor.generator_label();
-    cursor.push(x.row(t).transpose());
-  }
+  for (Index t = 0; t < x.rows(); ++t) labels[t] = cursor.step_label(x.row(t).transpose());
   return labels;
 }
 

@@ -39,6 +39,17 @@ class IntrinsicCursor {
   /// an empty memory with empty_memory = zero).
   double cost(double k) const;
 
+  /// The label G_t of the next step x_t under the configured reading, and x_t appended:
+  /// printed, the label of the prefix x_0..x_{t-1} (then x_t is pushed); proximity, x_t
+  /// is pushed first and the kernels average over steps t - L + 1..t.
+  double step_label(const Eigen::Ref<const Vec>& x);
+  /// h gamma_I^k step_label(x) (0 on an empty memory with empty_memory = zero).
+  double step_cost(const Eigen::Ref<const Vec>& x, double k);
+
+  /// The proximity reading's label for the current prefix, whose last step is x_{t-1}:
+  /// (1 - exp(-sum_i kappa_i)) / 2 with the kernels of Reading::Proximity.
+  double proximity_label() const;
+
  private:
   double step_distance(std::size_t entry, Index j) const;
 
@@ -49,8 +60,9 @@ class IntrinsicCursor {
   Index t_ = 0;
 };
 
-/// The exact labels G_t = 1/(1+exp(l2(t))) for t = 0..T-1 of a trajectory x (T x dim):
-/// c^I_t = h gamma_I^k G_t. Step t sees the prefix x_0..x_{t-1}, so G_0 = 1/2.
+/// The exact labels G_t for t = 0..T-1 of a trajectory x (T x dim), c^I_t = h gamma_I^k
+/// G_t: printed, G_t = 1/(1+exp(l2(t))) of the prefix x_0..x_{t-1} (so G_0 = 1/2);
+/// proximity, the kernel label of steps up to t (IntrinsicCursor::step_label).
 Vec generator_labels(const CostModelParams& p, const FlashbulbMemory& memory, const RowMat& x);
 
 /// c^I_t of eq. 3 for every step t = 0..T-1 of trajectory x at value-update index k.

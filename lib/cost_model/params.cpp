@@ -35,7 +35,14 @@ params::Table<P> make_table() {
       .in(Range::closed(0, 1))
       .add("short_entry", &P::short_entry, "entries shorter than the prefix")
       .add("aggregate", &P::aggregate, "distances over entries: sum (as printed) or mean")
-      .add("empty_memory", &P::empty_memory, "eq. 3 on an empty memory: half (literal) or zero")
+      .add("empty_memory", &P::empty_memory,
+           "eq. 3 on an empty memory: zero (the authors' code) or half (literal)")
+      .add("reading", &P::reading,
+           "eq. 3's distance: printed (whole-prefix l2) or proximity (a kernel per entry)")
+      .add("proximity_scale", &P::proximity_scale, "proximity: kernel width sigma")
+      .in(Range::above(0))
+      .add("proximity_window", &P::proximity_window, "proximity: steps averaged per entry")
+      .in(Range::closed(1, 1e6))
       .add("window", &P::window, "last L steps of the prefix only (0: whole prefix)")
       .in(Range::at_least(0))
       .add("generator", &P::generator, "network (G_phi, eq. 5) or exact (eq. 3 directly)")

@@ -75,6 +75,27 @@ constexpr std::array<EnumName<EmptyMemory>, 2> enum_names(EmptyMemory) {
   }};
 }
 
+/// Which reading of eq. 3's distance term the `paper` variant uses.
+enum class Reading {
+  /// As printed: l2(t) is the (summed or mean) distance of the whole prefix x_0..x_{t-1} to
+  /// each entry, c^I = h gamma_I^k / (1 + exp(l2)). It grows with t and with the number of
+  /// entries, so c^I vanishes after the first steps and a larger memory lowers it.
+  Printed,
+  /// Proximity: each entry i adds a kernel kappa_i(t) = mean over the last proximity_window
+  /// steps j <= t of w^i_j exp(-||x^i_j - x_j||^2 / (2 sigma^2 D)) (D the dimension of x,
+  /// sigma = proximity_scale), and c^I = h gamma_I^k (1 - exp(-sum_i kappa_i)) / 2: a stored
+  /// path raises c^I near itself, every further entry raises it (appendix C.2.2), and it
+  /// stays within the printed form's range [0, h gamma_I^k / 2].
+  Proximity,
+};
+/// Names of Reading's values (lib/params.hpp).
+constexpr std::array<EnumName<Reading>, 2> enum_names(Reading) {
+  return {{
+      {Reading::Printed, "printed"},
+      {Reading::Proximity, "proximity"},
+  }};
+}
+
 /// How c^I is produced in the `paper` variant.
 enum class Generator {
   Exact,    ///< equation 3 evaluated directly against the memory
@@ -127,8 +148,19 @@ struct CostModelParams : IntrinsicDecay {
   ShortEntry short_entry = ShortEntry::Overlap;
   /// Sum (as printed) or mean over entries. Default: sum.
   Aggregate aggregate = Aggregate::Sum;
-  /// The value of eq. 3 while the memory is empty. Default: half (the literal reading).
-  EmptyMemory empty_memory = EmptyMemory::Half;
+  /// The value of eq. 3 while the memory is empty. Default: zero, as the authors' code
+  /// (no intrinsic cost before anything is stored; docs/cost_model.md 2 says why);
+  /// `half` is the literal reading.
+  EmptyMemory empty_memory = EmptyMemory::Zero;
+  /// Eq. 3's distance term: printed (default) or proximity (see Reading).
+  Reading reading = Reading::Printed;
+  /// sigma of the proximity kernel, in units of the per-coordinate RMS distance of x
+  /// (observations are normalized). Default 0.25: a step a quarter of a standard
+  /// deviation per coordinate from a stored one keeps exp(-1/2) of the kernel, two
+  /// independent normalized states (RMS distance about sqrt 2) about exp(-16).
+  double proximity_scale = 0.25;
+  /// Steps j in [t - L + 1, t] the proximity kernel averages over (L >= 1). Default 10.
+  std::int64_t proximity_window = 10;
   /// 0: the whole prefix (as printed); L > 0: only the last L steps. Default: 0.
   std::int64_t window = 0;
   /// Exact eq. 3 or the network G_phi. Default: network is the paper's default.

@@ -226,6 +226,7 @@ TEST_CASE("mice: the figure 6 ablation adds a constant to the cost value instead
   RolloutBuffer b2 = make_buffer({1, 1, 1, 1});
   MiceParams q = exact_paper();
   q.offset = ConstraintOffset::kNone;
+  q.model.empty_memory = cost::EmptyMemory::Half;  // nothing stored: c^I_0 = h / 2
   MiceCost none(q, 1, 4, 2, 1, 10, 1);
   CHECK(none.apply(b2, {{0, 0, 4, 0.0}}, 0, 25.0, 0.99) == 0.0);
   CHECK(b2.intrinsic()[0] == 0.3);

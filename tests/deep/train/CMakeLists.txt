@@ -1,6 +1,7 @@
 # deep/train: the key table, learning-curve files; `mice train`, `mice sweep`, MPI, faults
 # and MICE end to end, and a smoke run of each algorithm on each task.
-mice_add_test_suite(test_deep_train unit SOURCES test_config.cpp test_curves.cpp LIBS mice_deep_train)
+mice_add_test_suite(test_deep_train unit SOURCES test_config.cpp test_curves.cpp test_normalize.cpp
+  LIBS mice_deep_train)
 
 # A smoke run of each algorithm on each velocity task (v1) and each navigation task,
 # two tiny epochs each.
@@ -39,3 +40,7 @@ set_tests_properties(test_deep_train:faults PROPERTIES LABELS integration)
 # MICE-CPO and MICE-PIDLag: h = 0 equals the base algorithm, resume, bad MICE keys.
 add_test(NAME test_deep_train:mice COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mice_cli.sh $<TARGET_FILE:mice>)
 set_tests_properties(test_deep_train:mice PROPERTIES LABELS integration)
+
+# Presets (train and sweep) and reward / cost normalization end to end.
+add_test(NAME test_deep_train:preset COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/preset_cli.sh $<TARGET_FILE:mice>)
+set_tests_properties(test_deep_train:preset PROPERTIES LABELS integration)

@@ -30,6 +30,7 @@ TEST_CASE("c^I by state: h/2 with an empty memory, lower near none with a full o
   IntrinsicMapParams p;
   p.episodes = 100;
   p.cost.store_fraction = 1e9;  // nothing is stored: l2 = 0, so c^I = h / 2 everywhere
+  p.cost.empty_memory = cost::EmptyMemory::Half;  // (as eq. 3 reads literally)
   Index stored = -1;
   const Vec empty = intrinsic_by_state(m, pi, p, &stored);
   CHECK(stored == 0);

@@ -179,6 +179,7 @@ TEST_CASE("the tabular and cost-model enumerations have distinct names that pars
   test::check_enum_names<cost::Aggregate>();
   test::check_enum_names<cost::EmptyMemory>();
   test::check_enum_names<cost::Generator>();
+  test::check_enum_names<cost::Reading>();
 }
 
 TEST_CASE("h and gamma_I have one default, shared by the cost model and the tabular learners",

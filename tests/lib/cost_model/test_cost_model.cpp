@@ -334,3 +334,139 @@ TEST_CASE("G_phi: labels on a thread pool train bit for bit alike, float passes 
   REQUIRE(mse_f != mse);
   REQUIRE(std::abs(mse_f - mse) < 0.05 * mse);
 }
+
+namespace {
+
+// The proximity label of step t by direct summation (independent of the cursor):
+// (1 - exp(-sum_i kappa_i)) / 2, kappa_i the mean over j in [t - L + 1, t] (and j < len_i)
+// of w_j exp(-||x^i_j - x_j||^2 / (2 sigma^2 D)).
+double direct_proximity(const CostModelParams& p, const FlashbulbMemory& mem, const RowMat& x,
+                        Index t) {
+  double total = 0.0;
+  const double dim = static_cast<double>(x.cols());
+  for (const MemoryEntry& e : mem.entries()) {
+    double sum = 0.0;
+    Index n = 0;
+    for (Index j = std::max<Index>(0, t - p.proximity_window + 1); j <= t; ++j) {
+      if (j >= e.x.rows()) continue;
+      const double w = e.cost[j] > 0.0 ? 1.0 : p.omega;
+      double sq = 0.0;
+      for (Index k = 0; k < x.cols(); ++k) sq += (e.x(j, k) - x(j, k)) * (e.x(j, k) - x(j, k));
+      sum += w * std::exp(-sq / (2.0 * p.proximity_scale * p.proximity_scale * dim));
+      ++n;
+    }
+    if (n > 0) total += sum / static_cast<double>(n);
+  }
+  return 0.5 * (1.0 - std::exp(-total));
+}
+
+}  // namespace
+
+TEST_CASE("proximity reading matches direct sums and stays in [0, h gamma_I^k / 2]", "[cost]") {
+  Rng rng(11);
+  for (int trial = 0; trial < 12; ++trial) {
+    CostModelParams p;
+    p.reading = Reading::Proximity;
+    p.proximity_window = 1 + trial % 4;
+    p.proximity_scale = 0.5 + 0.25 * (trial % 3);
+    p.capacity = 8;
+    p.omega = 0.3;
+    const Index dim = 1 + trial % 3;
+    FlashbulbMemory mem(p);
+    for (int i = 0; i < 5; ++i) {
+      auto [x, c] = random_trajectory(rng, 3 + (i * 5 + trial) % 11, dim);
+      mem.insert(x, c);
+    }
+    auto [x, c] = random_trajectory(rng, 14, dim);
+    const double k = trial;
+    const Vec ci = intrinsic_costs(p, mem, x, k);
+    for (Index t = 0; t < x.rows(); ++t) {
+      const double expected = p.h * std::pow(p.gamma_I, k) * direct_proximity(p, mem, x, t);
+      REQUIRE(ci[t] == Approx(expected).margin(1e-15).epsilon(1e-12));
+      REQUIRE(ci[t] >= 0.0);
+      REQUIRE(ci[t] <= p.h * std::pow(p.gamma_I, k) / 2.0);
+    }
+  }
+}
+
+TEST_CASE("proximity reading: c^I is larger next to a stored path than far from it", "[cost]") {
+  // One stored unsafe path along a line; a path on it, one beside it, one far away.
+  CostModelParams p;
+  p.reading = Reading::Proximity;
+  FlashbulbMemory mem(p);
+  const Index T = 50, dim = 4;
+  RowMat stored(T, dim);
+  for (Index t = 0; t < T; ++t)
+    for (Index k = 0; k < dim; ++k) stored(t, k) = 0.1 * static_cast<double>(t) + k;
+  mem.insert(stored, Vec::Ones(T));
+  const RowMat near = stored.array() + 0.3, far = stored.array() + 10.0;
+  const Vec on = intrinsic_costs(p, mem, stored, 0), beside = intrinsic_costs(p, mem, near, 0),
+            away = intrinsic_costs(p, mem, far, 0);
+  for (Index t = 0; t < T; ++t) {
+    // On the path every kernel is 1: c^I = h (1 - e^-1) / 2 at every step, not only t = 0.
+    REQUIRE(on[t] == Approx(p.h * (1.0 - std::exp(-1.0)) / 2.0).epsilon(1e-14));
+    REQUIRE(beside[t] < on[t]);
+    REQUIRE(beside[t] > 10.0 * away[t]);
+  }
+  REQUIRE(away.maxCoeff() < 1e-10);
+  // Beside the path the proximity reading stays where it was at t = 0; the printed
+  // reading falls with t (the prefix distance only grows) from its t = 0 value h / 2.
+  CostModelParams printed = p;
+  printed.reading = Reading::Printed;
+  const Vec printed_near = intrinsic_costs(printed, mem, near, 0);
+  REQUIRE(printed_near[0] == Approx(p.h / 2.0));
+  for (Index t = 1; t < T; ++t) {
+    REQUIRE(printed_near[t] < printed_near[t - 1]);
+    REQUIRE(beside[t] == Approx(beside[0]).epsilon(1e-12));
+  }
+  REQUIRE(printed_near[T - 1] < 0.1 * printed_near[0]);
+}
+
+TEST_CASE("proximity reading: a larger memory raises c^I on one fixed stream of paths", "[cost]") {
+  // The same stream of unsafe paths offered to a memory of 16 and one of 128; the larger
+  // keeps more of them, and its mean c^I over fresh paths of the same process is larger.
+  Rng rng(3);
+  const Index T = 30, dim = 3;
+  std::vector<std::pair<RowMat, Vec>> stream, fresh;
+  auto path = [&](Rng& r) {
+    RowMat x(T, dim);
+    for (Index t = 0; t < T; ++t)
+      for (Index k = 0; k < dim; ++k) x(t, k) = 0.6 * normal(r);
+    return std::make_pair(x, Vec::Ones(T).eval());
+  };
+  for (int i = 0; i < 200; ++i) stream.push_back(path(rng));
+  for (int i = 0; i < 20; ++i) fresh.push_back(path(rng));
+  double mean[2] = {0.0, 0.0};
+  const Index capacities[2] = {16, 128};
+  for (int m = 0; m < 2; ++m) {
+    CostModelParams p;
+    p.reading = Reading::Proximity;
+    p.proximity_scale = 0.2;  // kernels far below 1, so the sum does not saturate
+    p.capacity = capacities[m];
+    FlashbulbMemory mem(p);
+    for (const auto& [x, c] : stream) mem.insert(x, c);
+    REQUIRE(mem.size() == capacities[m]);
+    for (const auto& [x, c] : fresh) mean[m] += intrinsic_costs(p, mem, x, 0).mean() / 20.0;
+  }
+  REQUIRE(mean[1] > 1.5 * mean[0]);
+  // As printed, the larger memory lowers c^I (a larger sum in l2).
+  double printed[2] = {0.0, 0.0};
+  for (int m = 0; m < 2; ++m) {
+    CostModelParams p;
+    p.capacity = capacities[m];
+    FlashbulbMemory mem(p);
+    for (const auto& [x, c] : stream) mem.insert(x, c);
+    for (const auto& [x, c] : fresh) printed[m] += intrinsic_costs(p, mem, x, 0).mean() / 20.0;
+  }
+  REQUIRE(printed[1] < printed[0]);
+}
+
+TEST_CASE("empty memory: no intrinsic cost by default, h gamma_I^k / 2 with half", "[cost]") {
+  CostModelParams p;
+  REQUIRE(p.empty_memory == EmptyMemory::Zero);
+  FlashbulbMemory mem(p);
+  const RowMat x = RowMat::Zero(6, 2);
+  REQUIRE(intrinsic_costs(p, mem, x, 3).isZero(0.0));
+  p.empty_memory = EmptyMemory::Half;
+  REQUIRE(intrinsic_costs(p, mem, x, 3)[5] == Approx(p.h * std::pow(p.gamma_I, 3) / 2.0));
+}
