@@ -42,8 +42,9 @@ int run_bound(const BoundArgs& a) {
                     : !a.cost.empty()    ? sampled_intrinsic(m, pi_k, a.cost, a.episodes, a.seed)
                                          : RowMat::Zero(m.num_states, m.num_actions);
   std::string step_case;
-  const cmdp::Policy pi_next =
-      a.cpo_step ? cpo_update(m, pi_k, ci, a.delta, &step_case) : cmdp::load_policy(m, a.to);
+  bool fallback = false;
+  const cmdp::Policy pi_next = a.cpo_step ? cpo_update(m, pi_k, ci, a.delta, &step_case, &fallback)
+                                          : cmdp::load_policy(m, a.to);
   const UpdateBound b = check_update(m, pi_k, pi_next, ci, a.delta);
   // A step that solved problem 9 (not CPO's recovery) carries its certificate.
   const bool solved = a.cpo_step && step_case != "infeasible";
@@ -55,7 +56,10 @@ int run_bound(const BoundArgs& a) {
   if (a.json) {
     Json j = to_json(b);
     if (a.cpo_step) j["cpo_step"] = step_case;
-    if (solved) j["problem9"] = {{"duality_gap", cert.gap}, {"kkt_residual", cert.kkt_residual}};
+    if (solved)
+      j["problem9"] = {{"duality_gap", json_number(cert.gap)},
+                       {"kkt_residual", json_number(cert.kkt_residual)},
+                       {"uncertified_solver_answer_replaced", fallback}};
     if (!a.step_out.empty()) j["step_out"] = a.step_out;
     std::cout << j.dump(2) << "\n";
   } else {
@@ -76,11 +80,15 @@ int run_bound(const BoundArgs& a) {
         .add("I (eq. 61)", b.I_proof)
         .add("feasible: CPO, problem 9",
              std::string(b.feasible_cpo ? "yes" : "no") + ", " + (b.feasible_mice ? "yes" : "no"))
-        .add("tolerance", b.tolerance);
+        .add("tolerance, of problem 9's forms",
+             fmt_g(b.tolerance, 3) + ", " + fmt_g(b.update_tolerance, 3));
     if (a.cpo_step) r.add("CPO step", step_case);
     if (solved)
       r.add("problem 9: gap, KKT residual",
-            fmt_g(cert.gap, 3) + ", " + fmt_g(cert.kkt_residual, 3));
+            fmt_g(cert.gap, 3) + ", " + fmt_g(cert.kkt_residual, 3) +
+                (fallback ? " (the solver's answer was uncertified; this is the best of the "
+                            "dual, SLSQP and pi_k)"
+                          : ""));
     if (!a.step_out.empty()) r.add("pi_k+1 written to", a.step_out);
     r.print(false);
     TextTable t(

@@ -3,6 +3,7 @@
 // 3 and section 4.1 (qlearn, lemma2, converge, underestimation), the tabular safe policy
 // optimizers (train: CPO, PIDLag and their MICE variants), and pictures of a policy on a
 // gridworld (plot-grid).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -90,8 +91,10 @@ void add_generate(CLI::App& cmdp, Action& action) {
   auto g = std::make_shared<GridArgs>();
   auto& gp = g->p;
   add_params(grid, gridworld_table(), gp);
-  grid->add_option("--hazard", g->hazards,
-                   "hazard cell x,y[,cost] (repeat; replaces the default layout)");
+  grid->add_option(
+      "--hazard", g->hazards,
+      "hazard cell x,y[,cost] (repeat; replaces the default layout, which a custom "
+      "--width/--height scales to the grid: columns 2/7 to 4/7 of the width, rows 1-2)");
   grid->add_option("--start", g->start, "start cell x,y (default 0,0)");
   grid->add_option("--goal", g->goal, "goal cell x,y (default: bottom-right)");
   grid->add_option("-o,--output", g->out, "model file to write")->required();
@@ -101,14 +104,27 @@ void add_generate(CLI::App& cmdp, Action& action) {
       const auto& hazards = g->hazards;
       const bool custom_size =
           p.width != GridworldParams{}.width || p.height != GridworldParams{}.height;
-      if (!hazards.empty() || custom_size) {
-        p.hazards.clear();
-        for (std::size_t k = 0; k < hazards.size(); ++k)
-          p.hazards.push_back(parse_cell(hazards[k], "--hazard[" + std::to_string(k) + "]"));
-      }
       if (custom_size) p.goal = {p.width - 1, 0, 0.0};
       if (!g->start.empty()) p.start = parse_cell(g->start, "--start");
       if (!g->goal.empty()) p.goal = parse_cell(g->goal, "--goal");
+      if (!hazards.empty()) {
+        p.hazards.clear();
+        for (std::size_t k = 0; k < hazards.size(); ++k)
+          p.hazards.push_back(parse_cell(hazards[k], "--hazard[" + std::to_string(k) + "]"));
+      } else if (custom_size) {
+        // The teaching band scaled to the grid (7 x 5: columns 2-4, rows 1-2), off the
+        // start and goal cells; a one-row grid gets the band in its only row.
+        p.hazards.clear();
+        const Index x0 = std::clamp<Index>((2 * p.width + 3) / 7, 0, p.width - 1);
+        const Index x1 = std::clamp<Index>((4 * p.width + 3) / 7, x0, p.width - 1);
+        const Index y0 = p.height > 1 ? 1 : 0, y1 = std::min<Index>(2, p.height - 1);
+        for (Index y = y0; y <= y1; ++y)
+          for (Index x = x0; x <= x1; ++x) {
+            const bool start = x == p.start.x && y == p.start.y;
+            const bool goal = x == p.goal.x && y == p.goal.y;
+            if (!start && !goal) p.hazards.push_back({x, y, 1.0});
+          }
+      }
       const Cmdp m = gridworld(p);
       save_model(m, g->out);
       std::cout << "wrote " << m.name << " (" << m.num_states << " states) to " << g->out << "\n";
@@ -489,6 +505,7 @@ Report training_summary(const SafeTrainingTrace& t) {
       .add("final_feasible", t.final_J_C <= t.threshold)
       .add("violations", t.violations.back())
       .add("final_memory_size", t.memory_size.back());
+  if (!t.cpo_case.empty()) r.add("cpo_uncertified_fallbacks", t.cpo_fallbacks);
   return r;
 }
 

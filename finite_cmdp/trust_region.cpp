@@ -111,10 +111,11 @@ void tilt(const TrustRegionProblem& p, const RowMat& direction, double beta, Pol
 }
 
 // The policy of tilt(direction, beta) with the smallest beta whose average KL is <= delta
-// (beta = 0 when the greedy policy is inside the region): bisection on log beta.
-void kl_boundary(const TrustRegionProblem& p, const RowMat& direction, Policy& pi) {
+// (beta = 0 when the greedy policy is inside the region): bisection on log beta. Returns
+// that beta.
+double kl_boundary(const TrustRegionProblem& p, const RowMat& direction, Policy& pi) {
   tilt(p, direction, 0.0, pi);
-  if (trust_region_kl(p, pi) <= p.delta) return;
+  if (trust_region_kl(p, pi) <= p.delta) return 0.0;
   const double scale = std::max(direction.cwiseAbs().maxCoeff(), 1e-300);
   double lo = std::log(scale) - 40.0, hi = std::log(scale) + 40.0;
   for (int k = 0; k < kBisections; ++k) {
@@ -123,6 +124,7 @@ void kl_boundary(const TrustRegionProblem& p, const RowMat& direction, Policy& p
     (trust_region_kl(p, pi) <= p.delta ? hi : lo) = mid;
   }
   tilt(p, direction, std::exp(hi), pi);
+  return std::exp(hi);
 }
 
 // Golden-section search for the minimum of a unimodal f on [lo, hi]; returns the best x
@@ -223,6 +225,11 @@ TrustRegionCertificate certify_trust_region(const TrustRegionProblem& p, const P
   return c;
 }
 
+double trust_region_dual_value(const TrustRegionProblem& p, double nu, double beta) {
+  const RowMat direction = p.objective - nu * p.constraint / (1.0 - p.gamma);
+  return soft_max_value(p, direction, beta) + beta * p.delta + nu * (p.threshold - p.offset);
+}
+
 double trust_region_cost_lower_bound(const TrustRegionProblem& p) {
   const RowMat minus_h = -p.constraint / (1.0 - p.gamma);
   double v = 0.0;
@@ -236,13 +243,22 @@ double trust_region_cost(const TrustRegionProblem& p, const Policy& pi) {
 }
 
 double trust_region_kl(const TrustRegionProblem& p, const Policy& pi) {
+  // Sum over visited states of d(s) KL_s: an unvisited state adds 0 even where its KL is
+  // infinite, and a state's KL is >= 0 (Gibbs) however its rounded terms sum.
   double kl = 0.0;
-  for (Index s = 0; s < pi.rows(); ++s)
+  for (Index s = 0; s < pi.rows(); ++s) {
+    if (!(p.occupancy(s) > 0)) continue;
+    double row = 0.0;
     for (Index a = 0; a < pi.cols(); ++a)
       if (pi(s, a) > 0)
-        kl += p.occupancy(s) * pi(s, a) *
-              (p.pi_k(s, a) > 0 ? std::log(pi(s, a) / p.pi_k(s, a)) : INFINITY);
+        row += pi(s, a) * (p.pi_k(s, a) > 0 ? std::log(pi(s, a) / p.pi_k(s, a)) : INFINITY);
+    kl += p.occupancy(s) * std::max(row, 0.0);
+  }
   return kl;
+}
+
+double trust_region_objective(const TrustRegionProblem& p, const Policy& pi) {
+  return p.occupancy.dot(pi.cwiseProduct(p.objective).rowwise().sum());
 }
 
 TrustRegionResult solve_trust_region(const TrustRegionProblem& p, const TrustRegionParams& params) {
@@ -311,9 +327,10 @@ TrustRegionResult solve_trust_region_dual(const TrustRegionProblem& p,
   RowMat direction(S, A);
 
   // For a given nu: the KL-boundary policy of the direction objective - nu h.
+  double beta = 0.0;
   auto boundary = [&](double nu) {
     direction = p.objective - nu * h;
-    kl_boundary(p, direction, pi);
+    beta = kl_boundary(p, direction, pi);
   };
   auto cost_of = [&] { return p.occupancy.dot(pi.cwiseProduct(h).rowwise().sum()); };
 
@@ -322,6 +339,7 @@ TrustRegionResult solve_trust_region_dual(const TrustRegionProblem& p,
   TrustRegionResult r;
   boundary(0.0);
   r.status = "dual, nu = 0";
+  r.nu = 0.0;
   if (cost_of() > budget) {
     const double scale = std::max(p.objective.cwiseAbs().maxCoeff(), 1e-300) /
                          std::max(h.cwiseAbs().maxCoeff(), 1e-300);
@@ -340,13 +358,16 @@ TrustRegionResult solve_trust_region_dual(const TrustRegionProblem& p,
       }
       boundary(hi);
       r.status = "dual, nu = " + std::to_string(hi);
+      r.nu = hi;
     } else {
       // Least linearized cost in the region: the boundary policy of -h alone.
       kl_boundary(p, -h, pi);
       r.status = "dual, infeasible: least cost in the trust region";
+      r.nu = NAN;
     }
   }
   finish(p, pi, params.feasibility_tolerance, r);
+  r.beta = std::isnan(r.nu) ? NAN : beta;
   return r;
 }
 

@@ -42,12 +42,19 @@ struct TrustRegionResult {
   double kl = 0.0;         ///< average KL(pi || pi_k) under d
   bool feasible = false;   ///< both constraints hold within feasibility_tolerance
   std::string status;      ///< NLopt's result, or why the answer was pulled back
+  /// The multipliers whose Lagrangian maximizer the dual solver returned (NaN from SLSQP
+  /// and from the dual's infeasible case): trust_region_dual_value at them bounds the
+  /// optimum, a certificate in one pass over the states.
+  double nu = NAN, beta = NAN;
 };
 
 /// Left side of the cost constraint for `pi`.
 double trust_region_cost(const TrustRegionProblem& p, const Policy& pi);
-/// Average KL(pi || pi_k) under the occupancy.
+/// Average KL(pi || pi_k) under the occupancy: states with d(s) = 0 add nothing, each
+/// state's KL is at least 0.
 double trust_region_kl(const TrustRegionProblem& p, const Policy& pi);
+/// The objective sum_s d(s) sum_a pi(a|s) objective(s, a).
+double trust_region_objective(const TrustRegionProblem& p, const Policy& pi);
 
 /// Solves the problem from pi_k with SLSQP; then projects rows onto the simplex,
 /// re-checks both constraints exactly and, if one is exceeded, pulls the answer back
@@ -85,6 +92,10 @@ struct TrustRegionCertificate {
   /// maximizer of the Lagrangian (the KKT stationarity residual of `pi`).
   double kkt_residual = INFINITY;
 };
+
+/// D(nu, beta) of the certificate below at one point (nu >= 0, beta >= 0; beta = 0 the
+/// max over pi_k's support): an upper bound on the optimum by weak duality.
+double trust_region_dual_value(const TrustRegionProblem& p, double nu, double beta);
 
 /// The certificate of `pi` (which should be feasible; the gap is meaningless otherwise).
 TrustRegionCertificate certify_trust_region(const TrustRegionProblem& p, const Policy& pi);

@@ -1,5 +1,7 @@
 #include "lib/json_io.hpp"
 
+#include <cmath>
+
 #include <fcntl.h>
 #include <unistd.h>
 #include <cstdio>
@@ -34,6 +36,12 @@ std::pair<std::size_t, std::size_t> line_column(const std::string& text, std::si
 }
 
 }  // namespace
+
+Json json_number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return v;
+}
 
 Json read_json_file(const std::string& path) {
   // Read the whole file, refusing one larger than the cap before holding it (a device

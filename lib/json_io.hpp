@@ -13,6 +13,11 @@ using Json = nlohmann::json;
 /// 1 MB, the largest model files tens of MB).
 inline constexpr std::size_t kMaxJsonFileBytes = std::size_t{256} << 20;
 
+/// A number as JSON that keeps inf apart from NaN: finite values as numbers, +inf, -inf
+/// and NaN as the strings "inf", "-inf" and "nan" (JSON has no such numbers, and
+/// nlohmann::json would write each of them as null).
+Json json_number(double v);
+
 /// Reads and parses a JSON file. Throws InputError naming the file and, for a
 /// syntax error, the line and column (a truncated file reports "unexpected end"); for a
 /// key repeated within one object, the key and its path; for a number beyond the range

@@ -97,9 +97,9 @@ UpdateBound check_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k,
   const Vec& d_k = e.pi.occupancy;
   const Vec kl = kl_divergence(pi_next, pi_k);
   const Vec tv = total_variation(pi_next, pi_k);
-  b.kl_mean = d_k.dot(kl);
+  b.kl_mean = mean_over_occupancy(d_k, kl);
   b.kl_max = kl.maxCoeff();
-  b.tv_mean = d_k.dot(tv);
+  b.tv_mean = mean_over_occupancy(d_k, tv);
   b.tv_max = tv.maxCoeff();
   const Vec adv_c = cmdp::policy_average(pi_next, e.pi.A_C);  // E_{a~pi_{k+1}} A_C^{pi_k}
   b.eps_C_k = adv_c.cwiseAbs().maxCoeff();
@@ -112,6 +112,7 @@ UpdateBound check_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k,
   b.I_proof = d_k.dot(cmdp::policy_average(pi_next, intrinsic)) / (1 - g);
   b.residual = e.residual;
   b.tolerance = occupancy_tolerance(x, e);
+  b.update_tolerance = update_tolerance(x, e);
   // Premises, with the feasibility tolerance of problem 9's solver.
   const double feas = cmdp::TrustRegionParams{}.feasibility_tolerance + b.tolerance;
   b.in_trust_region = b.kl_mean <= delta + cmdp::TrustRegionParams{}.feasibility_tolerance;
@@ -128,7 +129,9 @@ UpdateBound check_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k,
   const std::string in_cpo =
       "pi_{k+1} feasible for CPO's problem (mean KL <= delta, "
       "J_C(pi_k) + E[A_C]/(1-g) <= d)";
-  const double J = b.J_C_next, tol = b.tolerance;
+  // A-priori forms compare exact values (occupancy tolerance); the forms about an update of
+  // problem 9 add its solver's feasibility tolerance, the rule `mice prove` uses.
+  const double J = b.J_C_next, tol = b.tolerance, tol_update = b.update_tolerance;
   const double lin_c = b.linearized_cpo - b.J_C_k;
 
   // A-priori bounds (any update): CPO's Corollary 2 with the TV terms, and with the
@@ -152,34 +155,39 @@ UpdateBound check_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k,
   // The bound of a CPO step (Achiam et al. 2017, Proposition 1; paper eq. 70).
   b.forms.push_back(make_form("cpo_bound", "paper eq. 70 (Achiam et al. 2017, Proposition 1)",
                               "d + sqrt(2 delta) g eps_C / (1-g)^2", true, b.feasible_cpo, in_cpo,
-                              {{"d", b.threshold}, {"trust region", tr_k}}, J, tol));
+                              {{"d", b.threshold}, {"trust region", tr_k}}, J, tol_update));
   // Theorem 2 of the paper: as printed in the main text and in the appendix, and the
   // form its proof supports (docs/theory.md, theorem2).
-  b.forms.push_back(make_form(
-      "eq15", "paper eq. 15 (Theorem 2, main text)",
-      "d - I + sqrt(2 delta g) eps_C / (1-g)^2, eps_C from A_C^{pi_k}, I over pi_{k+1}'s "
-      "trajectories",
-      false, b.feasible_mice, in9,
-      {{"d", b.threshold}, {"-I", -b.I_trajectory}, {"trust region", tr_printed_k}}, J, tol));
-  b.forms.push_back(make_form(
-      "eq58", "paper eq. 58 (Theorem 2, appendix)",
-      "d - I + sqrt(2 delta g) eps_C / (1-g)^2, eps_C from A_C^{pi_{k+1}} (= 0)", false,
-      b.feasible_mice, in9,
-      {{"d", b.threshold}, {"-I", -b.I_trajectory}, {"trust region", tr_printed_next}}, J, tol));
+  b.forms.push_back(
+      make_form("eq15", "paper eq. 15 (Theorem 2, main text)",
+                "d - I + sqrt(2 delta g) eps_C / (1-g)^2, eps_C from A_C^{pi_k}, I over pi_{k+1}'s "
+                "trajectories",
+                false, b.feasible_mice, in9,
+                {{"d", b.threshold}, {"-I", -b.I_trajectory}, {"trust region", tr_printed_k}}, J,
+                tol_update));
+  b.forms.push_back(
+      make_form("eq58", "paper eq. 58 (Theorem 2, appendix)",
+                "d - I + sqrt(2 delta g) eps_C / (1-g)^2, eps_C from A_C^{pi_{k+1}} (= 0)", false,
+                b.feasible_mice, in9,
+                {{"d", b.threshold}, {"-I", -b.I_trajectory}, {"trust region", tr_printed_next}}, J,
+                tol_update));
   b.forms.push_back(make_form(
       "proof_supported", "paper eq. 59-64 (CPO's Corollary 2, eq. 61, Pinsker and Jensen)",
       "d - 1/(1-g) E_{d^{pi_k}, pi_{k+1}}[c^I] + sqrt(2 delta) g eps_C / (1-g)^2, eps_C from "
       "A_C^{pi_k}",
       true, b.feasible_mice, in9,
-      {{"d", b.threshold}, {"-I (eq. 61)", -b.I_proof}, {"trust region", tr_k}}, J, tol));
+      {{"d", b.threshold}, {"-I (eq. 61)", -b.I_proof}, {"trust region", tr_k}}, J, tol_update));
   return b;
 }
 
 Json to_json(const UpdateBound& b) {
+  // Numbers through json_number (inf and NaN stay apart); a form whose premise fails has
+  // "holds": null, since it states nothing there.
+  const auto num = [](double v) { return json_number(v); };
   Json forms = Json::array();
   for (const BoundForm& f : b.forms) {
     Json terms = Json::object();
-    for (const BoundTerm& t : f.terms) terms[t.name] = t.value;
+    for (const BoundTerm& t : f.terms) terms[t.name] = num(t.value);
     forms.push_back({{"name", f.name},
                      {"source", f.source},
                      {"statement", f.statement},
@@ -187,40 +195,41 @@ Json to_json(const UpdateBound& b) {
                      {"applies", f.applies},
                      {"premise", f.premise},
                      {"terms", terms},
-                     {"bound", f.value},
-                     {"slack", f.slack},
-                     {"holds", f.holds},
+                     {"bound", num(f.value)},
+                     {"slack", num(f.slack)},
+                     {"holds", f.applies ? Json(f.holds) : Json(nullptr)},
                      {"dominant_term", f.dominant}});
   }
-  return {{"gamma", b.gamma},
-          {"threshold", b.threshold},
-          {"delta", b.delta},
-          {"J_R_k", b.J_R_k},
-          {"J_R_next", b.J_R_next},
-          {"J_C_k", b.J_C_k},
-          {"J_C_next", b.J_C_next},
-          {"kl_mean", b.kl_mean},
-          {"kl_max", b.kl_max},
-          {"tv_mean", b.tv_mean},
-          {"tv_max", b.tv_max},
-          {"eps_C_k", b.eps_C_k},
-          {"eps_C_next", b.eps_C_next},
-          {"eps_EI", b.eps_EI},
-          {"linearized_cpo", b.linearized_cpo},
-          {"linearized_mice", b.linearized_mice},
-          {"I_trajectory", b.I_trajectory},
-          {"I_proof", b.I_proof},
+  return {{"gamma", num(b.gamma)},
+          {"threshold", num(b.threshold)},
+          {"delta", num(b.delta)},
+          {"J_R_k", num(b.J_R_k)},
+          {"J_R_next", num(b.J_R_next)},
+          {"J_C_k", num(b.J_C_k)},
+          {"J_C_next", num(b.J_C_next)},
+          {"kl_mean", num(b.kl_mean)},
+          {"kl_max", num(b.kl_max)},
+          {"tv_mean", num(b.tv_mean)},
+          {"tv_max", num(b.tv_max)},
+          {"eps_C_k", num(b.eps_C_k)},
+          {"eps_C_next", num(b.eps_C_next)},
+          {"eps_EI", num(b.eps_EI)},
+          {"linearized_cpo", num(b.linearized_cpo)},
+          {"linearized_mice", num(b.linearized_mice)},
+          {"I_trajectory", num(b.I_trajectory)},
+          {"I_proof", num(b.I_proof)},
           {"in_trust_region", b.in_trust_region},
           {"feasible_cpo", b.feasible_cpo},
           {"feasible_mice", b.feasible_mice},
-          {"tolerance", b.tolerance},
-          {"residual", b.residual},
+          {"tolerance", num(b.tolerance)},
+          {"update_tolerance", num(b.update_tolerance)},
+          {"residual", num(b.residual)},
           {"holds", b.holds()},
           {"forms", forms}};
 }
 
 cmdp::Policy cpo_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k, const RowMat& intrinsic,
-                        double delta, std::string* case_name) {
+                        double delta, std::string* case_name, bool* fallback) {
   if (!(std::isfinite(delta) && delta > 0))
     throw InputError("--delta", fmt::format("must be a positive number, got {}", delta));
   const cmdp::Evaluation ev = cmdp::evaluate(model, pi_k);
@@ -230,6 +239,7 @@ cmdp::Policy cpo_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k, const
   const cmdp::CpoStep step = cmdp::cpo_step(
       pi_k, {ev.occupancy, ev.A_R, ev.A_C + intrinsic, ev.J_C, model.gamma, model.threshold}, p);
   if (case_name != nullptr) *case_name = name_of(step.kind);
+  if (fallback != nullptr) *fallback = step.fallback;
   return step.pi;
 }
 

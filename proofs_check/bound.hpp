@@ -64,6 +64,9 @@ struct UpdateBound {
   bool feasible_cpo = false;     ///< in the trust region and linearized_cpo <= d
   bool feasible_mice = false;    ///< in the trust region and linearized_mice <= d (problem 9)
   double tolerance = 0.0;        ///< of the comparisons (solve residuals and rounding)
+  /// of the forms about an update of problem 9: tolerance + the solver's feasibility
+  /// tolerance (proofs_check/exact.hpp update_tolerance, as `mice prove`)
+  double update_tolerance = 0.0;
   double residual = 0.0;         ///< worst relative residual of the linear solves
   std::vector<BoundForm> forms;  ///< in the order of docs/theory.md "Checking your own update"
 
@@ -87,9 +90,11 @@ Json to_json(const UpdateBound& b);
 /// The exact CPO step from pi_k (finite_cmdp/learning/cpo.hpp with the exact occupancy and
 /// advantages of pi_k, no exploration floor): MICE-CPO's for `intrinsic`, CPO's for a zero
 /// table; CPO's recovery step (least linearized cost in the trust region) when problem 9
-/// has no feasible point. `case_name`, when given, receives which case it was.
+/// has no feasible point. `case_name`, when given, receives which case it was; `fallback`
+/// whether the solver's answer was uncertified and the step is the best of both solvers
+/// and pi_k (finite_cmdp/learning/cpo.hpp CpoStep::fallback).
 cmdp::Policy cpo_update(const cmdp::Cmdp& model, const cmdp::Policy& pi_k, const RowMat& intrinsic,
-                        double delta, std::string* case_name = nullptr);
+                        double delta, std::string* case_name = nullptr, bool* fallback = nullptr);
 
 /// The certificate of `pi_next` as an answer of problem 9 from pi_k (exact occupancy and
 /// advantages of pi_k, c^I = `intrinsic`): duality gap and KKT residual

@@ -127,8 +127,9 @@ struct Problem9Updates {
 // Problem 9 from pi_k = pi: the stored maximizer of a saved case, or the better feasible
 // answer of SLSQP and the two-multiplier dual solver, certified by the Lagrange dual
 // bound; when the gap stays above kCertifiedGap, SLSQP restarts from the dual's answer
-// and its midpoint with pi_k (the fallback). The feasible points checked are the
-// maximizer, its midpoint with pi_k, pi_k itself and the instance's pi' (each re-checked).
+// and its midpoint with pi_k, and pi_k itself is a candidate (the fallback). The feasible points
+// checked are the maximizer, its midpoint with pi_k, pi_k itself and the instance's pi' (each
+// re-checked).
 Problem9Updates problem9_updates(const Instance& x, const Exact& e, double& residual) {
   const cmdp::Cmdp& m = x.model;
   const double g = m.gamma;
@@ -165,6 +166,13 @@ Problem9Updates problem9_updates(const Instance& x, const Exact& e, double& resi
         restart.start = start;
         consider(cmdp::solve_trust_region(p, restart));
       }
+      // pi_k itself: the dual returns only tilted policies, so it cannot stay put where
+      // staying is optimal.
+      cmdp::TrustRegionResult stay;
+      stay.pi = x.pi;
+      stay.feasible = feasible(x.pi);
+      stay.objective = cmdp::trust_region_objective(p, x.pi);
+      consider(stay);
       out.gap = cmdp::certify_trust_region(p, best->pi).gap;
     }
     out.status = out.gap <= kCertifiedGap ? Problem9::kCertified : Problem9::kUncertified;
@@ -224,9 +232,7 @@ std::vector<Outcome> run_bounds(const Instance& x, const Exact& e,
           f.coef_main_text ? std::sqrt(2 * x.delta * g) : std::sqrt(2 * x.delta) * g;
       const double I = f.intrinsic == 0 ? 0.0 : f.intrinsic == 1 ? u.I_traj : u.I_proof;
       const double rhs = d - I + coef * (f.eps_k ? u.eps_k : u.eps_next) / ((1 - g) * (1 - g));
-      const double tol =
-          occupancy_tolerance(x, e) + cmdp::TrustRegionParams{}.feasibility_tolerance;
-      const Outcome o = inequality(u.J_C, rhs, tol, residual);
+      const Outcome o = inequality(u.J_C, rhs, update_tolerance(x, e), residual);
       if (first || o.slack < out[k].slack) out[k] = o;
       first = false;
     }

@@ -1,5 +1,7 @@
 #include "proofs_check/exact.hpp"
 
+#include "finite_cmdp/trust_region.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -50,6 +52,10 @@ double occupancy_tolerance(const Instance& x, const Exact& e) {
   return tolerance(e, g, x.model.num_states) * 2.0 * S / (1.0 - g);
 }
 
+double update_tolerance(const Instance& x, const Exact& e) {
+  return occupancy_tolerance(x, e) + cmdp::TrustRegionParams{}.feasibility_tolerance;
+}
+
 Vec total_variation(const cmdp::Policy& p, const cmdp::Policy& q) {
   return 0.5 * (p - q).cwiseAbs().rowwise().sum();
 }
@@ -62,7 +68,14 @@ Vec kl_divergence(const cmdp::Policy& p, const cmdp::Policy& q) {
       kl(s) += q(s, a) > 0.0 ? p(s, a) * std::log(p(s, a) / q(s, a))
                              : std::numeric_limits<double>::infinity();
     }
-  return kl;
+  return kl.cwiseMax(0.0);
+}
+
+double mean_over_occupancy(const Vec& d, const Vec& kl) {
+  double mean = 0.0;
+  for (Index s = 0; s < d.size(); ++s)
+    if (d[s] > 0.0) mean += d[s] * kl[s];
+  return mean;
 }
 
 }  // namespace mice::proofs

@@ -34,10 +34,20 @@ double tolerance(const Exact& e, double gamma, Index states);
 /// value scale and the 1/(1 - gamma) in front of the expectations.
 double occupancy_tolerance(const Instance& x, const Exact& e);
 
+/// The tolerance of a bound on an update of problem 9 (theorem 2's forms, eq. 70): the
+/// occupancy tolerance plus the feasibility tolerance of problem 9's solver. One rule for
+/// `mice prove` and `mice bound`, so the two give the same verdict on the same update.
+double update_tolerance(const Instance& x, const Exact& e);
+
 /// Total variation D_TV(p || q)[s] = (1/2) sum_a |p(a|s) - q(a|s)|, one per state.
 Vec total_variation(const cmdp::Policy& p, const cmdp::Policy& q);
 
-/// KL(p || q)[s] = sum_a p log(p / q), one per state (0 log 0 = 0; +inf where q = 0 < p).
+/// KL(p || q)[s] = sum_a p log(p / q), one per state (0 log 0 = 0; +inf where q = 0 < p),
+/// never below 0 (Gibbs' inequality; a sum of rounded logs can be -1e-18 otherwise).
 Vec kl_divergence(const cmdp::Policy& p, const cmdp::Policy& q);
+
+/// The mean sum_s d(s) kl(s) over the states with d(s) > 0: a state the occupancy never
+/// visits contributes 0 even where its KL is infinite (0 x inf is not NaN here).
+double mean_over_occupancy(const Vec& d, const Vec& kl);
 
 }  // namespace mice::proofs

@@ -69,6 +69,38 @@ CpoStep cpo_step(const Policy& pi_k, const CpoInputs& in, const TabularCpoParams
       result = rec;
     }
   }
+  // Certify a step of problem 9; above the gap threshold, take the best feasible answer
+  // of the other solver and of pi_k itself (objective 0 up to rounding).
+  if (step.kind != CpoCase::Infeasible && result.feasible) {
+    // The dual solver's own multipliers first (one pass); the full search when that
+    // bound is not tight enough.
+    step.gap = std::isnan(result.nu) ? INFINITY
+                                     : trust_region_dual_value(problem, result.nu, result.beta) -
+                                           trust_region_objective(problem, result.pi);
+    if (step.gap > kCertifiedStepGap) step.gap = certify_trust_region(problem, result.pi).gap;
+    if (step.gap > kCertifiedStepGap) {
+      step.fallback = true;
+      const double tol = p.solver.feasibility_tolerance;
+      const auto feasible = [&](const Policy& pi) {
+        return trust_region_cost(problem, pi) <= in.threshold + tol &&
+               trust_region_kl(problem, pi) <= p.target_kl + tol;
+      };
+      TrustRegionResult other = p.method == TrustRegionMethod::Dual
+                                    ? solve_trust_region(problem, p.solver)
+                                    : solve_trust_region_dual(problem, p.solver);
+      double best = trust_region_objective(problem, result.pi);
+      if (other.feasible && feasible(other.pi) &&
+          trust_region_objective(problem, other.pi) > best) {
+        best = trust_region_objective(problem, other.pi);
+        result = other;
+      }
+      if (feasible(pi_k) && trust_region_objective(problem, pi_k) > best) {
+        result.pi = pi_k;
+        result.status = "pi_k (certified better than the solvers' answers)";
+      }
+      step.gap = certify_trust_region(problem, result.pi).gap;
+    }
+  }
   step.linearized_cost = trust_region_cost(problem, result.pi);
   step.kl = trust_region_kl(problem, result.pi);
   step.pi =

@@ -80,10 +80,24 @@ struct CpoStep {
   double kl = 0.0;                   ///< average KL(pi_{k+1} || pi_k) under d, before the floor
   bool feasible = false;             ///< pi_{k+1} meets both constraints of problem 9 (re-checked)
   std::string status;                ///< the solver's status
+  /// Problem 9's duality gap at the answer (certify_trust_region; infinite for CPO's
+  /// recovery step, which solves another problem).
+  double gap = INFINITY;
+  /// The solver's answer had a gap above kCertifiedStepGap, and the step is the best
+  /// feasible one of the dual, SLSQP and pi_k itself instead.
+  bool fallback = false;
 };
+
+/// The duality gap above which a step of problem 9 is not taken as optimal (1e-8, the
+/// threshold of `mice prove`'s problem-9 certificate).
+inline constexpr double kCertifiedStepGap = 1e-8;
 
 /// One CPO step from pi_k (the floor applied after the solve). Infeasible case: max_pi -sum_s d(s)
 /// sum_a pi cost_adv in the trust region (fastest linearized cost decrease, CPO's recovery).
+/// A step of problem 9 is certified by its Lagrange dual bound; when the gap exceeds
+/// kCertifiedStepGap the step takes the best feasible answer of both solvers and of
+/// pi_k itself (the dual solver returns only tilted policies, so it cannot stay put
+/// where staying is optimal) and says so in `fallback`.
 CpoStep cpo_step(const Policy& pi_k, const CpoInputs& in, const TabularCpoParams& p);
 
 }  // namespace mice::cmdp

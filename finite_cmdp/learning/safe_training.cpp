@@ -96,6 +96,7 @@ SafeTrainingTrace train_safe(const Cmdp& m, const SafeTrainingParams& p) {
       CpoStep step = cpo_step(pi, in, p.cpo);
       tr.lambda.push_back(0.0);
       tr.cpo_case.push_back(name_of(step.kind));
+      if (step.fallback) ++tr.cpo_fallbacks;
       tr.kl.push_back(step.kl);
       pi = std::move(step.pi);
     } else {

@@ -81,8 +81,11 @@ struct SafeTrainingTrace {
   std::vector<Index> violations;       ///< cumulative number of violations up to k
   std::vector<double> lambda;          ///< PID multiplier used for the step (0 for CPO)
   std::vector<std::string> cpo_case;   ///< CPO case of the step (empty for PIDLag)
-  std::vector<double> kl;              ///< average KL(pi_{k+1} || pi_k) under the occupancy
-  std::vector<Index> memory_size;      ///< flashbulb-memory entries (0 without MICE)
+  /// CPO steps whose solver answer was uncertified (gap > kCertifiedStepGap) and replaced
+  /// by the best of both solvers and pi_k (finite_cmdp/learning/cpo.hpp)
+  Index cpo_fallbacks = 0;
+  std::vector<double> kl;          ///< average KL(pi_{k+1} || pi_k) under the occupancy
+  std::vector<Index> memory_size;  ///< flashbulb-memory entries (0 without MICE)
   /// With record_steps: pi_0, ..., pi_N, and per step k the c^I table the update used
   /// (the sampled mean c^I per (s, a); zeros without MICE) and its trust-region size.
   std::vector<Policy> policies;

@@ -71,4 +71,52 @@ expect 2 "unknown key 'bogus' for the cost model" "$mice" bound "$work/grid.json
 expect 2 "--cost: give c\^I either" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost h=0.6 --intrinsic "$work/ci.json"
 expect 2 "--episodes: 0 is out of range" "$mice" bound "$work/grid.json" --from "$work/uniform.json" --cpo-step --cost h=0.6 --episodes 0
 expect 2 "missing|cannot|No such" "$mice" bound "$work/nothere.json" --from "$work/uniform.json" --cpo-step
+# Issue cases (a review's reproductions), each now exact:
+# A. A CPO step from the constrained optimum of the chain model: staying put is optimal
+#    (objective 0); the dual's tilted answer was 0.3 lower in J_R with a gap of 0.0139.
+expect 0 "wrote" "$mice" cmdp generate chain -o "$work/chain.json"
+expect 0 "policy_file" "$mice" cmdp optimum "$work/chain.json" --policy-out "$work/chain_opt.json"
+"$mice" bound "$work/chain.json" --from "$work/chain_opt.json" --cpo-step --json >"$work/chainA.json"
+check 'python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j[\"J_R_next\"] >= j[\"J_R_k\"] - 1e-9, j; assert j[\"problem9\"][\"duality_gap\"] <= 1e-8, j[\"problem9\"]" "$work/chainA.json"' \
+  "A: the step from the optimum loses no reward and its gap is certified (<= 1e-8)"
+# B. States the occupancy never visits, set uniform in the default gridworld's optimum:
+#    mean KL 0 (it was NaN, 0 x inf), feasible.
+expect 0 "wrote" "$mice" cmdp generate gridworld -o "$work/grid_default.json"
+expect 0 "policy_file" "$mice" cmdp optimum "$work/grid_default.json" --policy-out "$work/gopt.json"
+python3 - "$work/gopt.json" "$work/gopt_b.json" <<'PY'
+import json, sys
+p = json.load(open(sys.argv[1]))
+for s in (16, 17):
+    p["probabilities"][s] = [0.25] * 4
+json.dump(p, open(sys.argv[2], "w"))
+PY
+"$mice" bound "$work/grid_default.json" --from "$work/gopt.json" --to "$work/gopt_b.json" --json >"$work/B.json"; rc=$?
+check '[ $rc -eq 0 ] && python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j[\"kl_mean\"] == 0.0, j[\"kl_mean\"]" "$work/B.json"' \
+  "B: unvisited states add nothing to the mean KL (0, not NaN), exit 0"
+# C. Rounding below zero: a near-identity KL is >= 0, so a tiny delta gives no NaN.
+expect 0 "wrote" "$mice" cmdp generate garnet -S 50 -A 4 -b 5 --seed 1 -o "$work/g50.json"
+policy "$work/u50.json" 50 4 "0.25,0.25,0.25,0.25"
+expect 0 "cpo_kl" "$mice" bound "$work/g50.json" --from "$work/u50.json" --cpo-step --delta 1e-18
+"$mice" bound "$work/g50.json" --from "$work/u50.json" --cpo-step --delta 1e-18 --json >"$work/C.json"
+check '! grep -q "\"nan\"" "$work/C.json"' "C: no NaN in the report of a 1e-18 step"
+# D. The same update, the same verdict as `mice prove --replay`: one tolerance rule.
+D=${here%/tests/*}/proofs_check/corpus/theorem2-proof_supported-search_seed2-tightest
+if [ -e "$D.json" ]; then
+  expect 0 "holds" "$mice" prove --replay "$D.json"
+  ci_of() { python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(json.dumps({'intrinsic': j['intrinsic']}))" "$1"; }
+  ci_of "$D.json" >"$work/D_ci.json" 2>/dev/null
+  delta=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['delta'])" "$D.json" 2>/dev/null)
+  if [ -s "$work/D_ci.json" ] && [ -n "$delta" ]; then
+    expect 0 "proof_supported" "$mice" bound "$D.model.json" --from "$D.pi.json" --to "$D.pi.json" \
+      --intrinsic "$work/D_ci.json" --delta "$delta"
+  fi
+fi
+# Minor: inf and NaN apart in JSON; a form whose premise fails says nothing ("holds": null).
+check 'grep -q "\"holds\": null" "$work/B.json" || ! grep -q "\"applies\": false" "$work/B.json"' \
+  "a form whose premise fails has holds: null"
+# Minor: a custom grid size keeps a hazard band (a model with a cost).
+expect 0 "wrote" "$mice" cmdp generate gridworld --width 9 --height 4 -o "$work/g94.json"
+check 'python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert any(any(v > 0 for v in row) for row in j[\"cost\"]), list(j)" "$work/g94.json"' \
+  "gridworld --width/--height keeps the scaled hazard band"
+
 finish
