@@ -166,16 +166,27 @@ int run_plot(const PlotArgs& a) {
   // Each MICE group against its base algorithm: Welch's test over the seeds.
   const std::vector<Comparison> comparisons = compare_with_base(groups);
   TextTable tests({"treatment - base", "metric", "base mean", "treatment mean", "difference",
-                   "95% interval", "Welch p", "df", "seeds"});
+                   "95% Welch", "Welch p", "df", "95% bootstrap", "perm. p", "MW p", "Holm p",
+                   "seeds"});
   Json jc = Json::array();
+  std::vector<std::string> unlike;  // comparisons whose groups differ beyond the algorithm
   for (const Comparison& c : comparisons) {
     const CurveGroup &b = groups[c.base], &t = groups[c.treatment];
     const stats::WelchResult& w = c.welch;
-    tests.add_row({t.label + " - " + b.algo, c.metric, fmt_g(stats::mean(c.base_values), 5),
+    const auto interval = [](double lo, double hi) {
+      return "[" + fmt_g(lo, 4) + ", " + fmt_g(hi, 4) + "]";
+    };
+    tests.add_row({t.label + " - " + b.algo + (c.differs.empty() ? "" : " (NOT LIKE FOR LIKE)"),
+                   c.metric, fmt_g(stats::mean(c.base_values), 5),
                    fmt_g(stats::mean(c.treatment_values), 5), fmt_g(w.difference, 4),
-                   "[" + fmt_g(w.interval.low, 4) + ", " + fmt_g(w.interval.high, 4) + "]",
-                   fmt_g(w.p_value, 3), fmt_g(w.df, 3),
+                   interval(w.interval.low, w.interval.high), fmt_g(w.p_value, 3), fmt_g(w.df, 3),
+                   interval(c.bootstrap.low, c.bootstrap.high), fmt_g(c.permutation_p, 3),
+                   fmt_g(c.mann_whitney_p, 3), fmt_g(c.holm_p, 3),
                    fmt::format("{} / {}", c.base_values.size(), c.treatment_values.size())});
+    if (!c.differs.empty()) {
+      const std::string what = t.label + " against " + b.label + ": " + c.differs;
+      if (std::find(unlike.begin(), unlike.end(), what) == unlike.end()) unlike.push_back(what);
+    }
     jc.push_back({{"base", b.label},
                   {"treatment", t.label},
                   {"metric", c.metric},
@@ -186,7 +197,14 @@ int run_plot(const PlotArgs& a) {
                   {"t", w.t},
                   {"df", w.df},
                   {"p_value", w.p_value},
-                  {"interval_95", {w.interval.low, w.interval.high}}});
+                  {"interval_95", {w.interval.low, w.interval.high}},
+                  {"bootstrap_interval_95", {c.bootstrap.low, c.bootstrap.high}},
+                  {"permutation_p", c.permutation_p},
+                  {"mann_whitney_p", c.mann_whitney_p},
+                  {"holm_p", c.holm_p},
+                  {"family_size", c.family},
+                  {"like_for_like", c.differs.empty()},
+                  {"differs_in", c.differs}});
   }
 
   // Two panels, return and cost (with the dashed limit), one curve and band per group.
@@ -244,19 +262,20 @@ int run_plot(const PlotArgs& a) {
     plot::stacked_plot(panels, "learning curves", out, options);
   }
   if (a.json) {
-    std::cout << Json{{"groups", j},
-                      {"comparisons", jc},
-                      {"picture", picture},
-                      {"data", data},
-                      {"recipe", "plots/curves.gp"}}
+    std::cout << Json{{"groups", j},        {"comparisons", jc}, {"not_like_for_like", unlike},
+                      {"picture", picture}, {"data", data},      {"recipe", "plots/curves.gp"}}
                      .dump(2)
               << "\n";
   } else {
     table.print(std::cout);
     if (!comparisons.empty()) {
-      std::cout << "\nMICE against its base algorithm (Welch's t-test over seeds, "
-                   "treatment minus base):\n";
+      std::cout << "\nMICE against its base algorithm over seeds, treatment minus base (Welch's "
+                   "t-test, bootstrap, exact permutation and Mann-Whitney tests; Holm over the "
+                << comparisons.size() << " comparisons):\n";
       tests.print(std::cout);
+      for (const std::string& u : unlike)
+        std::cout << "NOT LIKE FOR LIKE: " << u << " (these groups differ in more than the "
+                  << "algorithm)\n";
     }
     std::cout << "picture: " << picture;
     if (!data.is_null()) std::cout << " (data " << data.get<std::string>() << ", plots/curves.gp)";

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -57,6 +58,14 @@ ProgressTable read_progress(const std::string& path) {
 }
 
 namespace {
+
+// The binary that wrote a run: config.json's git_revision ("" when it has none).
+std::string git_revision_of(const std::string& dir) {
+  const Json j = read_json_file((std::filesystem::path(dir) / "config.json").string());
+  return j.is_object() && j.contains("git_revision") && j.at("git_revision").is_string()
+             ? j.at("git_revision").get<std::string>()
+             : "";
+}
 
 // Mean and population std of the finite values; NaN when there is none.
 void reduce(const std::vector<double>& v, double& mean, double& sd, int& count) {
@@ -154,12 +163,14 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
       groups[g].cost_limit = c.cost_limit;
       groups[g].algo = c.algo;
       groups[g].env = c.env;
+      groups[g].settings = key;
       settings.push_back(key);
       base.push_back(c.algo + " " + c.env);
       tables.emplace_back();
       evals.emplace_back();
     }
     groups[g].dirs.push_back(dir);
+    groups[g].binaries.push_back(git_revision_of(dir));
     tables[g].push_back(std::move(t));
     const std::string eval_path = (std::filesystem::path(dir) / "eval.csv").string();
     std::error_code ec;
@@ -218,16 +229,24 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
     for (std::size_t k = 0; k < tables[g].size(); ++k) {
       const ProgressTable& t = tables[g][k];
       const std::size_t col = t.column("Metrics/EpCost", out.dirs[k]);
-      int with_episode = 0, above = 0;
+      // Counts over all epochs and over each half of them ([0, E/2), [E/2, E)).
+      int with_episode = 0, above = 0, with_half[2] = {0, 0}, above_half[2] = {0, 0};
       for (std::size_t e = 0; e < epochs; ++e)
         if (std::isfinite(t.rows[e][col])) {
+          const int half = 2 * e < epochs ? 0 : 1;
+          const bool over = t.rows[e][col] > out.cost_limit;
           violation[k] += std::max(0.0, t.rows[e][col] - out.cost_limit);
           ++with_episode;
-          above += t.rows[e][col] > out.cost_limit;
+          above += over;
+          ++with_half[half];
+          above_half[half] += over;
         }
-      out.above_share_per_run.push_back(with_episode > 0
-                                            ? static_cast<double>(above) / with_episode
-                                            : std::numeric_limits<double>::quiet_NaN());
+      const auto share = [](int n, int of) {
+        return of > 0 ? static_cast<double>(n) / of : std::numeric_limits<double>::quiet_NaN();
+      };
+      out.above_share_per_run.push_back(share(above, with_episode));
+      out.above_share_first_half.push_back(share(above_half[0], with_half[0]));
+      out.above_share_second_half.push_back(share(above_half[1], with_half[1]));
       out.final_ret_per_run.push_back(t.rows[epochs - 1][t.column("Metrics/EpRet", out.dirs[k])]);
       out.final_cost_per_run.push_back(t.rows[epochs - 1][col]);
     }
@@ -262,6 +281,24 @@ std::vector<CurveGroup> learning_curves(const std::vector<std::string>& dirs) {
   return groups;
 }
 
+namespace {
+
+// What a MICE group's runs differ in from its base group's, besides the algorithm and
+// the seed: every key both have with another value, and the binary; "" when nothing.
+std::string like_for_like(const CurveGroup& base, const CurveGroup& treatment) {
+  std::string out;
+  for (const auto& [key, value] : base.settings.items()) {
+    if (key == "algo" || !treatment.settings.contains(key)) continue;
+    if (treatment.settings.at(key) != value) out += (out.empty() ? "" : ", ") + key;
+  }
+  std::set<std::string> binaries(base.binaries.begin(), base.binaries.end());
+  binaries.insert(treatment.binaries.begin(), treatment.binaries.end());
+  if (binaries.size() > 1) out += std::string(out.empty() ? "" : ", ") + "binary";
+  return out;
+}
+
+}  // namespace
+
 std::vector<Comparison> compare_with_base(const std::vector<CurveGroup>& groups,
                                           double confidence) {
   std::vector<Comparison> out;
@@ -280,16 +317,33 @@ std::vector<Comparison> compare_with_base(const std::vector<CurveGroup>& groups,
         if (!std::isfinite(w)) return;
       for (const double w : v)
         if (!std::isfinite(w)) return;
-      out.push_back({metric, b, t, u, v, stats::welch_test(u, v, confidence)});
+      Comparison c{metric, b, t, u, v, stats::welch_test(u, v, confidence)};
+      c.permutation_p = stats::permutation_p(u, v);
+      c.mann_whitney_p = stats::mann_whitney_p(u, v);
+      c.bootstrap = stats::bootstrap_interval(u, v, confidence);
+      c.differs = like_for_like(x, y);
+      out.push_back(std::move(c));
     };
     add("summed violation", x.violation_per_run, y.violation_per_run);
     add("share of epochs above d", x.above_share_per_run, y.above_share_per_run);
+    add("share above d, first half of the epochs", x.above_share_first_half,
+        y.above_share_first_half);
+    add("share above d, second half of the epochs", x.above_share_second_half,
+        y.above_share_second_half);
     add("final EpCost (training window)", x.final_cost_per_run, y.final_cost_per_run);
     add("final EpRet (training window)", x.final_ret_per_run, y.final_ret_per_run);
     if (!x.eval_final_cost.empty() && !y.eval_final_cost.empty()) {
       add("eval EpCost (mean action)", x.eval_final_cost, y.eval_final_cost);
       add("eval EpRet (mean action)", x.eval_final_ret, y.eval_final_ret);
     }
+  }
+  // Holm over the family: every comparison of this call, by Welch's p.
+  std::vector<double> p;
+  for (const Comparison& c : out) p.push_back(c.welch.p_value);
+  const std::vector<double> adjusted = stats::holm(p);
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    out[k].holm_p = adjusted[k];
+    out[k].family = out.size();
   }
   return out;
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "lib/json_io.hpp"
 #include "lib/stats/stats.hpp"
 
 namespace mice::deep {
@@ -23,11 +24,13 @@ ProgressTable read_progress(const std::string& path);
 
 /// Curves of one group of runs (same algorithm and task, any seeds).
 struct CurveGroup {
-  std::string label;              ///< "cpo SafetyHopperVelocity-v1"
-  std::string algo, env;          ///< the runs' algorithm and task
-  double cost_limit = 0.0;        ///< the runs' d
-  std::vector<std::string> dirs;  ///< the runs
-  std::vector<double> steps;      ///< TotalEnvSteps per epoch (common prefix)
+  std::string label;                  ///< "cpo SafetyHopperVelocity-v1"
+  std::string algo, env;              ///< the runs' algorithm and task
+  double cost_limit = 0.0;            ///< the runs' d
+  std::vector<std::string> dirs;      ///< the runs
+  std::vector<std::string> binaries;  ///< per run: config.json's git_revision
+  Json settings;  ///< the keys that define the group (all but seed and bookkeeping) and algo
+  std::vector<double> steps;  ///< TotalEnvSteps per epoch (common prefix)
   std::vector<double> ret_mean, ret_std, cost_mean, cost_std;  ///< across seeds, NaNs skipped
   std::vector<int> ret_count;  ///< seeds with a finite EpRet at each epoch
   /// Summed violation over training: per run, the sum over epochs of
@@ -37,6 +40,9 @@ struct CurveGroup {
   /// exceeds d (of the epochs with an episode), and EpRet / EpCost of the last common
   /// epoch (the training window).
   std::vector<double> violation_per_run, above_share_per_run, final_ret_per_run, final_cost_per_run;
+  /// Per run: the share of epochs above d in the first and in the second half of the
+  /// common epochs (1-250 and 251-500 of a 1e7 run).
+  std::vector<double> above_share_first_half, above_share_second_half;
   /// The cost-value estimation error (Estimate/Error, paper section 4.1) at the epochs
   /// where every run of the group has one; empty when the runs did not estimate it.
   std::vector<double> est_steps, est_mean, est_std;
@@ -66,13 +72,24 @@ struct Comparison {
   std::size_t base = 0, treatment = 0;  ///< indices into the groups
   std::vector<double> base_values, treatment_values;
   stats::WelchResult welch;
+  double permutation_p = 1.0;   ///< exact permutation test of the difference in means
+  double mann_whitney_p = 1.0;  ///< exact Mann-Whitney test
+  stats::Interval bootstrap;    ///< percentile bootstrap interval of the difference
+  double holm_p = 1.0;          ///< Welch's p adjusted by Holm over the family
+  std::size_t family = 0;       ///< comparisons in the family (every one of the call)
+  /// What the two groups differ in besides the algorithm and seed (keys, "binary"); ""
+  /// for a like-for-like comparison.
+  std::string differs;
 };
 
 /// For every MICE group with at least 2 runs, the first group of its base algorithm
 /// (registry: cpo for mice-cpo) on the same task with at least 2 runs: summed
 /// violation, share of epochs above d, final training-window EpCost and EpRet, and,
 /// when both groups evaluated, the last common mean-action evaluation's EpCost and
-/// EpRet. Groups are compared over the epochs each has (their own common prefix).
+/// EpRet. Groups are compared over the epochs each has (their own common prefix). Each
+/// metric gets Welch's test, the exact permutation and Mann-Whitney p-values, a
+/// bootstrap interval and Holm's adjusted p over all the comparisons returned (the
+/// family), and `differs` names what else than the algorithm tells the groups apart.
 std::vector<Comparison> compare_with_base(const std::vector<CurveGroup>& groups,
                                           double confidence = 0.95);
 

@@ -147,16 +147,62 @@ TEST_CASE("learning curves: per-run training metrics and MICE against its base a
   CHECK(g[1].final_ret_per_run == std::vector<double>{7, 9});
   const std::vector<Comparison> c = compare_with_base(g);
   // mice-cpo against cpo; mice-pidlag has one run and no base group: not compared. The
-  // final training-window EpCost of run m is nan, so that metric is left out.
-  REQUIRE(c.size() == 3);
+  // final training-window EpCost of run m is nan, so that metric is left out, and so is
+  // the share above d in the second half of the epochs (epoch 3 alone, nan for m).
+  REQUIRE(c.size() == 4);
   CHECK(c[0].metric == "summed violation");
   CHECK(c[0].base == 1);
   CHECK(c[0].treatment == 0);
   const stats::WelchResult w = stats::welch_test({20, 50}, {1, 0});
   CHECK(c[0].welch.difference == -34.5);
   CHECK(c[0].welch.p_value == w.p_value);
+  // The exact tests of {20, 50} against {1, 0}: 2 of the 6 splits are as extreme.
+  CHECK(c[0].permutation_p == Approx(2.0 / 6.0));
+  CHECK(c[0].mann_whitney_p == Approx(2.0 / 6.0));
+  CHECK(c[0].bootstrap.low <= -34.5);
+  CHECK(c[0].bootstrap.high >= -34.5);
+  CHECK(c[0].differs.empty());
   CHECK(c[1].metric == "share of epochs above d");
-  CHECK(c[2].metric == "final EpRet (training window)");
-  CHECK(c[2].welch.difference == Approx(-1));  // (8 + 6) / 2 - (7 + 9) / 2
+  // Epochs 1-2: base 30, 20 (1 of 2 above d) and 50, 50 (2 of 2); MICE 20, 26 and 10, 10.
+  CHECK(c[2].metric == "share above d, first half of the epochs");
+  CHECK(c[2].base_values == std::vector<double>{0.5, 1.0});
+  CHECK(c[2].treatment_values == std::vector<double>{0.5, 0.0});
+  CHECK(c[3].metric == "final EpRet (training window)");
+  CHECK(c[3].welch.difference == Approx(-1));  // (8 + 6) / 2 - (7 + 9) / 2
+  // Holm over the 4: each adjusted p at least its own and at most 4 times it.
+  for (const Comparison& k : c) {
+    CHECK(k.family == 4);
+    CHECK(k.holm_p >= k.welch.p_value);
+    CHECK(k.holm_p <= std::min(1.0, 4 * k.welch.p_value) + 1e-15);
+  }
+  fs::remove_all(root);
+}
+
+TEST_CASE("learning curves: a comparison whose groups differ beyond the algorithm is flagged") {
+  const fs::path root = fs::temp_directory_path() / ("mice_unlike_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  const std::string rows = "1,1,0,30\n2,2,0,20\n";
+  // The base with 1 environment, MICE with 10: the comparison names num_envs.
+  const std::string a = fake_run(root, "a", "cpo", 0, rows);
+  const std::string b = fake_run(root, "b", "cpo", 5, rows);
+  const std::string m = fake_run(root, "m", "mice-cpo", 0, rows, "num_envs=10");
+  const std::string n = fake_run(root, "n", "mice-cpo", 5, rows, "num_envs=10");
+  std::vector<Comparison> c = compare_with_base(learning_curves({a, b, m, n}));
+  REQUIRE(!c.empty());
+  CHECK(c[0].differs == "num_envs");
+  // The same settings, another binary for one run: "binary".
+  const std::string o = fake_run(root, "o", "mice-cpo", 0, rows);
+  const std::string p = fake_run(root, "p", "mice-cpo", 5, rows);
+  Json cfg = Json::parse(std::ifstream(fs::path(p) / "config.json"));
+  cfg["git_revision"] = "other";
+  std::ofstream(fs::path(p) / "config.json") << cfg.dump();
+  c = compare_with_base(learning_curves({a, b, o, p}));
+  REQUIRE(!c.empty());
+  CHECK(c[0].differs == "binary");
+  // Like for like: nothing named.
+  const std::string q = fake_run(root, "q", "mice-cpo", 5, rows);
+  c = compare_with_base(learning_curves({a, b, o, q}));
+  REQUIRE(!c.empty());
+  CHECK(c[0].differs.empty());
   fs::remove_all(root);
 }
