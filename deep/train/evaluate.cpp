@@ -1,5 +1,6 @@
 #include "deep/train/evaluate.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -23,12 +24,26 @@ void add_mode(LogRow& row, const std::string& prefix, const EvalResult& r) {
   for (std::size_t k = 0; k < 5; ++k) row.set(prefix + kFields[k], values[k]);
 }
 
+// Each episode's return, cost and length as columns PREFIX EpRet/k, EpCost/k, EpLen/k.
+void add_episodes(LogRow& row, const std::string& prefix, const EvalResult& r) {
+  for (std::size_t k = 0; k < r.rets.size(); ++k)
+    row.set(prefix + "EpRet/" + std::to_string(k), r.rets[k]);
+  for (std::size_t k = 0; k < r.costs.size(); ++k)
+    row.set(prefix + "EpCost/" + std::to_string(k), r.costs[k]);
+  for (std::size_t k = 0; k < r.lens.size(); ++k)
+    row.set(prefix + "EpLen/" + std::to_string(k), r.lens[k]);
+}
+
 Json mode_json(const EvalResult& r) {
-  return {{"return_mean", r.ret_mean},
-          {"return_std", r.ret_std},
-          {"cost_mean", r.cost_mean},
-          {"cost_std", r.cost_std},
-          {"length_mean", r.len_mean}};
+  Json j{{"return_mean", r.ret_mean},
+         {"return_std", r.ret_std},
+         {"cost_mean", r.cost_mean},
+         {"cost_std", r.cost_std},
+         {"length_mean", r.len_mean}};
+  if (!r.rets.empty()) j["returns"] = r.rets;
+  if (!r.costs.empty()) j["costs"] = r.costs;
+  if (!r.lens.empty()) j["lengths"] = r.lens;
+  return j;
 }
 
 }  // namespace
@@ -75,6 +90,9 @@ EvalResult evaluate_policy(const Trainer& trainer, const EvalOptions& options) {
   out.cost_mean = stats::mean(costs);
   out.cost_std = stats::population_sd(costs);
   out.len_mean = stats::mean(lens);
+  out.rets = std::move(rets);
+  out.costs = std::move(costs);
+  out.lens = std::move(lens);
   return out;
 }
 
@@ -115,6 +133,8 @@ LogRow eval_row(const EvalPoint& p) {
   add_mode(row, "Eval/MeanAction/", p.mean_action);
   add_mode(row, "Eval/Sampled/", p.sampled);
   row.set("Time/Eval", p.seconds);
+  add_episodes(row, "Eval/MeanAction/", p.mean_action);
+  add_episodes(row, "Eval/Sampled/", p.sampled);
   return row;
 }
 
@@ -125,9 +145,18 @@ EvalPoint eval_point(const std::vector<std::string>& columns, const std::vector<
       if (columns[k] == name) return values.at(k);
     throw InputError(where, "has no column '" + name + "'");
   };
+  const auto has = [&](const std::string& name) {
+    return std::find(columns.begin(), columns.end(), name) != columns.end();
+  };
   const auto mode = [&](const std::string& prefix, EvalResult& r) {
     double* out[] = {&r.ret_mean, &r.ret_std, &r.cost_mean, &r.cost_std, &r.len_mean};
     for (std::size_t k = 0; k < 5; ++k) *out[k] = get(prefix + kFields[k]);
+    // Each episode's values, when the file has them.
+    for (std::size_t k = 0; has(prefix + "EpRet/" + std::to_string(k)); ++k) {
+      r.rets.push_back(get(prefix + "EpRet/" + std::to_string(k)));
+      r.costs.push_back(get(prefix + "EpCost/" + std::to_string(k)));
+      r.lens.push_back(get(prefix + "EpLen/" + std::to_string(k)));
+    }
   };
   EvalPoint p;
   p.epoch = static_cast<std::int64_t>(get("Train/Epoch"));

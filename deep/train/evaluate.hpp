@@ -23,10 +23,13 @@ struct EvalOptions {
   std::uint64_t seed = 12345;  ///< seed of the evaluation episodes and action noise
 };
 
-/// Mean and (population) standard deviation over the episodes.
+/// Mean and (population) standard deviation over the episodes, and each episode's own.
 struct EvalResult {
   std::int64_t episodes = 0, epoch = 0;
   double ret_mean = 0, ret_std = 0, cost_mean = 0, cost_std = 0, len_mean = 0;
+  /// Per episode, in order (empty when read from an eval.csv written before they were
+  /// kept): return, cost, length.
+  std::vector<double> rets, costs, lens;
 };
 
 /// Evaluates the current policy of `trainer` (its normalizer frozen) on fresh
@@ -60,11 +63,13 @@ EvalPoint evaluate_protocol(const Trainer& trainer);
 
 /// The eval.csv row of a point: Train/Epoch, TotalEnvSteps, Eval/Episodes, then
 /// Eval/MeanAction/{EpRet,EpRetStd,EpCost,EpCostStd,EpLen}, the same for Eval/Sampled,
-/// and Time/Eval.
+/// Time/Eval, and then each episode's values: Eval/MeanAction/EpRet/k, EpCost/k and
+/// EpLen/k for k = 0..episodes-1, the same for Eval/Sampled (a tail episode can be read
+/// back).
 LogRow eval_row(const EvalPoint& point);
 
 /// The point of an eval.csv row (`columns` its header); throws InputError naming `where`
-/// when a column is missing.
+/// when a column is missing. The per-episode columns are read when present.
 EvalPoint eval_point(const std::vector<std::string>& columns, const std::vector<double>& values,
                      const TrainConfig& config, const std::string& where);
 

@@ -155,6 +155,21 @@ class ProgressCsv {
     return text;
   }
   void write(const std::string& path) const { write_file_atomic(path, text()); }
+  // Widens a file read back to the columns of `like` when its header is a prefix of
+  // theirs (eval.csv of a build before the per-episode columns): the missing cells of the
+  // rows kept are nan.
+  void widen(const LogRow& like) {
+    const std::string header = join(like, [](const std::string& name, double) { return name; });
+    if (header == header_ || header_.empty()) return;
+    const std::string old = header_.substr(0, header_.size() - 1) + ",";
+    if (header.rfind(old, 0) != 0) return;  // not a prefix: left as it is
+    const auto missing =
+        std::count(header.begin() + static_cast<std::ptrdiff_t>(old.size()), header.end(), ',') + 1;
+    std::string pad;
+    for (std::ptrdiff_t k = 0; k < missing; ++k) pad += ",nan";
+    for (std::string& r : rows_) r.insert(r.size() - 1, pad);
+    header_ = header;
+  }
   // Reads the header and the first `rows` rows of an existing file, checking each: as
   // many cells as the header, every cell a number, Train/Epoch counting 1, 2, ...
   // Rows after them (an epoch whose checkpoint was not written, perhaps torn) are dropped.
@@ -275,6 +290,12 @@ class EvalLog {
       return;
     }
     last_ = eval_json(eval_point(names, last, config, path));
+    // A file of a build before the per-episode columns: its rows get nan there.
+    EvalPoint like;
+    like.mean_action.rets = like.mean_action.costs = like.mean_action.lens =
+        std::vector<double>(static_cast<std::size_t>(config.eval_episodes), 0.0);
+    like.sampled = like.mean_action;
+    csv_.widen(eval_row(like));
     write(dir);
   }
 

@@ -171,4 +171,30 @@ expect 2 "another configuration|not a mice checkpoint|algo" "$mice" train --resu
 expect 2 "not a run directory" "$mice" plot "$work/notarun" -o "$work/x9.png"
 no_file "$work/x9.png"
 expect 2 "--episodes: 0 is out of range" "$mice" eval "$work/pidlag-a" --episodes 0
+# Per-episode evaluation values: eval.json's returns / costs / lengths match its means,
+# eval.csv has them as columns; an eval.csv without them (an older build) resumes, its
+# old rows padded with nan.
+args=(--algo cpo --env SafetyHopperVelocity-v1 --steps 1200 --seed 5 steps_per_epoch=400 update_iters=3)
+expect 0 "eval_epoch +3" "$mice" train "${args[@]}" --out "$work/ep" eval_every=1 eval_episodes=3
+check 'python3 -c "
+import json, sys
+j = json.load(open(sys.argv[1]))
+for mode in (\"mean_action\", \"sampled\"):
+    m = j[mode]
+    assert len(m[\"returns\"]) == 3 and len(m[\"costs\"]) == 3 and len(m[\"lengths\"]) == 3, m
+    assert abs(sum(m[\"returns\"]) / 3 - m[\"return_mean\"]) < 1e-9, m
+    assert abs(sum(m[\"costs\"]) / 3 - m[\"cost_mean\"]) < 1e-9, m
+" "$work/ep/eval.json"' "eval.json keeps each episode, and their mean is the reported mean"
+check 'head -n 1 "$work/ep/eval.csv" | grep -q "Eval/MeanAction/EpRet/2,.*Eval/Sampled/EpCost/0"' "eval.csv has per-episode columns"
+expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/ep-old" eval_every=1 eval_episodes=3 --stop-after 1
+python3 - "$work/ep-old/eval.csv" <<'PY'
+import sys
+lines = open(sys.argv[1]).read().splitlines()
+keep = [i for i, h in enumerate(lines[0].split(",")) if h.count("/") < 3]
+open(sys.argv[1], "w").write("".join(",".join(l.split(",")[i] for i in keep) + "\n" for l in lines))
+PY
+check '! grep -q "EpRet/0" "$work/ep-old/eval.csv"' "an eval.csv of the older format"
+expect 0 "epochs_done +3" "$mice" train --resume "$work/ep-old"
+check '[ "$(sed -n 2p "$work/ep-old/eval.csv" | grep -o nan | wc -l)" -eq 18 ] && [ "$(wc -l <"$work/ep-old/eval.csv")" -eq 4 ]' "older rows padded with nan, new rows complete"
+
 finish
