@@ -79,7 +79,7 @@ bool feasible(const TrustRegionProblem& p, const Policy& pi, double tol) {
 // Fills the result's values for the policy `pi` and its exact re-check.
 void finish(const TrustRegionProblem& p, const Policy& pi, double tol, TrustRegionResult& r) {
   r.pi = pi;
-  r.objective = p.occupancy.dot(pi.cwiseProduct(p.objective).rowwise().sum());
+  r.objective = trust_region_objective(p, pi);
   r.cost = trust_region_cost(p, pi);
   r.kl = trust_region_kl(p, pi);
   r.feasible = feasible(p, pi, tol);
@@ -213,7 +213,7 @@ TrustRegionCertificate certify_trust_region(const TrustRegionProblem& p, const P
   direction = p.objective - nu * h;
   double unused = 0.0;
   c.beta = best_beta(p, direction, unused);
-  c.gap = best - p.occupancy.dot(pi.cwiseProduct(p.objective).rowwise().sum());
+  c.gap = best - trust_region_objective(p, pi);
   // The Lagrangian's maximizer at (nu, beta) against pi.
   Policy lagrangian(pi.rows(), pi.cols());
   tilt(p, direction, c.beta, lagrangian);

@@ -150,7 +150,7 @@ Problem9Updates problem9_updates(const Instance& x, const Exact& e, double& resi
     cmdp::TrustRegionResult stored;
     stored.pi = *x.problem9;
     stored.feasible = feasible(stored.pi);
-    stored.objective = p.occupancy.dot(stored.pi.cwiseProduct(p.objective).rowwise().sum());
+    stored.objective = cmdp::trust_region_objective(p, stored.pi);
     consider(stored);
   } else {
     consider(cmdp::solve_trust_region(p, params));

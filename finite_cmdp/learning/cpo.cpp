@@ -80,21 +80,17 @@ CpoStep cpo_step(const Policy& pi_k, const CpoInputs& in, const TabularCpoParams
     if (step.gap > kCertifiedStepGap) step.gap = certify_trust_region(problem, result.pi).gap;
     if (step.gap > kCertifiedStepGap) {
       step.fallback = true;
+      // Both solvers re-check their answer (`feasible`, the solver's tolerance); pi_k is
+      // checked with the same tolerance.
       const double tol = p.solver.feasibility_tolerance;
-      const auto feasible = [&](const Policy& pi) {
-        return trust_region_cost(problem, pi) <= in.threshold + tol &&
-               trust_region_kl(problem, pi) <= p.target_kl + tol;
-      };
-      TrustRegionResult other = p.method == TrustRegionMethod::Dual
-                                    ? solve_trust_region(problem, p.solver)
-                                    : solve_trust_region_dual(problem, p.solver);
-      double best = trust_region_objective(problem, result.pi);
-      if (other.feasible && feasible(other.pi) &&
-          trust_region_objective(problem, other.pi) > best) {
-        best = trust_region_objective(problem, other.pi);
-        result = other;
-      }
-      if (feasible(pi_k) && trust_region_objective(problem, pi_k) > best) {
+      const TrustRegionResult other = p.method == TrustRegionMethod::Dual
+                                          ? solve_trust_region(problem, p.solver)
+                                          : solve_trust_region_dual(problem, p.solver);
+      if (other.feasible && other.objective > result.objective) result = other;
+      const bool stay = trust_region_cost(problem, pi_k) <= in.threshold + tol &&
+                        trust_region_kl(problem, pi_k) <= p.target_kl + tol;
+      if (stay && trust_region_objective(problem, pi_k) > result.objective) {
+        result.objective = trust_region_objective(problem, pi_k);
         result.pi = pi_k;
         result.status = "pi_k (certified better than the solvers' answers)";
       }

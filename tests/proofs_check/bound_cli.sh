@@ -112,8 +112,17 @@ if [ -e "$D.json" ]; then
   fi
 fi
 # Minor: inf and NaN apart in JSON; a form whose premise fails says nothing ("holds": null).
-check 'grep -q "\"holds\": null" "$work/B.json" || ! grep -q "\"applies\": false" "$work/B.json"' \
-  "a form whose premise fails has holds: null"
+#   An update far outside a tiny trust region: the problem-9 forms do not apply, and the
+#   optimum leaves pi_k's support in visited states, so the max KL is infinite.
+"$mice" bound "$work/grid.json" --from "$work/opt3.json" --to "$work/uniform.json" --delta 1e-6 --json >"$work/M.json"
+check 'python3 -c "
+import json, sys
+j = json.load(open(sys.argv[1]))
+off = [f for f in j[\"forms\"] if not f[\"applies\"]]
+assert off and all(f[\"holds\"] is None for f in off), j[\"forms\"]
+assert all(isinstance(f[\"holds\"], bool) for f in j[\"forms\"] if f[\"applies\"])
+assert j[\"kl_max\"] == \"inf\", j[\"kl_max\"]
+" "$work/M.json"' "a form whose premise fails has holds: null; an infinite KL is \"inf\", not null"
 # Minor: a custom grid size keeps a hazard band (a model with a cost).
 expect 0 "wrote" "$mice" cmdp generate gridworld --width 9 --height 4 -o "$work/g94.json"
 check 'python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert any(any(v > 0 for v in row) for row in j[\"cost\"]), list(j)" "$work/g94.json"' \
