@@ -1,6 +1,7 @@
 // `mice prove`: the paper's statements checked against exact finite-CMDP solutions
 // (docs/theory.md).
 #include <algorithm>
+#include <chrono>
 #include <iostream>
 #include <memory>
 
@@ -9,6 +10,7 @@
 #include "apps/report.hpp"
 #include "lib/error.hpp"
 #include "lib/json_io.hpp"
+#include "proofs_check/certify.hpp"
 #include "proofs_check/plots.hpp"
 #include "proofs_check/search.hpp"
 #include "proofs_check/suite.hpp"
@@ -28,6 +30,8 @@ struct ProveArgs {
   int threads = 0;
   std::string out, json_file, replay;
   bool rewrite = false;
+  std::string certify;         // --certify FILE
+  bool certify_saved = false;  // --certify without a file: certify the cases --out saves
 };
 
 // The counts of one summary as JSON.
@@ -83,17 +87,69 @@ Json summaries_json(const std::vector<VariantSummary>& summaries,
 
 // Writes the tightest and the first failing instance of every variant under `dir`, as
 // CHECK-VARIANT<suffix>-tightest.json and -failure.json.
+// With `certify`, each case stores its certificate (proofs_check/certify.hpp).
 void save_cases(const std::vector<VariantSummary>& summaries, const std::string& dir,
-                const std::string& suffix) {
+                const std::string& suffix, bool certify) {
   for (const VariantSummary& s : summaries) {
     const std::string stem = s.check->name + "-" + s.info().name + suffix;
     if (s.tightest)
       save_case(*s.tightest, *s.check, s.variant, run_check(*s.check, *s.tightest)[s.variant], dir,
-                stem + "-tightest");
+                stem + "-tightest", certify);
     if (s.first_failure)
       save_case(*s.first_failure, *s.check, s.variant,
-                run_check(*s.check, *s.first_failure)[s.variant], dir, stem + "-failure");
+                run_check(*s.check, *s.first_failure)[s.variant], dir, stem + "-failure", certify);
   }
+}
+
+// Certifies one saved case (proofs_check/certify.hpp). Exit 0 when the certificate decides
+// and agrees with the case's recorded verdict (and with a certificate stored in it); 1 when
+// it is undecided or disagrees. With --rewrite the certificate is stored in the case.
+int run_certify(const ProveArgs& a, bool as_json) {
+  const auto start = std::chrono::steady_clock::now();
+  const Replay r = replay(a.certify);
+  const Certificate c = certify(r.instance, *r.check, r.variant);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const bool agrees = (c.verdict == Certified::kFails && !r.recorded_holds) ||
+                      (c.verdict == Certified::kHolds && r.recorded_holds) ||
+                      (c.verdict == Certified::kNotApplicable && !r.outcome.applicable);
+  const bool same_stored =
+      r.recorded_certificate.empty() || r.recorded_certificate == name_of(c.verdict);
+  // The double check's slack within its own tolerance of the enclosure.
+  const double tol = std::max(r.outcome.tolerance, 1e-12);
+  const bool encloses =
+      !r.outcome.applicable || (r.outcome.slack >= round_down(c.recomputed.lo) - tol &&
+                                r.outcome.slack <= round_up(c.recomputed.hi) + tol);
+  if (a.rewrite) {
+    Json j = read_json_file(a.certify);
+    j["certificate"] = to_json(c);
+    write_file_atomic(a.certify, j.dump(2) + "\n");
+  }
+  Report rep;
+  rep.add("file", a.certify)
+      .add("instance", r.instance.id)
+      .add("check", r.check->name)
+      .add("variant", r.check->variants[r.variant].name)
+      .add("certified", std::string(name_of(c.verdict)));
+  if (c.verdict != Certified::kNotApplicable)
+    rep.add("slack_lo", round_down(c.slack.lo))
+        .add("slack_hi", round_up(c.slack.hi))
+        .add("slack_width", round_up(c.slack.width()));
+  rep.add("note", c.note)
+      .add("row_change", c.row_change)
+      .add("recomputed_lo", round_down(c.recomputed.lo))
+      .add("recomputed_hi", round_up(c.recomputed.hi))
+      .add("double_slack", r.outcome.slack)
+      .add("double_tolerance", r.outcome.tolerance)
+      .add("encloses_double", encloses)
+      .add("recorded_verdict", std::string(r.recorded_holds ? "holds" : "fails"))
+      .add("agrees", agrees)
+      .add("stored_certificate",
+           r.recorded_certificate.empty() ? std::string("none") : r.recorded_certificate)
+      .add("seconds", seconds);
+  if (a.rewrite) rep.add("rewritten", a.certify);
+  rep.print(as_json);
+  return static_cast<int>(agrees && same_stored && encloses ? kExitOk : kExitCheckFailed);
 }
 
 // Re-runs one saved instance; exit 0 when it reaches the recorded verdict and slack, 1
@@ -147,12 +203,23 @@ void add_prove_command(CLI::App& root, Action& action) {
                   "folder for the tightest and failing instances and the PNG plots");
   cmd->add_option("--json", a->json_file, "write the table as JSON to this file");
   cmd->add_option("--replay", a->replay, "re-run one saved instance file");
-  cmd->add_flag("--print-json", *as_json, "print JSON instead of a table (with --replay)");
+  cmd->add_flag("--print-json", *as_json,
+                "print JSON instead of a table (with --replay or --certify FILE)");
   cmd->add_flag("--rewrite", a->rewrite,
                 "with --replay: write the case back in the current format (adds problem 9's "
-                "maximizer to theorem2 and cpo_bound cases)");
-  cmd->callback([&action, a, as_json] {
+                "maximizer to theorem2 and cpo_bound cases); with --certify FILE: store the "
+                "certificate in the case");
+  auto* certify_opt =
+      cmd->add_option("--certify", a->certify,
+                      "decide one saved case in exact arithmetic (FILE); without FILE, with "
+                      "--out: store a certificate in every case saved")
+          ->expected(0, 1);
+  cmd->callback([&action, a, as_json, certify_opt] {
+    a->certify_saved = certify_opt->count() > 0 && a->certify.empty();
     action = [a, as_json] {
+      if (!a->certify.empty()) return run_certify(*a, *as_json);
+      if (a->certify_saved && a->out.empty())
+        throw InputError("--certify", "needs FILE, or --out for the cases a run saves");
       if (!a->replay.empty()) return run_replay(*a, *as_json);
       if (a->builtin < 0) throw InputError("--builtin", "must not be negative");
       if (!(a->search >= 0)) throw InputError("--search", "must not be negative");
@@ -190,8 +257,8 @@ void add_prove_command(CLI::App& root, Action& action) {
         write_file_atomic(a->json_file, j.dump(2) + "\n");
       }
       if (!a->out.empty()) {
-        save_cases(summaries, a->out, "");
-        save_cases(searched, a->out, "-search");
+        save_cases(summaries, a->out, "", a->certify_saved);
+        save_cases(searched, a->out, "-search", a->certify_saved);
         const bool theorem3 =
             std::find(o.checks.begin(), o.checks.end(), &find_check("theorem3")) != o.checks.end();
         const PlotReport plots = write_plots(

@@ -237,6 +237,14 @@ double trust_region_cost_lower_bound(const TrustRegionProblem& p) {
   return p.offset - v;
 }
 
+Policy trust_region_interior_point(const TrustRegionProblem& p, double fraction) {
+  TrustRegionProblem shrunk = p;
+  shrunk.delta = fraction * p.delta;
+  Policy pi = p.pi_k;
+  kl_boundary(shrunk, -p.constraint / (1.0 - p.gamma), pi);
+  return pi;
+}
+
 double trust_region_cost(const TrustRegionProblem& p, const Policy& pi) {
   return p.offset +
          p.occupancy.dot(pi.cwiseProduct(p.constraint).rowwise().sum()) / (1.0 - p.gamma);

@@ -106,4 +106,11 @@ TrustRegionCertificate certify_trust_region(const TrustRegionProblem& p, const P
 /// threshold, no policy meets both constraints (a certificate of infeasibility).
 double trust_region_cost_lower_bound(const TrustRegionProblem& p);
 
+/// The least-cost policy of the trust region shrunk to size fraction x delta: pi_k tilted
+/// against the cost constraint, pi ~ pi_k exp(-constraint / ((1-gamma) beta)), with the
+/// smallest beta whose mean KL is <= fraction x delta. Strictly inside both constraints
+/// (fraction < 1) whenever the shrunk region holds a policy with cost below the threshold
+/// (a point to pull boundary answers towards, proofs_check/certify.cpp).
+Policy trust_region_interior_point(const TrustRegionProblem& p, double fraction);
+
 }  // namespace mice::cmdp

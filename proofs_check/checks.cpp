@@ -118,6 +118,7 @@ struct Update {
 // Problem 9 for pi_k = pi and how it was solved.
 struct Problem9Updates {
   std::vector<Update> updates;
+  std::vector<cmdp::Policy> policies;     // the pi_{k+1} of each update
   std::optional<cmdp::Policy> maximizer;  // the best feasible answer
   Problem9 status = Problem9::kSolverFailed;
   double gap = INFINITY;
@@ -204,19 +205,14 @@ Problem9Updates problem9_updates(const Instance& x, const Exact& e, double& resi
     u.eps_next = cmdp::policy_average(pi1, ev.A_C).cwiseAbs().maxCoeff();
     u.eps_k = cmdp::policy_average(pi1, e.pi.A_C).cwiseAbs().maxCoeff();
     out.updates.push_back(u);
+    out.policies.push_back(pi1);
   }
   return out;
 }
 
 // The bound J_C(pi_{k+1}) <= d - I + coef eps / (1-g)^2 over all updates; the smallest slack wins.
-// `variants` lists (coefficient, use eps_k, I: 0 none, 1 trajectory, 2 proof).
-struct BoundForm {
-  bool coef_main_text;  // sqrt(2 delta g) (eq. 15 / 58) instead of sqrt(2 delta) g (eq. 64 / 70)
-  bool eps_k;           // eps with A_C^{pi_k} instead of A_C^{pi_{k+1}}
-  int intrinsic;  // 0: no I (CPO, eq. 70); 1: I over pi_{k+1}'s trajectories; 2: eq. 61's term
-};
 std::vector<Outcome> run_bounds(const Instance& x, const Exact& e,
-                                const std::vector<BoundForm>& forms) {
+                                const std::vector<Problem9Form>& forms) {
   const double g = x.model.gamma, d = x.model.threshold;
   double residual = 0.0;
   const Problem9Updates solved = problem9_updates(x, e, residual);
@@ -227,7 +223,7 @@ std::vector<Outcome> run_bounds(const Instance& x, const Exact& e,
     out[k].residual = residual;
     bool first = true;
     for (const Update& u : updates) {
-      const BoundForm& f = forms[k];
+      const Problem9Form& f = forms[k];
       const double coef =
           f.coef_main_text ? std::sqrt(2 * x.delta * g) : std::sqrt(2 * x.delta) * g;
       const double I = f.intrinsic == 0 ? 0.0 : f.intrinsic == 1 ? u.I_traj : u.I_proof;
@@ -244,7 +240,7 @@ std::vector<Outcome> run_bounds(const Instance& x, const Exact& e,
 }
 
 // theorem2, eq. 15 / 58 / 64: every combination of the coefficient, eps_C and I.
-const std::vector<BoundForm> kTheorem2Forms = {
+const std::vector<Problem9Form> kTheorem2Forms = {
     {true, false, 1}, {false, false, 1}, {true, true, 1}, {false, true, 1},
     {true, false, 2}, {false, false, 2}, {true, true, 2}, {false, true, 2}};
 std::vector<Outcome> run_theorem2(const Instance& x, const Exact& e) {
@@ -252,8 +248,9 @@ std::vector<Outcome> run_theorem2(const Instance& x, const Exact& e) {
 }
 
 // cpo_bound, eq. 70, on the same updates: eps with A_C^{pi_k} (CPO) and with A_C^{pi_{k+1}}.
+const std::vector<Problem9Form> kCpoBoundForms = {{false, true, 0}, {false, false, 0}};
 std::vector<Outcome> run_cpo_bound(const Instance& x, const Exact& e) {
-  return run_bounds(x, e, {{false, true, 0}, {false, false, 0}});
+  return run_bounds(x, e, kCpoBoundForms);
 }
 
 // The learners' seed from the instance id (FNV-1a), so a saved case replays the same run.
@@ -318,10 +315,8 @@ cmdp::ConvergeParams theorem3_params(const Instance& x) {
   return p;
 }
 
-// The fixed point of eq. 66's operator as printed, T Q(s, a) = c^E(s, a) + g min_a'
-// sum_s' P(s'|s, a) Q(s', a') (one a' for all successors; c^I has decayed to 0), by value
-// iteration (T is a g-contraction: |min x - min y| <= max |x - y|) until the error bound
-// g/(1-g) ||Q_{n+1} - Q_n|| is below `tol`. Returns the bound reached in `bound`.
+}  // namespace
+
 RowMat literal_eq66_fixed_point(const cmdp::Cmdp& m, double tol, double& bound) {
   const Index S = m.num_states, A = m.num_actions;
   RowMat Q = RowMat::Zero(S, A), next(S, A);
@@ -336,6 +331,8 @@ RowMat literal_eq66_fixed_point(const cmdp::Cmdp& m, double tol, double& bound) 
   }
   return Q;
 }
+
+namespace {
 
 // theorem3's literal variant: the gap between that fixed point and Q*_C (>= 0, since
 // min_a' E[Q] >= E[min_a' Q]); 0 when every (s, a) has one successor.
@@ -498,6 +495,17 @@ std::optional<cmdp::Policy> problem9_maximizer(const Instance& x) {
   const Exact e = solve_exact(fresh);
   const Problem9Updates solved = problem9_updates(fresh, e, residual);
   return solved.maximizer;
+}
+
+std::vector<cmdp::Policy> problem9_candidates(const Instance& x) {
+  double residual = 0.0;
+  return problem9_updates(x, solve_exact(x), residual).policies;
+}
+
+Problem9Form problem9_form(const Check& check, std::size_t variant) {
+  if (check.run == run_theorem2) return kTheorem2Forms.at(variant);
+  if (check.run == run_cpo_bound) return kCpoBoundForms.at(variant);
+  throw InputError("check", check.name + " is not a bound on problem 9's updates");
 }
 
 bool uses_problem9(const Check& check) {

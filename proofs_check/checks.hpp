@@ -75,6 +75,20 @@ struct Check {
 /// from), or nothing when the solve found no feasible point.
 std::optional<cmdp::Policy> problem9_maximizer(const Instance& x);
 
+/// The updates pi_{k+1} that theorem2 and cpo_bound bound on `x`: problem 9's best
+/// feasible answer, its midpoint with pi_k, pi_k and pi' (each where it is feasible).
+std::vector<cmdp::Policy> problem9_candidates(const Instance& x);
+
+/// One form of the bound J_C(pi_{k+1}) <= d - I + coef eps_C / (1-g)^2 (theorem2, cpo_bound).
+struct Problem9Form {
+  bool coef_main_text;  ///< sqrt(2 delta g) (eq. 15 / 58) instead of sqrt(2 delta) g (eq. 64 / 70)
+  bool eps_k;           ///< eps_C with A_C^{pi_k} instead of A_C^{pi_{k+1}}
+  int intrinsic;  ///< 0: no I (CPO, eq. 70); 1: I over pi_{k+1}'s trajectories; 2: eq. 61's term
+};
+
+/// The form of variant `variant` of theorem2 or cpo_bound; throws InputError for another check.
+Problem9Form problem9_form(const Check& check, std::size_t variant);
+
 /// Whether `check` tests updates of problem 9 (theorem2, cpo_bound).
 bool uses_problem9(const Check& check);
 
@@ -91,6 +105,12 @@ struct Theorem3Curves {
 
 /// Runs theorem3's learning run on `x` and returns its error curves.
 Theorem3Curves theorem3_curves(const Instance& x);
+
+/// The fixed point of eq. 66's operator as printed, T Q(s, a) = c^E(s, a) + g min_a'
+/// sum_s' P(s'|s, a) Q(s', a') (one a' for all successors; c^I has decayed to 0), by value
+/// iteration (T is a g-contraction: |min x - min y| <= max |x - y|) until the error bound
+/// g/(1-g) ||Q_{n+1} - Q_n|| is below `tol`. Returns the bound reached in `bound`.
+RowMat literal_eq66_fixed_point(const cmdp::Cmdp& m, double tol, double& bound);
 
 /// All nine checks of docs/theory.md, in its order.
 const std::vector<Check>& registry();

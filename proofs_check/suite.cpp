@@ -9,6 +9,7 @@
 
 #include "lib/error.hpp"
 #include "lib/table.hpp"
+#include "proofs_check/certify.hpp"
 
 namespace mice::proofs {
 
@@ -132,7 +133,8 @@ std::vector<VariantSummary> run_suite(const SuiteOptions& options) {
 }
 
 std::string save_case(const Instance& x, const Check& check, std::size_t variant,
-                      const Outcome& outcome, const std::string& dir, const std::string& name) {
+                      const Outcome& outcome, const std::string& dir, const std::string& name,
+                      bool certify) {
   Json extra;
   extra["check"] = check.name;
   extra["variant"] = check.variants[variant].name;
@@ -142,12 +144,11 @@ std::string save_case(const Instance& x, const Check& check, std::size_t variant
   extra["slack"] = outcome.slack;
   extra["tolerance"] = outcome.tolerance;
   // Problem 9's maximizer goes with the case, so the replay does not depend on the build.
-  if (uses_problem9(check) && !x.problem9) {
-    Instance y = x;
-    y.problem9 = problem9_maximizer(x);
-    return save_instance(y, dir, name, extra);
-  }
-  return save_instance(x, dir, name, extra);
+  Instance y = x;
+  if (uses_problem9(check) && !x.problem9) y.problem9 = problem9_maximizer(x);
+  if (certify && certifiable(check, variant))
+    extra["certificate"] = to_json(proofs::certify(y, check, variant));
+  return save_instance(y, dir, name, extra);
 }
 
 Replay replay(const std::string& path) {
@@ -167,6 +168,9 @@ Replay replay(const std::string& path) {
     throw InputError(path + ".verdict", "must be 'holds' or 'fails'");
   r.recorded_holds = verdict == "holds";
   r.recorded_slack = json_get<double>(j, "slack", path);
+  if (j.contains("certificate"))
+    r.recorded_certificate =
+        json_get<std::string>(j.at("certificate"), "verdict", path + ".certificate");
   const double recorded_tolerance = json_get<double>(j, "tolerance", path);
   r.outcome = run_check(*r.check, r.instance)[r.variant];
   r.value_tolerance = std::max(

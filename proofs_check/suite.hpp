@@ -84,6 +84,9 @@ struct Replay {
   Outcome outcome;               ///< the outcome computed now
   bool recorded_holds = true;    ///< the verdict stored in the file ("holds" or "fails")
   double recorded_slack = 0.0;   ///< the slack stored in the file
+  /// The verdict of the certificate stored in the file ("certified fails", ...; empty:
+  /// none stored).
+  std::string recorded_certificate;
   /// How far the replayed slack may be from the recorded one: the larger of the two
   /// comparison tolerances and 1e-9 max(1, |recorded slack|) (rounding of the learning
   /// runs of lemma2 and theorem3).
@@ -95,9 +98,12 @@ struct Replay {
 };
 
 /// Saves `x` as a replayable instance of (check, variant) with its verdict in `dir`
-/// under `name` (save_instance); returns the descriptor path.
+/// under `name` (save_instance); returns the descriptor path. With `certify`, the
+/// certificate of the case (proofs_check/certify.hpp) is stored in it as "certificate"
+/// when the variant has one.
 std::string save_case(const Instance& x, const Check& check, std::size_t variant,
-                      const Outcome& outcome, const std::string& dir, const std::string& name);
+                      const Outcome& outcome, const std::string& dir, const std::string& name,
+                      bool certify = false);
 
 /// Reads and re-runs an instance file written by save_case; throws InputError for a
 /// missing, corrupt or unknown-check file.

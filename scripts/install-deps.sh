@@ -9,6 +9,7 @@ packages=(
   catch2 libgnuplot-iostream-dev libboost-iostreams-dev libboost-filesystem-dev gnuplot-nox
   libmujoco-dev libopenmpi-dev openmpi-bin
   libcli11-dev nlohmann-json3-dev libfmt-dev
+  libgmp-dev libmpfr-dev  # `mice prove --certify`: exact rationals (Boost.Multiprecision on GMP), MPFR's directed rounding
   python3-minimal  # the JSON checks of tests/proofs_check/bound_cli.sh and tests/deep/train/*.sh
 )
 # `install-deps.sh --fuzz` (make fuzz) adds clang, its libFuzzer runtime and its OpenMP.

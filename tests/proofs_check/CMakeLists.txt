@@ -2,7 +2,7 @@
 # `mice prove` and `mice bound` end to end.
 mice_add_test_suite(test_proofs unit
   SOURCES test_checks.cpp test_instances.cpp test_trust_region.cpp test_corpus.cpp
-          test_search.cpp test_bound.cpp
+          test_search.cpp test_bound.cpp test_certify.cpp
   LIBS mice_proofs)
 
 # End-to-end: `mice prove` exit statuses and bad input (exit 2).

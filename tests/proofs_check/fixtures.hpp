@@ -36,4 +36,29 @@ inline Instance one_state(double p, double q, double i0, double i1, double h = 0
   return x;
 }
 
+/// Two states, two actions, every pair moves to either state with probability 1/2; c^E is
+/// 0 for action s and 1 for the other. Q*_C = c^E (the zero-cost action is always there),
+/// while eq. 66 read literally (one a' for both successors) pays 1/2 each step after the
+/// first: its fixed point is c^E + g m with m = 1/2 + g m.
+inline Instance coin_flip(double gamma) {
+  Instance x;
+  x.id = "coin_flip";
+  cmdp::Cmdp& m = x.model;
+  m.num_states = 2;
+  m.num_actions = 2;
+  m.P.resize(4, 2);
+  std::vector<Triplet> t;
+  for (int sa = 0; sa < 4; ++sa) t.insert(t.end(), {{sa, 0, 0.5}, {sa, 1, 0.5}});
+  m.P.setFromTriplets(t.begin(), t.end());
+  m.R = RowMat::Zero(2, 2);
+  m.C = RowMat(2, 2);
+  m.C << 0.0, 1.0, 1.0, 0.0;
+  m.rho = Vec::Constant(2, 0.5);
+  m.gamma = gamma;
+  x.pi = cmdp::Policy::Constant(2, 2, 0.5);
+  x.pi_next = x.pi;
+  x.intrinsic = RowMat::Zero(2, 2);
+  return x;
+}
+
 }  // namespace mice::proofs::testing

@@ -33,4 +33,19 @@ expect 2 "missing.json" "$mice" prove --replay "$work/missing.json"
 for f in "$corpus"/*-failure.json; do
   expect 0 "recorded_verdict +fails" "$mice" prove --replay "$f"
 done
+
+# Certificates: a failure of eq. 15 and of eq. 72 certified in exact arithmetic; a run's
+# saved cases carry theirs; a case whose statistic is a learning run has none (exit 2);
+# --certify without FILE needs --out; --rewrite stores the certificate in a copy.
+expect 0 "certified +certified fails" "$mice" prove --certify "$corpus/theorem2-eq15-failure.json"
+expect 0 '"certified": "certified fails"' "$mice" prove --certify "$corpus/ci_bounds-printed-failure.json" --print-json
+expect 0 "theorem1" "$mice" prove --instances 10 --builtin 0 --checks ci_bounds,theorem1 --certify --out "$work/cert"
+expect 0 '"certificate"' cat "$work/cert/ci_bounds-printed-tightest.json"
+expect 0 "certified +certified holds" "$mice" prove --certify "$work/cert/theorem1-printed-tightest.json"
+expect 2 "--certify: lemma2 sampled is a statistic of a learning run" "$mice" prove --certify "$corpus/lemma2-sampled-failure.json"
+expect 2 "--certify: needs FILE, or --out" "$mice" prove --instances 5 --certify
+expect 2 "missing.json" "$mice" prove --certify "$work/missing.json"
+cp "$corpus"/theorem3-literal-failure*.json "$work/"
+expect 0 "rewritten" "$mice" prove --certify "$work/theorem3-literal-failure.json" --rewrite
+expect 0 '"verdict": "certified fails"' cat "$work/theorem3-literal-failure.json"
 finish

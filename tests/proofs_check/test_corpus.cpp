@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 
+#include "proofs_check/certify.hpp"
 #include "proofs_check/suite.hpp"
 
 using namespace mice::proofs;
@@ -39,4 +40,46 @@ TEST_CASE("corpus: every saved case replays to its recorded verdict and slack", 
     INFO(c.name);
     CHECK(per_check[c.name] > 0);  // every check has cases
   }
+}
+
+TEST_CASE(
+    "corpus: every stored certificate is recomputed to its verdict, and every printed "
+    "statement's failure is certified") {
+  // Certificates are exact (proofs_check/certify.hpp), not values the code once produced.
+  // The failures of eq. 15, eq. 58 (theorem2 eq15*, eq58*), eq. 72 (ci_bounds printed) and
+  // eq. 66 read literally (theorem3 literal) must be certified fails; the exact
+  // recomputation of the double check's slack must lie within its tolerance of the double.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(MICE_SOURCE_DIR) / "proofs_check" / "corpus";
+  int certified = 0, failures = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (!name.ends_with("-tightest.json") && !name.ends_with("-failure.json")) continue;
+    const Replay r = replay(entry.path().string());
+    INFO(name);
+    if (!certifiable(*r.check, r.variant)) {
+      CHECK(r.recorded_certificate.empty());
+      continue;
+    }
+    const Certificate c = certify(r.instance, *r.check, r.variant);
+    CHECK(r.recorded_certificate == mice::name_of(c.verdict));
+    const std::string variant = r.check->variants[r.variant].name;
+    const bool printed_failure =
+        !r.recorded_holds && ((r.check->name == "theorem2" &&
+                               (variant.starts_with("eq15") || variant.starts_with("eq58"))) ||
+                              (r.check->name == "ci_bounds" && variant == "printed") ||
+                              (r.check->name == "theorem3" && variant == "literal"));
+    if (printed_failure) {
+      CHECK(c.verdict == Certified::kFails);
+      ++failures;
+    }
+    if (c.verdict == Certified::kFails) CHECK_FALSE(r.recorded_holds);
+    if (c.verdict == Certified::kHolds) CHECK(r.recorded_holds);
+    const double tol = std::max(r.outcome.tolerance, 1e-12);
+    CHECK(r.outcome.slack >= round_down(c.recomputed.lo) - tol);
+    CHECK(r.outcome.slack <= round_up(c.recomputed.hi) + tol);
+    ++certified;
+  }
+  CHECK(certified > 40);
+  CHECK(failures >= 14);
 }
