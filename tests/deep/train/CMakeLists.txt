@@ -21,6 +21,14 @@ foreach(algo cpo pidlag mice-cpo mice-pidlag)
   endforeach()
 endforeach()
 
+# Every algorithm bit-identical to the fixtures recorded before the deep update was split
+# into parts (skipped, exit 77, on a CPU with other instruction flags).
+add_test(NAME test_deep_train:identity
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/identity.sh $<TARGET_FILE:mice>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/identity)
+set_tests_properties(test_deep_train:identity PROPERTIES LABELS "integration;regression"
+                     SKIP_RETURN_CODE 77)
+
 # Determinism, resume bit for bit, evaluation, bad input.
 add_test(NAME test_deep_train:cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train_cli.sh $<TARGET_FILE:mice>)
 set_tests_properties(test_deep_train:cli PROPERTIES LABELS integration)
