@@ -10,16 +10,23 @@ const std::vector<AlgorithmInfo>& algorithms() {
   // MICE-PIDLag keep their base algorithm's settings (paper appendix A) and add the
   // intrinsic cost (paper section 4.2, algorithm 1).
   static const std::vector<AlgorithmInfo> list = {
-      {"cpo", Family::kCpo, false, KlReduction::kMeanOverActions, 1e-3,
+      {"cpo", PolicyStep::kCpo, MultiplierKind::kNone, false, KlReduction::kMeanOverActions, 1e-3,
        "CPO.yaml model_cfgs.critic.lr (docs/parity.md 2.1)",
        "Constrained Policy Optimization (Achiam et al. 2017)"},
-      {"pidlag", Family::kPidLag, false, KlReduction::kSumOverActions, 3e-4,
+      {"pidlag", PolicyStep::kPpo, MultiplierKind::kPid, false, KlReduction::kSumOverActions, 3e-4,
        "CPPOPID.yaml model_cfgs.critic.lr (docs/parity.md 3.1)",
        "PPO with a PID Lagrange multiplier (Stooke et al. 2020)"},
-      {"mice-cpo", Family::kCpo, true, KlReduction::kMeanOverActions, 1e-3, "as cpo",
-       "CPO on the extrinsic-intrinsic cost (paper appendix A.2, eq. 21-26)"},
-      {"mice-pidlag", Family::kPidLag, true, KlReduction::kSumOverActions, 3e-4, "as pidlag",
+      {"ppo-lag", PolicyStep::kPpo, MultiplierKind::kLagrange, false, KlReduction::kSumOverActions,
+       3e-4, "PPOLag.yaml:120 model_cfgs.critic.lr (PKU-Alignment/omnisafe@15603dd7)",
+       "PPO with a Lagrange multiplier trained by Adam (Ray et al. 2019)"},
+      {"mice-cpo", PolicyStep::kCpo, MultiplierKind::kNone, true, KlReduction::kMeanOverActions,
+       1e-3, "as cpo", "CPO on the extrinsic-intrinsic cost (paper appendix A.2, eq. 21-26)"},
+      {"mice-pidlag", PolicyStep::kPpo, MultiplierKind::kPid, true, KlReduction::kSumOverActions,
+       3e-4, "as pidlag",
        "PID-Lagrangian PPO on the extrinsic-intrinsic cost (paper appendix A.3, eq. 27-29)"},
+      {"mice-ppo-lag", PolicyStep::kPpo, MultiplierKind::kLagrange, true,
+       KlReduction::kSumOverActions, 3e-4, "as ppo-lag",
+       "Lagrangian PPO on the extrinsic-intrinsic cost (paper section 4.2 on ppo-lag)"},
   };
   return list;
 }
@@ -27,7 +34,7 @@ const std::vector<AlgorithmInfo>& algorithms() {
 const AlgorithmInfo* base_algorithm(const AlgorithmInfo& info) {
   if (!info.mice) return nullptr;
   for (const AlgorithmInfo& a : algorithms())
-    if (a.family == info.family && !a.mice) return &a;
+    if (a.step == info.step && a.multiplier == info.multiplier && !a.mice) return &a;
   return nullptr;
 }
 
@@ -44,15 +51,13 @@ const AlgorithmInfo& find_algorithm(const std::string& name, const std::string& 
   throw InputError(where, "unknown algorithm '" + name + "' (known: " + algorithm_list() + ")");
 }
 
-std::unique_ptr<Algorithm> make_algorithm(const AlgorithmInfo& info, const CpoParams& cpo,
-                                          const PidLagParams& pidlag) {
-  switch (info.family) {
-    case Family::kCpo:
-      return std::make_unique<Cpo>(cpo);
-    case Family::kPidLag:
-      return std::make_unique<PidLag>(pidlag);
-  }
-  throw InputError("algo", "no update for algorithm family");
+std::unique_ptr<Algorithm> make_algorithm(const AlgorithmInfo& info, const PartParams& params) {
+  if (info.step == PolicyStep::kCpo) return std::make_unique<Cpo>(params.cpo);
+  std::unique_ptr<Multiplier> multiplier;
+  if (info.multiplier == MultiplierKind::kPid) multiplier = make_pid_multiplier(params.pid);
+  if (info.multiplier == MultiplierKind::kLagrange)
+    multiplier = make_lagrange_multiplier(params.lagrange);
+  return std::make_unique<Ppo>(params.ppo, std::move(multiplier));
 }
 
 }  // namespace mice::deep

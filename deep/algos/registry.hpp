@@ -9,27 +9,46 @@
 
 #include "deep/algos/common.hpp"
 #include "deep/algos/cpo.hpp"
-#include "deep/algos/pidlag.hpp"
+#include "deep/algos/ppo.hpp"
 #include "deep/nets/gaussian_policy.hpp"
+#include "lib/lagrange/lagrange.hpp"
+#include "lib/lagrange/pid_lagrange.hpp"
 
 namespace mice::deep {
 
-/// Which update an algorithm takes (and so which parameter struct and keys it reads).
-enum class Family {
-  kCpo,     ///< CPO's trust-region step (deep/algos/cpo.hpp)
-  kPidLag,  ///< PPO with a PID-controlled Lagrange multiplier (deep/algos/pidlag.hpp)
+/// The policy step an algorithm takes (and so which settings and keys it reads).
+enum class PolicyStep {
+  kCpo,  ///< CPO's trust-region step (deep/algos/cpo.hpp)
+  kPpo,  ///< PPO-clip on the mixed advantage (deep/algos/ppo.hpp)
 };
 
-/// One registered algorithm. Adding one is a line in registry.cpp (and, for a new update,
-/// a file pair implementing Algorithm).
+/// How lambda of the mixed advantage is set (deep/algos/multiplier.hpp).
+enum class MultiplierKind {
+  kNone,      ///< no multiplier (CPO solves its own dual)
+  kPid,       ///< the PID controller (CPPOPID)
+  kLagrange,  ///< lambda trained by Adam (PPOLag)
+};
+
+/// The settings of every part an algorithm may be built from; each algorithm reads those
+/// of its parts (TrainConfig holds them).
+struct PartParams {
+  CpoParams cpo = {};                      ///< CPO's step (docs/parity.md 2.1)
+  PpoParams ppo = {};                      ///< PPO's step (docs/parity.md 3.1)
+  lagrange::PidLagrangeParams pid = {};    ///< the PID multiplier (CPPOPID.yaml lagrange_cfgs)
+  lagrange::LagrangeParams lagrange = {};  ///< the Adam multiplier (PPOLag.yaml lagrange_cfgs)
+};
+
+/// One registered algorithm: a policy step, a multiplier and whether MICE shapes its cost.
+/// Adding one built from existing parts is one line in registry.cpp.
 struct AlgorithmInfo {
-  const char* name;         ///< --algo value
-  Family family;            ///< its update and keys
-  bool mice;                ///< the MICE cost model runs (deep/algos/mice.hpp)
-  KlReduction kl;           ///< KL of its trust region / early stop
-  double critic_lr;         ///< default Adam lr of both critics
-  const char* critic_note;  ///< where that default comes from
-  const char* summary;      ///< one line for --help
+  const char* name;           ///< --algo value
+  PolicyStep step;            ///< its policy step and keys
+  MultiplierKind multiplier;  ///< its multiplier and keys
+  bool mice;                  ///< the MICE cost model runs (deep/algos/mice.hpp)
+  KlReduction kl;             ///< KL of its trust region / early stop
+  double critic_lr;           ///< default Adam lr of both critics
+  const char* critic_note;    ///< where that default comes from
+  const char* summary;        ///< one line for --help
 };
 
 /// Every algorithm, in the order --help lists them.
@@ -38,15 +57,15 @@ const std::vector<AlgorithmInfo>& algorithms();
 /// The algorithm called `name`; throws InputError naming `where` and the known names.
 const AlgorithmInfo& find_algorithm(const std::string& name, const std::string& where = "--algo");
 
-/// The algorithm a MICE algorithm builds on (same family, no cost model): cpo for
+/// The algorithm a MICE algorithm builds on (same parts, no cost model): cpo for
 /// mice-cpo; nullptr for an algorithm that is not a MICE one.
 const AlgorithmInfo* base_algorithm(const AlgorithmInfo& info);
 
-/// "cpo, pidlag, mice-cpo, mice-pidlag".
+/// "cpo, pidlag, ...": every name, in order.
 std::string algorithm_list();
 
-/// The update of `info` with its family's parameters.
-std::unique_ptr<Algorithm> make_algorithm(const AlgorithmInfo& info, const CpoParams& cpo,
-                                          const PidLagParams& pidlag);
+/// The update of `info` built from its parts' settings; throws InputError naming a setting
+/// out of range.
+std::unique_ptr<Algorithm> make_algorithm(const AlgorithmInfo& info, const PartParams& params);
 
 }  // namespace mice::deep

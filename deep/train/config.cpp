@@ -22,13 +22,23 @@ namespace {
 
 using C = TrainConfig;
 
-// Which algorithms a key belongs to (params::Field::tags).
-enum Tag : unsigned { kAll = params::kAllTags, kCpo = 1u, kPidLag = 2u, kMice = 4u };
+// Which algorithms a key belongs to (params::Field::tags): the parts that read it.
+enum Tag : unsigned {
+  kAll = params::kAllTags,
+  kCpo = 1u,       // CPO's policy step
+  kPpo = 2u,       // PPO's policy step
+  kMice = 4u,      // the MICE cost model
+  kPid = 8u,       // the PID multiplier
+  kLagrange = 16u  // the Adam multiplier
+};
 
-// The tags of an algorithm: its family, and kMice for the MICE variants.
+// The tags of an algorithm: its policy step, its multiplier, kMice for the MICE variants.
 unsigned tags_of(const std::string& algo) {
   const AlgorithmInfo& info = find_algorithm(algo, "algo");
-  return (info.family == Family::kCpo ? kCpo : kPidLag) | (info.mice ? kMice : 0u);
+  const unsigned multiplier = info.multiplier == MultiplierKind::kPid        ? kPid
+                              : info.multiplier == MultiplierKind::kLagrange ? kLagrange
+                                                                             : 0u;
+  return (info.step == PolicyStep::kCpo ? kCpo : kPpo) | multiplier | (info.mice ? kMice : 0u);
 }
 
 // A field of a nested struct of the config: F(c.gae.gamma) is a reference to it.
@@ -104,22 +114,25 @@ params::Table<C> make_table() {
            "constraint value c: episode (J_C - d, OmniSafe) or per_step ((J_C - d) / EpLen, "
            "safety-starter-agents)",
            kCpo);
-  // CPPOPID (docs/parity.md 3.1).
-  t.add("update_iters", MICE_FIELD(c.pidlag.update_iters), "PPO passes per epoch", kPidLag)
-      .add("batch_size", MICE_FIELD(c.pidlag.batch_size), "minibatch", kPidLag)
-      .add("clip", MICE_FIELD(c.pidlag.clip), "PPO ratio clip", kPidLag)
-      .add("target_kl", MICE_FIELD(c.pidlag.target_kl), "KL early-stop threshold", kPidLag)
-      .add("kl_early_stop", MICE_FIELD(c.pidlag.kl_early_stop),
-           "stop the epoch's passes when KL > target_kl", kPidLag)
-      .add("entropy_coef", MICE_FIELD(c.pidlag.entropy_coef), "entropy bonus", kPidLag)
-      .add("max_grad_norm", MICE_FIELD(c.pidlag.max_grad_norm), "actor and critic gradient clip",
-           kPidLag)
-      .add("actor_lr", MICE_FIELD(c.pidlag.actor_lr), "actor Adam lr", kPidLag)
-      .add("linear_lr_decay", MICE_FIELD(c.pidlag.linear_lr_decay), "actor lr decays linearly to 0",
-           kPidLag)
+  // PPO-clip (docs/parity.md 3.1), then the two multipliers: the PID controller (CPPOPID)
+  // and the Adam-trained one (PPOLag, lib/lagrange/lagrange.hpp).
+  t.add("update_iters", MICE_FIELD(c.ppo.update_iters), "PPO passes per epoch", kPpo)
+      .add("batch_size", MICE_FIELD(c.ppo.batch_size), "minibatch", kPpo)
+      .add("clip", MICE_FIELD(c.ppo.clip), "PPO ratio clip", kPpo)
+      .add("target_kl", MICE_FIELD(c.ppo.target_kl), "KL early-stop threshold", kPpo)
+      .add("kl_early_stop", MICE_FIELD(c.ppo.kl_early_stop),
+           "stop the epoch's passes when KL > target_kl", kPpo)
+      .add("entropy_coef", MICE_FIELD(c.ppo.entropy_coef), "entropy bonus", kPpo)
+      .add("max_grad_norm", MICE_FIELD(c.ppo.max_grad_norm), "actor and critic gradient clip", kPpo)
+      .add("actor_lr", MICE_FIELD(c.ppo.actor_lr), "actor Adam lr", kPpo)
+      .add("linear_lr_decay", MICE_FIELD(c.ppo.linear_lr_decay), "actor lr decays linearly to 0",
+           kPpo)
       .embed(
-          "", lagrange::param_table(),
-          [](C& c) -> lagrange::PidLagrangeParams& { return c.pidlag.pid; }, kPidLag);
+          "", lagrange::param_table(), [](C& c) -> lagrange::PidLagrangeParams& { return c.pid; },
+          kPid)
+      .embed(
+          "", lagrange::lagrange_param_table(),
+          [](C& c) -> lagrange::LagrangeParams& { return c.lagrange; }, kLagrange);
   // Every algorithm: the cost critic, the estimation error (paper section 4.1) and the
   // evaluation protocol (docs/deep.md "Evaluation").
   t.add("td3_cost_critic", &C::td3_cost_critic,
@@ -183,12 +196,9 @@ void validate(const TrainConfig& c) {
       c, [](const std::string& key) { return "key " + key; }, tags_of(c.algo));
   if (c.steps_per_epoch % c.num_envs != 0) bad("steps_per_epoch", "must be a multiple of num_envs");
   if (c.total_steps < c.steps_per_epoch) bad("total_steps", "must be >= steps_per_epoch");
-  // The algorithms check their own parameter structs.
+  // The algorithm's parts check their own settings.
   const AlgorithmInfo& info = c.info();
-  if (info.family == Family::kCpo)
-    Cpo{c.cpo};
-  else
-    PidLag{c.pidlag};
+  make_algorithm(info, c);
   if (info.mice) validate(c.mice);
 }
 
@@ -211,8 +221,8 @@ void validate_ranks(const TrainConfig& c, int ranks) {
     throw InputError("num_envs", "must be a multiple of the number of ranks (" +
                                      std::to_string(ranks) + "), got " +
                                      std::to_string(c.num_envs));
-  const bool cpo = c.info().family == Family::kCpo;
-  const Index batch = cpo ? c.cpo.critic_batch : c.pidlag.batch_size;
+  const bool cpo = c.info().step == PolicyStep::kCpo;
+  const Index batch = cpo ? c.cpo.critic_batch : c.ppo.batch_size;
   if (!c.minibatch_per_rank && batch % ranks != 0)
     throw InputError("batch_size", "must be a multiple of the number of ranks (" +
                                        std::to_string(ranks) + "), got " + std::to_string(batch));

@@ -9,7 +9,6 @@
 #include "deep/algos/buffer.hpp"
 #include "deep/algos/cpo.hpp"
 #include "deep/algos/mice.hpp"
-#include "deep/algos/pidlag.hpp"
 #include "deep/algos/registry.hpp"
 #include "lib/json_io.hpp"
 #include "lib/nn/mlp.hpp"
@@ -18,7 +17,8 @@ namespace mice::deep {
 
 /// Everything a run depends on. Defaults: OmniSafe's CPO.yaml / CPPOPID.yaml
 /// (docs/parity.md 1.6, 2.1, 3.1); the algorithm-dependent ones are set by for_algorithm.
-struct TrainConfig {
+/// The settings of the algorithms' parts (cpo, ppo, pid, lagrange) come from PartParams.
+struct TrainConfig : PartParams {
   std::string algo = "cpo";  ///< a name of algorithms() (registry.hpp)
   /// The preset the keys were started from (deep/train/preset.hpp; "" for none). Not a
   /// key: recorded in config.json beside the keys, which alone define the run.
@@ -49,10 +49,8 @@ struct TrainConfig {
   /// 1.1); the code that made OmniSafe's benchmark table used 50.
   std::int64_t window_lens = 100;
   std::int64_t checkpoint_every =
-      50;                    ///< keep checkpoints/epoch_N.json every N epochs (0: only latest)
-  CpoParams cpo = {};        ///< CPO's settings (docs/parity.md 2.1)
-  PidLagParams pidlag = {};  ///< CPPOPID's settings (docs/parity.md 3.1)
-  MiceParams mice = {};      ///< the MICE cost model (mice-cpo, mice-pidlag)
+      50;                ///< keep checkpoints/epoch_N.json every N epochs (0: only latest)
+  MiceParams mice = {};  ///< the MICE cost model (the mice-* algorithms)
   /// A TD3-style cost value: max of two cost critics, each initialized and trained on
   /// its own (paper appendix C.2.4). Default false (OmniSafe's single critic).
   bool td3_cost_critic = false;

@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 
 #include "deep/algos/cpo.hpp"
-#include "deep/algos/pidlag.hpp"
+#include "deep/algos/ppo.hpp"
 #include "lib/error.hpp"
 
 namespace mice::deep {
@@ -38,7 +38,7 @@ GaussianPolicyParams policy_params(const TrainConfig& c) {
 }  // namespace
 
 std::unique_ptr<Algorithm> make_algorithm(const TrainConfig& config) {
-  return make_algorithm(config.info(), config.cpo, config.pidlag);
+  return make_algorithm(config.info(), config);
 }
 
 void normalize_obs(const RunningNormalizer& n, bool enabled, const RowMat& in, RowMat& out) {

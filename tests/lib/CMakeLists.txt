@@ -3,7 +3,8 @@
 # sub-libraries in their folders.
 mice_add_test_suite(test_lib unit
   SOURCES test_json_io.cpp test_table.cpp test_parse.cpp test_params.cpp test_thread_pool.cpp
-          test_file_writer.cpp test_rng.cpp test_comm.cpp lagrange/test_pid_lagrange.cpp stats/test_stats.cpp
+          test_file_writer.cpp test_rng.cpp test_comm.cpp lagrange/test_pid_lagrange.cpp lagrange/test_lagrange.cpp
+          stats/test_stats.cpp
   LIBS mice_lib mice_lagrange mice_stats)
 
 add_subdirectory(nn)

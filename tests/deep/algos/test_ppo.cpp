@@ -1,10 +1,10 @@
 // The PPO-clip gradient weight against finite differences of the clipped objective.
-// Source: deep/algos/pidlag.cpp.
+// Source: deep/algos/ppo.cpp.
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 
-#include "deep/algos/pidlag.hpp"
+#include "deep/algos/ppo.hpp"
 
 using namespace mice::deep;
 

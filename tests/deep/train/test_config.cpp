@@ -81,11 +81,11 @@ TEST_CASE("keys of another algorithm are refused with the known keys listed", "[
   CHECK_THROWS_WITH(apply_assignment(cpo, "mice.h=0.5"), Catch::Contains("unknown key 'mice.h'"));
   TrainConfig pid = TrainConfig::for_algorithm("pidlag");
   apply_assignment(pid, "clip=0.1");
-  CHECK(pid.pidlag.clip == 0.1);
+  CHECK(pid.ppo.clip == 0.1);
   // Shared names reach each family's own field.
   apply_assignment(pid, "batch_size=32");
   apply_assignment(cpo, "batch_size=256");
-  CHECK(pid.pidlag.batch_size == 32);
+  CHECK(pid.ppo.batch_size == 32);
   CHECK(cpo.cpo.critic_batch == 256);
   CHECK_THROWS_WITH(apply_assignment(cpo, "cg_iters=abc"),
                     Catch::Contains("key cg_iters: expected an integer, got 'abc'"));

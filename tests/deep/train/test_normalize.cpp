@@ -25,7 +25,7 @@ TrainConfig small(const std::string& algo) {
   c.steps_per_epoch = 600;
   c.total_steps = 1200;
   c.cpo.critic_iters = 1;
-  c.pidlag.update_iters = 1;
+  c.ppo.update_iters = 1;
   c.seed = 4;
   c.eval_episodes = 0;
   return c;
@@ -159,15 +159,15 @@ TEST_CASE("presets: each parses, names a source per key, and applies as document
   const std::vector<std::string> set = apply_preset(pid, find_preset("mice-authors"));
   CHECK(pid.num_envs == 10);
   CHECK(pid.critic_lr == 1e-3);
-  CHECK(pid.pidlag.batch_size == 128);
-  CHECK(pid.pidlag.update_iters == 40);  // CPPOPID's, not CPO's 10
+  CHECK(pid.ppo.batch_size == 128);
+  CHECK(pid.ppo.update_iters == 40);  // CPPOPID's, not CPO's 10
   CHECK(std::none_of(set.begin(), set.end(), [](const std::string& k) { return k[0] == 'm'; }));
   // mice-paper: table 1; the trust-region bound only for the CPO family.
   TrainConfig pp = TrainConfig::for_algorithm("mice-pidlag");
   apply_preset(pp, find_preset("mice-paper"));
-  CHECK(pp.pidlag.target_kl == 0.02);
+  CHECK(pp.ppo.target_kl == 0.02);
   CHECK(pp.critic_lr == 3e-4);
-  CHECK(pp.pidlag.batch_size == 64);
+  CHECK(pp.ppo.batch_size == 64);
   CHECK(pp.mice.model.h == 0.6);
   CHECK(pp.mice.model.variant == cost::Variant::Paper);
   CHECK_THROWS_WITH(find_preset("nope"), Catch::Contains("unknown preset 'nope'"));

@@ -1,4 +1,4 @@
-#include "deep/algos/pidlag.hpp"
+#include "deep/algos/ppo.hpp"
 
 #include <algorithm>
 #include <array>
@@ -16,31 +16,34 @@ double ppo_clip_weight(double ratio, double advantage, double clip) {
   return clipped ? 0.0 : ratio * advantage;
 }
 
-PidLag::PidLag(const PidLagParams& params) : params_(params), pid_(params.pid) {
+Ppo::Ppo(const PpoParams& params, std::unique_ptr<Multiplier> multiplier)
+    : params_(params), multiplier_(std::move(multiplier)) {
   if (params.update_iters < 1 || params.batch_size < 1 || !(params.clip > 0) ||
       !(params.target_kl > 0) || !(params.entropy_coef >= 0) || !(params.max_grad_norm > 0) ||
       !(params.actor_lr > 0))
-    throw InputError("pidlag parameters",
+    throw InputError("ppo parameters",
                      "need update_iters >= 1, batch_size >= 1, clip > 0, target_kl > 0, "
                      "entropy_coef >= 0, max_grad_norm > 0, actor_lr > 0");
+  if (multiplier_ == nullptr) throw InputError("ppo parameters", "needs a multiplier");
 }
 
-Json PidLag::state() const {
-  return Json{{"pid", pid_.to_json()},
+Json Ppo::state() const {
+  return Json{{multiplier_->name(), multiplier_->state()},
               {"actor_opt", actor_opt_.num_params() > 0 ? actor_opt_.to_json() : Json()}};
 }
 
-void PidLag::load_state(const Json& j, const std::string& where) {
-  if (!j.is_object() || !j.contains("pid") || !j.contains("actor_opt"))
-    throw InputError(where, "missing field 'pid' or 'actor_opt'");
-  pid_.load_json(j.at("pid"), where + ".pid");
+void Ppo::load_state(const Json& j, const std::string& where) {
+  const std::string key = multiplier_->name();
+  if (!j.is_object() || !j.contains(key) || !j.contains("actor_opt"))
+    throw InputError(where, "missing field '" + key + "' or 'actor_opt'");
+  multiplier_->load_state(j.at(key), where + "." + key);
   if (!j.at("actor_opt").is_null())
     actor_opt_ = nn::Adam::from_json(j.at("actor_opt"), where + ".actor_opt");
 }
 
 // Minibatch k of the actor: the gradient of the PPO-clip loss
 // -mean(min(rho A, clip(rho) A)) - entropy_coef H on the mixed advantage into grad_.
-void PidLag::actor_gradient(GaussianPolicy& pi, const RolloutBuffer& b, double lambda, Index k) {
+void Ppo::actor_gradient(GaussianPolicy& pi, const RolloutBuffer& b, double lambda, Index k) {
   const Index m = mb_.gather(b, k,
                              Minibatches::kObs | Minibatches::kAct | Minibatches::kLogp |
                                  Minibatches::kAdvR | Minibatches::kAdvC);
@@ -63,15 +66,15 @@ void PidLag::actor_gradient(GaussianPolicy& pi, const RolloutBuffer& b, double l
 }
 
 // The actor's clipped Adam step on grad_.
-void PidLag::actor_apply(GaussianPolicy& pi) {
+void Ppo::actor_apply(GaussianPolicy& pi) {
   nn::clip_grad_norm(grad_, params_.max_grad_norm);
   actor_opt_.step(pi.params(), grad_);
   ++actor_steps_;
 }
 
-void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent, Rng& rng,
-                    LogRow& row) {
-  if (ctx.pool == nullptr) throw InputError("pidlag update", "needs a thread pool");
+void Ppo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent, Rng& rng,
+                 LogRow& row) {
+  if (ctx.pool == nullptr) throw InputError("ppo update", "needs a thread pool");
   ThreadPool& pool = *ctx.pool;
   Comm& comm = ctx.comm != nullptr ? *ctx.comm : serial_comm();
   GaussianPolicy& pi = agent.policy;
@@ -96,8 +99,8 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
     actor_opt_ = nn::Adam(pi.num_params(), nn::AdamParams{.lr = params_.actor_lr});
 
   // docs/parity.md 3.2: the multiplier from this epoch's J_C, before the policy update.
-  pid_.update(ctx.ep_cost, ctx.cost_limit);
-  const double lambda = pid_.lambda();
+  multiplier_->update(ctx.ep_cost, ctx.cost_limit);
+  const double lambda = multiplier_->lambda();
 
   // docs/parity.md 3.1: LinearLR from 1 to 0 over the run, stepped once per epoch.
   const double lr =
@@ -164,10 +167,7 @@ void PidLag::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& age
   row.set("Train/KL", kl);
   row.set("Train/StopIter", passes);
   row.set("Train/LR", lr);
-  row.set("Train/Lagrange", lambda);
-  row.set("Train/PID_I", pid_.i_term());
-  row.set("Train/PID_P", pid_.delta_p());
-  row.set("Train/PID_CostEMA", pid_.cost_d());
+  multiplier_->log(row);
   row.set("Loss/Actor", loss_pi_ / denom);
   row.set("Loss/RewardCritic", loss_r / denom);
   row.set("Loss/CostCritic", loss_c / denom);
