@@ -110,93 +110,26 @@ Cpo::Cpo(const CpoParams& params) : params_(params) {
                      "max_grad_norm > 0");
 }
 
-void Cpo::hvp(const GaussianPolicy& pi, const RowMat& obs, const Vec& v, Vec& out) {
-  // The blocks hold the forward pass at theta_k since surrogates(): only tangents here;
-  // each rank's rows give their share of the whole batch's F v.
-  batch_.fisher_vector_product(*pool_, pi, obs, v, out, /*reuse_forward=*/true, n_total_);
-  comm_->allreduce_sum(out);
-  out += params_.cg_damping * v;
-}
-
-// OmniSafe's conjugate gradients (docs/parity.md 2.2 step 4): from x = 0, at most cg_iters
-// iterations, stop when ||r|| < 1e-10, 1e-6 added to the denominators.
-void Cpo::conjugate_gradient(const GaussianPolicy& pi, const RowMat& obs, const Vec& rhs, Vec& x) {
-  x.setZero();
-  cg_r_ = rhs;
-  cg_d_ = rhs;
-  double rr = cg_r_.squaredNorm();
-  for (int i = 0; i < params_.cg_iters; ++i) {
-    hvp(pi, obs, cg_d_, cg_z_);
-    const double alpha = rr / (cg_d_.dot(cg_z_) + 1e-6);
-    x += alpha * cg_d_;
-    cg_r_ -= alpha * cg_z_;
-    const double rr_new = cg_r_.squaredNorm();
-    if (std::sqrt(rr_new) < 1e-10) break;
-    cg_d_ = cg_r_ + (rr_new / (rr + 1e-6)) * cg_d_;
-    rr = rr_new;
-  }
-}
-
-void Cpo::surrogates(const GaussianPolicy& pi, const RolloutBuffer& b, double& lr, double& lc) {
-  batch_.log_prob(*pool_, pi, b.obs(), b.actions(), logp_);
-  weights_ = (logp_ - b.log_probs()).array().exp();  // importance ratios
-  double sums[2] = {weights_.dot(b.adv_r()), weights_.dot(b.adv_c())};
-  comm_->allreduce_sum(sums, 2);
-  lr = sums[0] / static_cast<double>(n_total_);
-  lc = sums[1] / static_cast<double>(n_total_);
-}
-
-// The mean KL over every rank's rows (per-row values in kl_).
-double Cpo::mean_kl(const GaussianPolicy& pi, const RolloutBuffer& b) {
-  batch_.kl(*pool_, pi, b.obs(), old_mean_, old_log_std_, kl_);
-  return comm_->sum(kl_.sum()) / static_cast<double>(n_total_);
-}
-
 void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent, Rng& rng,
                  LogRow& row) {
-  if (ctx.pool == nullptr) throw InputError("cpo update", "needs a thread pool");
-  pool_ = ctx.pool;
-  comm_ = ctx.comm != nullptr ? ctx.comm : &serial_comm();
-  ThreadPool& pool = *pool_;
-  Comm& comm = *comm_;
   GaussianPolicy& pi = agent.policy;
-  const Index n = b.size(), np = pi.num_params();
-  n_total_ = static_cast<Index>(comm.sum(static_cast<double>(n)));
-  if (batch_.max_rows() < n) {
-    // Each rank's minibatch: its share of the critic minibatch, or all of it per rank.
-    const Index local_batch =
-        local_minibatch(params_.critic_batch, comm.size(), ctx.minibatch_per_rank);
-    batch_ = ChunkedBatch(&pi, nullptr, n);
-    reward_task_ = CriticTask(b, agent.reward_critic, local_batch);
-    cost_task_ = CriticTask(b, agent.cost_critic, local_batch);
-    if (agent.twin_cost) cost2_task_ = CriticTask(b, agent.cost_critic2, local_batch);
-    old_mean_.resize(n, pi.act_dim());
-    for (Vec* v : {&logp_, &weights_, &kl_, &scaled_}) v->setZero(n);
-    for (Vec* v : {&g_, &bgrad_, &x_, &p_, &step_, &theta0_, &cg_r_, &cg_d_, &cg_z_, &hv_})
-      v->setZero(np);
-  }
+  ng_.begin(b, ctx, agent, params_.critic_batch);
 
   // Step 1-2: surrogates and their gradients at theta_k (ratio = 1 up to round-off).
   theta0_ = pi.params();
-  old_log_std_ = pi.log_std();
   double lr_old, lc_old;
-  surrogates(pi, b, lr_old, lc_old);
-  batch_.mean(pool, pi, b.obs(), old_mean_);
-  const double inv_n = 1.0 / static_cast<double>(n_total_);
-  g_.setZero();
-  scaled_ = weights_.cwiseProduct(b.adv_r()) * inv_n;
-  batch_.log_prob_backward(pool, pi, b.actions(), scaled_, g_);
-  comm.allreduce_sum(g_);
-  bgrad_.setZero();
-  scaled_ = weights_.cwiseProduct(b.adv_c()) * inv_n;
-  batch_.log_prob_backward(pool, pi, b.actions(), scaled_, bgrad_);
-  comm.allreduce_sum(bgrad_);
+  ng_.surrogates(pi, b, lr_old, lc_old);
+  ng_.remember_old(pi, b);
+  ng_.surrogate_gradient(pi, b, b.adv_r(), g_);
+  ng_.surrogate_gradient(pi, b, b.adv_c(), bgrad_);
 
   // Steps 3-5: x = H^-1 g, p = H^-1 b, and the scalars of the dual.
-  conjugate_gradient(pi, b.obs(), g_, x_);
-  hvp(pi, b.obs(), x_, hv_);
+  const int cg = params_.cg_iters;
+  const double damping = params_.cg_damping;
+  ng_.conjugate_gradient(pi, b.obs(), g_, cg, damping, x_);
+  ng_.hvp(pi, b.obs(), x_, damping, hv_);
   const double q = x_.dot(hv_);
-  conjugate_gradient(pi, b.obs(), bgrad_, p_);
+  ng_.conjugate_gradient(pi, b.obs(), bgrad_, cg, damping, p_);
   const double r = g_.dot(p_), s = bgrad_.dot(p_);
 
   // Step 6: the constraint value c.
@@ -208,52 +141,24 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
                                 params_.projection);
   step_ = dual.coef_x * x_ + dual.coef_p * p_;
 
-  // Step 9: backtracking line search on the full batch.
-  double frac = 1.0, accepted_frac = 0.0, kl = 0.0, lr_new = lr_old, lc_new = lc_old;
-  int accepted_trial = -1;
-  for (int k = 0; k < params_.line_search_steps; ++k, frac *= params_.line_search_decay) {
-    pi.params() = theta0_ + frac * step_;
-    double tr, tc;
-    surrogates(pi, b, tr, tc);
-    const double trial_kl = mean_kl(pi, b);
-    const bool reward_ok = dual.optim_case <= 1 || tr - lr_old >= 0.0;
-    const bool cost_ok = tc - lc_old <= std::max(-c, 0.0);
-    if (std::isfinite(trial_kl) && reward_ok && cost_ok && trial_kl <= params_.target_kl) {
-      accepted_frac = frac;
-      accepted_trial = k;
-      kl = trial_kl;
-      lr_new = tr;
-      lc_new = tc;
-      break;
-    }
-  }
-  pi.params() = theta0_ + accepted_frac * step_;
+  // Step 9: backtracking line search on the full batch: the reward surrogate may not fall
+  // (cases 2-4), the cost surrogate may rise by at most max(-c, 0), KL <= delta.
+  const Backtrack ls = ng_.backtrack(
+      pi, b, theta0_, step_, params_.line_search_steps, params_.line_search_decay,
+      [&](double tr, double tc, double trial_kl) {
+        const bool reward_ok = dual.optim_case <= 1 || tr - lr_old >= 0.0;
+        const bool cost_ok = tc - lc_old <= std::max(-c, 0.0);
+        return std::isfinite(trial_kl) && reward_ok && cost_ok && trial_kl <= params_.target_kl;
+      });
+  const bool moved = ls.trial >= 0;
+  const double lr_new = moved ? ls.lr : lr_old, lc_new = moved ? ls.lc : lc_old;
 
-  // Step 10: critics, shuffled minibatches; the reward and the cost critic are
-  // independent, so they train as two networks of one pass on the same order (two
-  // threads, or one all-reduce per minibatch for both with several ranks).
-  const std::array<CriticKind, 3> kinds{CriticKind::kReward, CriticKind::kCost, CriticKind::kCost2};
-  const std::array<CriticTask*, 3> tasks{&reward_task_, &cost_task_, &cost2_task_};
-  const std::array<Vec*, 3> grads{&critic_grad(agent, kinds[0]), &critic_grad(agent, kinds[1]),
-                                  &critic_grad(agent, kinds[2])};
-  const Index nets = 1 + cost_critic_tasks(agent);
-  exchange_.in_float = agent.reward_critic.precision() == nn::Precision::kFloat;
-  for (int it = 0; it < params_.critic_iters; ++it) {
-    reward_task_.mb.shuffle(rng);
-    cost_task_.mb.follow(reward_task_.mb);
-    if (agent.twin_cost) cost2_task_.mb.follow(reward_task_.mb);
-    pass_networks(
-        pool, comm, nets, reward_task_.mb.count(), std::span(grads).first(nets), exchange_,
-        [&](Index net, Index k) { critic_gradient(agent, kinds[net], b, *tasks[net], k); },
-        [&](Index net) { critic_apply(agent, kinds[net], *tasks[net], params_.max_grad_norm); });
-  }
-  const Index steps = reward_task_.steps;
-  const double loss_r = take_loss(reward_task_, comm), loss_c = take_loss(cost_task_, comm);
-  const double loss_c2 = agent.twin_cost ? take_loss(cost2_task_, comm) : 0.0;
+  // Step 10: the critics.
+  const CriticLosses loss =
+      ng_.train_critics(agent, b, rng, params_.critic_iters, params_.max_grad_norm);
 
   // Log columns (OmniSafe's names where it has them).
-  const double denom = std::max<double>(static_cast<double>(steps), 1.0);
-  row.set("Train/KL", kl);
+  row.set("Train/KL", ls.kl);
   row.set("Train/OptimCase", dual.optim_case);
   row.set("Train/LagrangeMultiplier", dual.lambda);
   row.set("Train/Nu", dual.nu);
@@ -263,16 +168,16 @@ void Cpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   row.set("Misc/c", c);
   row.set("Misc/A", dual.A);
   row.set("Misc/B", dual.B);
-  row.set("Misc/AcceptanceStep", accepted_trial + 1);
-  row.set("Misc/StepFraction", accepted_frac);
-  row.set("Misc/FinalStepNorm", accepted_frac * step_.norm());
+  row.set("Misc/AcceptanceStep", ls.trial + 1);
+  row.set("Misc/StepFraction", ls.fraction);
+  row.set("Misc/FinalStepNorm", ls.fraction * step_.norm());
   row.set("Misc/GradientNorm", g_.norm());
   row.set("Misc/CostGradientNorm", bgrad_.norm());
   row.set("Loss/SurrogateReward", lr_new - lr_old);
   row.set("Loss/SurrogateCost", lc_new - lc_old);
-  row.set("Loss/RewardCritic", loss_r / denom);
-  row.set("Loss/CostCritic", loss_c / denom);
-  if (agent.twin_cost) row.set("Loss/CostCritic2", loss_c2 / denom);
+  row.set("Loss/RewardCritic", loss.reward);
+  row.set("Loss/CostCritic", loss.cost);
+  if (agent.twin_cost) row.set("Loss/CostCritic2", loss.cost2);
 }
 
 }  // namespace mice::deep

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "deep/algos/common.hpp"
+#include "deep/algos/natural_gradient.hpp"
 #include "lib/params.hpp"
 
 namespace mice::deep {
@@ -113,25 +114,9 @@ class Cpo final : public Algorithm {
   const CpoParams& params() const { return params_; }
 
  private:
-  // Solves (H + damping I) x = rhs by conjugate gradients (OmniSafe's variant).
-  void conjugate_gradient(const GaussianPolicy& pi, const RowMat& obs, const Vec& rhs, Vec& x);
-  // (H + damping I) v into out, over every rank's rows.
-  void hvp(const GaussianPolicy& pi, const RowMat& obs, const Vec& v, Vec& out);
-  // Reward and cost surrogates mean(ratio A) at the policy's current parameters.
-  void surrogates(const GaussianPolicy& pi, const RolloutBuffer& b, double& lr, double& lc);
-  // Mean KL(pi_k || pi) over every rank's rows.
-  double mean_kl(const GaussianPolicy& pi, const RolloutBuffer& b);
-
   CpoParams params_;
-  ThreadPool* pool_ = nullptr;  // of the current update
-  Comm* comm_ = nullptr;        // of the current update
-  Index n_total_ = 0;           // rows of every rank's batch
-  ChunkedBatch batch_;
-  CriticTask reward_task_, cost_task_, cost2_task_;  // cost2: twin cost critic only
-  RowMat old_mean_;
-  Vec logp_, weights_, scaled_, g_, bgrad_, x_, p_, step_, theta0_, old_log_std_, kl_;
-  Vec cg_r_, cg_d_, cg_z_, hv_;
-  GradientExchange exchange_;  // the critics' gradients of one minibatch, all-reduced together
+  NaturalGradient ng_;  // the batch passes, conjugate gradients and critics
+  Vec g_, bgrad_, x_, p_, step_, theta0_, hv_;
 };
 
 }  // namespace mice::deep

@@ -19,6 +19,10 @@ const std::vector<AlgorithmInfo>& algorithms() {
       {"ppo-lag", PolicyStep::kPpo, MultiplierKind::kLagrange, false, KlReduction::kSumOverActions,
        3e-4, "PPOLag.yaml:120 model_cfgs.critic.lr (PKU-Alignment/omnisafe@15603dd7)",
        "PPO with a Lagrange multiplier trained by Adam (Ray et al. 2019)"},
+      {"trpo-lag", PolicyStep::kTrpo, MultiplierKind::kLagrange, false,
+       KlReduction::kMeanOverActions, 1e-3,
+       "TRPOLag.yaml:126 model_cfgs.critic.lr (PKU-Alignment/omnisafe@15603dd7)",
+       "TRPO with a Lagrange multiplier trained by Adam (Ray et al. 2019)"},
       {"mice-cpo", PolicyStep::kCpo, MultiplierKind::kNone, true, KlReduction::kMeanOverActions,
        1e-3, "as cpo", "CPO on the extrinsic-intrinsic cost (paper appendix A.2, eq. 21-26)"},
       {"mice-pidlag", PolicyStep::kPpo, MultiplierKind::kPid, true, KlReduction::kSumOverActions,
@@ -27,6 +31,9 @@ const std::vector<AlgorithmInfo>& algorithms() {
       {"mice-ppo-lag", PolicyStep::kPpo, MultiplierKind::kLagrange, true,
        KlReduction::kSumOverActions, 3e-4, "as ppo-lag",
        "Lagrangian PPO on the extrinsic-intrinsic cost (paper section 4.2 on ppo-lag)"},
+      {"mice-trpo-lag", PolicyStep::kTrpo, MultiplierKind::kLagrange, true,
+       KlReduction::kMeanOverActions, 1e-3, "as trpo-lag",
+       "Lagrangian TRPO on the extrinsic-intrinsic cost (paper section 4.2 on trpo-lag)"},
   };
   return list;
 }
@@ -57,6 +64,8 @@ std::unique_ptr<Algorithm> make_algorithm(const AlgorithmInfo& info, const PartP
   if (info.multiplier == MultiplierKind::kPid) multiplier = make_pid_multiplier(params.pid);
   if (info.multiplier == MultiplierKind::kLagrange)
     multiplier = make_lagrange_multiplier(params.lagrange);
+  if (info.step == PolicyStep::kTrpo)
+    return std::make_unique<Trpo>(params.trpo, std::move(multiplier));
   return std::make_unique<Ppo>(params.ppo, std::move(multiplier));
 }
 

@@ -10,6 +10,7 @@
 #include "deep/algos/common.hpp"
 #include "deep/algos/cpo.hpp"
 #include "deep/algos/ppo.hpp"
+#include "deep/algos/trpo.hpp"
 #include "deep/nets/gaussian_policy.hpp"
 #include "lib/lagrange/lagrange.hpp"
 #include "lib/lagrange/pid_lagrange.hpp"
@@ -18,8 +19,9 @@ namespace mice::deep {
 
 /// The policy step an algorithm takes (and so which settings and keys it reads).
 enum class PolicyStep {
-  kCpo,  ///< CPO's trust-region step (deep/algos/cpo.hpp)
-  kPpo,  ///< PPO-clip on the mixed advantage (deep/algos/ppo.hpp)
+  kCpo,   ///< CPO's trust-region step (deep/algos/cpo.hpp)
+  kPpo,   ///< PPO-clip on the mixed advantage (deep/algos/ppo.hpp)
+  kTrpo,  ///< TRPO's natural-gradient step on the mixed advantage (deep/algos/trpo.hpp)
 };
 
 /// How lambda of the mixed advantage is set (deep/algos/multiplier.hpp).
@@ -34,6 +36,7 @@ enum class MultiplierKind {
 struct PartParams {
   CpoParams cpo = {};                      ///< CPO's step (docs/parity.md 2.1)
   PpoParams ppo = {};                      ///< PPO's step (docs/parity.md 3.1)
+  TrpoParams trpo = {};                    ///< TRPO's step (TRPOLag.yaml, deep/algos/trpo.hpp)
   lagrange::PidLagrangeParams pid = {};    ///< the PID multiplier (CPPOPID.yaml lagrange_cfgs)
   lagrange::LagrangeParams lagrange = {};  ///< the Adam multiplier (PPOLag.yaml lagrange_cfgs)
 };

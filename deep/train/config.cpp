@@ -25,11 +25,12 @@ using C = TrainConfig;
 // Which algorithms a key belongs to (params::Field::tags): the parts that read it.
 enum Tag : unsigned {
   kAll = params::kAllTags,
-  kCpo = 1u,       // CPO's policy step
-  kPpo = 2u,       // PPO's policy step
-  kMice = 4u,      // the MICE cost model
-  kPid = 8u,       // the PID multiplier
-  kLagrange = 16u  // the Adam multiplier
+  kCpo = 1u,        // CPO's policy step
+  kPpo = 2u,        // PPO's policy step
+  kMice = 4u,       // the MICE cost model
+  kPid = 8u,        // the PID multiplier
+  kLagrange = 16u,  // the Adam multiplier
+  kTrpo = 32u       // TRPO's policy step
 };
 
 // The tags of an algorithm: its policy step, its multiplier, kMice for the MICE variants.
@@ -38,7 +39,10 @@ unsigned tags_of(const std::string& algo) {
   const unsigned multiplier = info.multiplier == MultiplierKind::kPid        ? kPid
                               : info.multiplier == MultiplierKind::kLagrange ? kLagrange
                                                                              : 0u;
-  return (info.step == PolicyStep::kCpo ? kCpo : kPpo) | multiplier | (info.mice ? kMice : 0u);
+  const unsigned step = info.step == PolicyStep::kCpo    ? kCpo
+                        : info.step == PolicyStep::kTrpo ? kTrpo
+                                                         : kPpo;
+  return step | multiplier | (info.mice ? kMice : 0u);
 }
 
 // A field of a nested struct of the config: F(c.gae.gamma) is a reference to it.
@@ -114,6 +118,16 @@ params::Table<C> make_table() {
            "constraint value c: episode (J_C - d, OmniSafe) or per_step ((J_C - d) / EpLen, "
            "safety-starter-agents)",
            kCpo);
+  // TRPO (TRPOLag.yaml, deep/algos/trpo.hpp).
+  t.add("target_kl", MICE_FIELD(c.trpo.target_kl), "trust region delta", kTrpo)
+      .add("cg_iters", MICE_FIELD(c.trpo.cg_iters), "conjugate-gradient iterations", kTrpo)
+      .add("cg_damping", MICE_FIELD(c.trpo.cg_damping), "damping of the Fisher matrix", kTrpo)
+      .add("line_search_steps", MICE_FIELD(c.trpo.line_search_steps), "backtracking trials", kTrpo)
+      .add("line_search_decay", MICE_FIELD(c.trpo.line_search_decay), "step shrink per trial",
+           kTrpo)
+      .add("update_iters", MICE_FIELD(c.trpo.critic_iters), "critic passes per epoch", kTrpo)
+      .add("batch_size", MICE_FIELD(c.trpo.critic_batch), "critic minibatch", kTrpo)
+      .add("max_grad_norm", MICE_FIELD(c.trpo.max_grad_norm), "critic gradient clip", kTrpo);
   // PPO-clip (docs/parity.md 3.1), then the two multipliers: the PID controller (CPPOPID)
   // and the Adam-trained one (PPOLag, lib/lagrange/lagrange.hpp).
   t.add("update_iters", MICE_FIELD(c.ppo.update_iters), "PPO passes per epoch", kPpo)
@@ -221,8 +235,10 @@ void validate_ranks(const TrainConfig& c, int ranks) {
     throw InputError("num_envs", "must be a multiple of the number of ranks (" +
                                      std::to_string(ranks) + "), got " +
                                      std::to_string(c.num_envs));
-  const bool cpo = c.info().step == PolicyStep::kCpo;
-  const Index batch = cpo ? c.cpo.critic_batch : c.ppo.batch_size;
+  const PolicyStep step = c.info().step;
+  const Index batch = step == PolicyStep::kCpo    ? c.cpo.critic_batch
+                      : step == PolicyStep::kTrpo ? c.trpo.critic_batch
+                                                  : c.ppo.batch_size;
   if (!c.minibatch_per_rank && batch % ranks != 0)
     throw InputError("batch_size", "must be a multiple of the number of ranks (" +
                                        std::to_string(ranks) + "), got " + std::to_string(batch));

@@ -197,4 +197,21 @@ check '! grep -q "EpRet/0" "$work/ep-old/eval.csv"' "an eval.csv of the older fo
 expect 0 "epochs_done +3" "$mice" train --resume "$work/ep-old"
 check '[ "$(sed -n 2p "$work/ep-old/eval.csv" | grep -o nan | wc -l)" -eq 18 ] && [ "$(wc -l <"$work/ep-old/eval.csv")" -eq 4 ]' "older rows padded with nan, new rows complete"
 
+# TRPO-Lag's step (deep/algos/trpo.cpp): every accepted step keeps the mean KL within the
+# trust region and does not lower the surrogate; resume is bit for bit as for the others.
+expect 0 "checkpoint" "$mice" train --algo trpo-lag --steps 6000 --seed 2 steps_per_epoch=2000 --out "$work/trpo"
+check 'python3 -c "
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 3, rows
+for r in rows:
+    if int(float(r[\"Misc/AcceptanceStep\"])) > 0:
+        assert float(r[\"Train/KL\"]) <= 0.01, r
+        assert float(r[\"Loss/Surrogate\"]) >= 0, r
+    assert float(r[\"Train/Lagrange\"]) >= 0, r
+" "$work/trpo/progress.csv"' "trpo-lag: accepted steps inside the trust region, surrogate not lowered"
+expect 0 "resume_with" "$mice" train --algo trpo-lag --steps 6000 --seed 2 steps_per_epoch=2000 --out "$work/trpo2" --stop-after 1
+expect 0 "epochs_done +3" "$mice" train --resume "$work/trpo2"
+check 'cmp -s "$work/trpo/checkpoints/latest.json" "$work/trpo2/checkpoints/latest.json"' "trpo-lag resumed equals unbroken"
+
 finish
