@@ -17,10 +17,10 @@ namespace mice::lagrange {
 
 /// Settings. Defaults: OmniSafe's PPOLag.yaml / TRPOLag.yaml lagrange_cfgs.
 struct LagrangeParams {
-  /// lagrangian_multiplier_init (PPOLag.yaml:126, TRPOLag.yaml:133): lambda before the
+  /// lagrangian_multiplier_init (PPOLag.yaml:126, TRPOLag.yaml:132): lambda before the
   /// first update (negative values start at 0, as max(init, 0) in lagrange.py).
   double multiplier_init = 0.001;
-  /// lambda_lr (PPOLag.yaml:128, TRPOLag.yaml:135): Adam's step size.
+  /// lambda_lr (PPOLag.yaml:128, TRPOLag.yaml:134): Adam's step size.
   double lambda_lr = 0.035;
   /// lagrangian_upper_bound: lambda's upper clamp; None in PPOLag.yaml and TRPOLag.yaml,
   /// here the largest double (keys take finite numbers only); 2.0 in CUP.yaml.
