@@ -99,13 +99,21 @@ params::Table<C> make_table() {
       .in(Range::at_least(0));
   // CPO (docs/parity.md 2.1).
   t.add("target_kl", MICE_FIELD(c.cpo.target_kl), "trust region delta", kCpo)
+      .in(Range::above(0))
       .add("cg_iters", MICE_FIELD(c.cpo.cg_iters), "conjugate-gradient iterations", kCpo)
+      .in(Range::closed(1, 1000))
       .add("cg_damping", MICE_FIELD(c.cpo.cg_damping), "damping of the Fisher matrix", kCpo)
+      .in(Range::at_least(0))
       .add("line_search_steps", MICE_FIELD(c.cpo.line_search_steps), "backtracking trials", kCpo)
+      .in(Range::closed(1, 1000))
       .add("line_search_decay", MICE_FIELD(c.cpo.line_search_decay), "step shrink per trial", kCpo)
+      .in(Range::open(0, 1))
       .add("update_iters", MICE_FIELD(c.cpo.critic_iters), "critic passes per epoch", kCpo)
+      .in(Range::closed(0, 10000))
       .add("batch_size", MICE_FIELD(c.cpo.critic_batch), "critic minibatch", kCpo)
+      .in(Range::closed(1, 1e7))
       .add("max_grad_norm", MICE_FIELD(c.cpo.max_grad_norm), "critic gradient clip", kCpo)
+      .in(Range::above(0))
       .add("cpo_projection", MICE_FIELD(c.cpo.projection),
            "empty clamp interval: exclude_empty (correct), torch_clamp (OmniSafe), lower_end "
            "(safety-starter-agents)",
@@ -120,25 +128,40 @@ params::Table<C> make_table() {
            kCpo);
   // TRPO (TRPOLag.yaml, deep/algos/trpo.hpp).
   t.add("target_kl", MICE_FIELD(c.trpo.target_kl), "trust region delta", kTrpo)
+      .in(Range::above(0))
       .add("cg_iters", MICE_FIELD(c.trpo.cg_iters), "conjugate-gradient iterations", kTrpo)
+      .in(Range::closed(1, 1000))
       .add("cg_damping", MICE_FIELD(c.trpo.cg_damping), "damping of the Fisher matrix", kTrpo)
+      .in(Range::at_least(0))
       .add("line_search_steps", MICE_FIELD(c.trpo.line_search_steps), "backtracking trials", kTrpo)
+      .in(Range::closed(1, 1000))
       .add("line_search_decay", MICE_FIELD(c.trpo.line_search_decay), "step shrink per trial",
            kTrpo)
+      .in(Range::open(0, 1))
       .add("update_iters", MICE_FIELD(c.trpo.critic_iters), "critic passes per epoch", kTrpo)
+      .in(Range::closed(0, 10000))
       .add("batch_size", MICE_FIELD(c.trpo.critic_batch), "critic minibatch", kTrpo)
-      .add("max_grad_norm", MICE_FIELD(c.trpo.max_grad_norm), "critic gradient clip", kTrpo);
+      .in(Range::closed(1, 1e7))
+      .add("max_grad_norm", MICE_FIELD(c.trpo.max_grad_norm), "critic gradient clip", kTrpo)
+      .in(Range::above(0));
   // PPO-clip (docs/parity.md 3.1), then the two multipliers: the PID controller (CPPOPID)
   // and the Adam-trained one (PPOLag, lib/lagrange/lagrange.hpp).
   t.add("update_iters", MICE_FIELD(c.ppo.update_iters), "PPO passes per epoch", kPpo)
+      .in(Range::closed(1, 10000))
       .add("batch_size", MICE_FIELD(c.ppo.batch_size), "minibatch", kPpo)
+      .in(Range::closed(1, 1e7))
       .add("clip", MICE_FIELD(c.ppo.clip), "PPO ratio clip", kPpo)
+      .in(Range::above(0))
       .add("target_kl", MICE_FIELD(c.ppo.target_kl), "KL early-stop threshold", kPpo)
+      .in(Range::above(0))
       .add("kl_early_stop", MICE_FIELD(c.ppo.kl_early_stop),
            "stop the epoch's passes when KL > target_kl", kPpo)
       .add("entropy_coef", MICE_FIELD(c.ppo.entropy_coef), "entropy bonus", kPpo)
+      .in(Range::at_least(0))
       .add("max_grad_norm", MICE_FIELD(c.ppo.max_grad_norm), "actor and critic gradient clip", kPpo)
+      .in(Range::above(0))
       .add("actor_lr", MICE_FIELD(c.ppo.actor_lr), "actor Adam lr", kPpo)
+      .in(Range::above(0))
       .add("linear_lr_decay", MICE_FIELD(c.ppo.linear_lr_decay), "actor lr decays linearly to 0",
            kPpo)
       .embed(

@@ -89,8 +89,11 @@ TEST_CASE("keys of another algorithm are refused with the known keys listed", "[
   CHECK(cpo.cpo.critic_batch == 256);
   CHECK_THROWS_WITH(apply_assignment(cpo, "cg_iters=abc"),
                     Catch::Contains("key cg_iters: expected an integer, got 'abc'"));
+  // Beyond an int, and beyond the key's range: the range, which names the key, comes first.
   CHECK_THROWS_WITH(apply_assignment(cpo, "cg_iters=3000000000"),
-                    Catch::Contains("key cg_iters: is out of range"));
+                    Catch::Contains("key cg_iters: must be in [1, 1000], got 3000000000"));
+  CHECK_THROWS_WITH(apply_assignment(pid, "update_iters=0"),
+                    Catch::Contains("key update_iters: must be in [1, 10000], got 0"));
 }
 
 TEST_CASE("the deep module's enumerations have distinct names that parse back", "[config]") {

@@ -197,6 +197,13 @@ check '! grep -q "EpRet/0" "$work/ep-old/eval.csv"' "an eval.csv of the older fo
 expect 0 "epochs_done +3" "$mice" train --resume "$work/ep-old"
 check '[ "$(sed -n 2p "$work/ep-old/eval.csv" | grep -o nan | wc -l)" -eq 18 ] && [ "$(wc -l <"$work/ep-old/eval.csv")" -eq 4 ]' "older rows padded with nan, new rows complete"
 
+# The policy steps' settings are checked by the key table, naming the key (exit 2).
+expect 2 "key cg_iters: must be in \\[1, 1000\\], got 0" "$mice" train --algo cpo --steps 4000 cg_iters=0 --out "$work/bad1"
+expect 2 "key actor_lr: must be > 0, got -1" "$mice" train --algo pidlag --steps 4000 actor_lr=-1 --out "$work/bad2"
+expect 2 "key line_search_decay: must be in \\(0, 1\\), got 1" "$mice" train --algo trpo-lag --steps 4000 line_search_decay=1 --out "$work/bad3"
+expect 2 "key lambda_lr: must be > 0, got 0" "$mice" train --algo ppo-lag --steps 4000 lambda_lr=0 --out "$work/bad4"
+check '[ ! -e "$work/bad1" ] && [ ! -e "$work/bad4" ]' "a refused configuration writes nothing"
+
 # TRPO-Lag's step (deep/algos/trpo.cpp): every accepted step keeps the mean KL within the
 # trust region and does not lower the surrogate; resume is bit for bit as for the others.
 expect 0 "checkpoint" "$mice" train --algo trpo-lag --steps 6000 --seed 2 steps_per_epoch=2000 --out "$work/trpo"
