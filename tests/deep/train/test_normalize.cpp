@@ -120,7 +120,9 @@ TEST_CASE("normalizers are in the checkpoint: a restored trainer continues bit f
 }
 
 TEST_CASE("presets: each parses, names a source per key, and applies as documented", "[preset]") {
-  REQUIRE(preset_list() == "omnisafe-cpo, omnisafe-cppopid, mice-authors, mice-paper");
+  REQUIRE(preset_list() ==
+          "omnisafe-cpo, omnisafe-cppopid, omnisafe-ppolag, omnisafe-trpolag, mice-authors, "
+          "mice-paper");
   for (const Preset& p : presets()) {
     INFO(p.name);
     REQUIRE(!p.keys.empty());
@@ -141,6 +143,16 @@ TEST_CASE("presets: each parses, names a source per key, and applies as document
     TrainConfig wrong = TrainConfig::for_algorithm(algo);
     CHECK_THROWS_WITH(apply_preset(wrong, find_preset("omnisafe-cpo")),
                       Catch::Contains("is for cpo, mice-cpo"));
+  }
+  // PPOLag.yaml and TRPOLag.yaml are the defaults of ppo-lag and trpo-lag, key for key.
+  for (const auto& [algo, preset] : {std::pair{"ppo-lag", "omnisafe-ppolag"},
+                                     {"mice-ppo-lag", "omnisafe-ppolag"},
+                                     {"trpo-lag", "omnisafe-trpolag"},
+                                     {"mice-trpo-lag", "omnisafe-trpolag"}}) {
+    INFO(algo);
+    TrainConfig c = TrainConfig::for_algorithm(algo);
+    apply_preset(c, find_preset(preset));
+    REQUIRE(params_to_json(c) == params_to_json(TrainConfig::for_algorithm(algo)));
   }
   // mice-authors: MICE.yaml's setting; the MICE keys only for a MICE algorithm.
   TrainConfig m = TrainConfig::for_algorithm("mice-cpo");
