@@ -129,6 +129,12 @@ Index Minibatches::gather(const RolloutBuffer& b, Index k, unsigned fields) {
   return size;
 }
 
+std::span<const Index> Minibatches::rows(Index k) const {
+  const auto n = static_cast<Index>(perm_.size());
+  const Index begin = k * batch_size_, size = std::min(batch_size_, n - begin);
+  return {perm_.data() + begin, static_cast<std::size_t>(size)};
+}
+
 void Minibatches::follow(const Minibatches& other) {
   if (other.perm_.size() != perm_.size())
     throw InputError("minibatches", "follow needs a permutation of the same length");

@@ -54,6 +54,8 @@ struct UpdateContext {
   /// Each rank's minibatch is the whole minibatch size, not its 1 / ranks share (the
   /// `minibatch_per_rank` key); nothing changes with one process.
   bool minibatch_per_rank = false;
+  /// gamma and the GAE lambdas of the run (CUP's coefficient (1 - gamma lam) / (1 - gamma)).
+  GaeParams gae = {};
 };
 
 /// The rows of one rank's minibatch: `batch` (per rank) or batch / ranks (its share).
@@ -116,6 +118,9 @@ class Minibatches {
   /// Gathers `fields` of minibatch k of the current permutation (the others keep what
   /// they held); returns its size.
   Index gather(const RolloutBuffer& buffer, Index k, unsigned fields = kAll);
+  /// The buffer rows of minibatch k of the current permutation, in order (for data kept
+  /// beside the buffer, e.g. a snapshot of the policy's means).
+  std::span<const Index> rows(Index k) const;
 
   RowMat obs, act;  ///< gathered rows (the first size rows are valid)
   Vec logp, adv_r, adv_c, target_r, target_c;

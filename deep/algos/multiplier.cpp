@@ -4,6 +4,16 @@ namespace mice::deep {
 
 namespace {
 
+class ZeroMultiplier final : public Multiplier {
+ public:
+  void update(double, double) override {}
+  double lambda() const override { return 0.0; }
+  void log(LogRow&) const override {}
+  const char* name() const override { return "none"; }
+  Json state() const override { return Json::object(); }
+  void load_state(const Json&, const std::string&) override {}
+};
+
 class PidMultiplier final : public Multiplier {
  public:
   explicit PidMultiplier(const lagrange::PidLagrangeParams& p) : pid_(p) {}
@@ -40,6 +50,8 @@ class LagrangeMultiplier final : public Multiplier {
 };
 
 }  // namespace
+
+std::unique_ptr<Multiplier> make_zero_multiplier() { return std::make_unique<ZeroMultiplier>(); }
 
 std::unique_ptr<Multiplier> make_pid_multiplier(const lagrange::PidLagrangeParams& params) {
   return std::make_unique<PidMultiplier>(params);

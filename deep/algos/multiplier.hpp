@@ -29,6 +29,8 @@ class Multiplier {
   virtual void load_state(const Json& j, const std::string& where) = 0;
 };
 
+/// lambda = 0 always, no columns, no state: PPO on A_r alone (CUP's first stage).
+std::unique_ptr<Multiplier> make_zero_multiplier();
 /// The PID controller of Stooke et al. (2020) as OmniSafe's CPPOPID runs it.
 std::unique_ptr<Multiplier> make_pid_multiplier(const lagrange::PidLagrangeParams& params);
 /// OmniSafe's Lagrange: lambda trained by Adam on -lambda (J_C - d), clamped.

@@ -38,6 +38,9 @@ class Ppo final : public Algorithm {
   void load_state(const Json& j, const std::string& where) override;
   const PpoParams& params() const { return params_; }
   const Multiplier& multiplier() const { return *multiplier_; }
+  /// The actor's Adam (CUP's second stage steps the same optimizer); sized at the first
+  /// update.
+  nn::Adam& actor_optimizer() { return actor_opt_; }
 
  private:
   PpoParams params_;

@@ -4,6 +4,17 @@
 
 namespace mice::deep {
 
+namespace {
+
+// CUP.yaml (PKU-Alignment/omnisafe@15603dd7 omnisafe/configs/on-policy/CUP.yaml) is
+// PPOLag.yaml but for target_kl 0.01 (line 40) and lagrangian_upper_bound 2.0 (line 132).
+void cup_defaults(PartParams& p) {
+  p.ppo.target_kl = 0.01;
+  p.lagrange.upper_bound = 2.0;
+}
+
+}  // namespace
+
 const std::vector<AlgorithmInfo>& algorithms() {
   // CPO's trust region and FVP use OmniSafe's mean over action dimensions (docs/parity.md
   // 2.2 step 3); PPO's early stop sums over them (docs/parity.md 3.3). MICE-CPO and
@@ -23,6 +34,9 @@ const std::vector<AlgorithmInfo>& algorithms() {
        KlReduction::kMeanOverActions, 1e-3,
        "TRPOLag.yaml:126 model_cfgs.critic.lr (PKU-Alignment/omnisafe@15603dd7)",
        "TRPO with a Lagrange multiplier trained by Adam (Ray et al. 2019)"},
+      {"cup", PolicyStep::kCup, MultiplierKind::kLagrange, false, KlReduction::kSumOverActions,
+       3e-4, "CUP.yaml:120 model_cfgs.critic.lr (PKU-Alignment/omnisafe@15603dd7)",
+       "Constrained Update Projection (Yang et al. 2022)", cup_defaults},
       {"mice-cpo", PolicyStep::kCpo, MultiplierKind::kNone, true, KlReduction::kMeanOverActions,
        1e-3, "as cpo", "CPO on the extrinsic-intrinsic cost (paper appendix A.2, eq. 21-26)"},
       {"mice-pidlag", PolicyStep::kPpo, MultiplierKind::kPid, true, KlReduction::kSumOverActions,
@@ -34,6 +48,9 @@ const std::vector<AlgorithmInfo>& algorithms() {
       {"mice-trpo-lag", PolicyStep::kTrpo, MultiplierKind::kLagrange, true,
        KlReduction::kMeanOverActions, 1e-3, "as trpo-lag",
        "Lagrangian TRPO on the extrinsic-intrinsic cost (paper section 4.2 on trpo-lag)"},
+      {"mice-cup", PolicyStep::kCup, MultiplierKind::kLagrange, true, KlReduction::kSumOverActions,
+       3e-4, "as cup", "CUP on the extrinsic-intrinsic cost (paper section 4.2 on cup)",
+       cup_defaults},
   };
   return list;
 }
@@ -60,6 +77,7 @@ const AlgorithmInfo& find_algorithm(const std::string& name, const std::string& 
 
 std::unique_ptr<Algorithm> make_algorithm(const AlgorithmInfo& info, const PartParams& params) {
   if (info.step == PolicyStep::kCpo) return std::make_unique<Cpo>(params.cpo);
+  if (info.step == PolicyStep::kCup) return std::make_unique<Cup>(params.ppo, params.lagrange);
   std::unique_ptr<Multiplier> multiplier;
   if (info.multiplier == MultiplierKind::kPid) multiplier = make_pid_multiplier(params.pid);
   if (info.multiplier == MultiplierKind::kLagrange)

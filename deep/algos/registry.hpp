@@ -9,6 +9,7 @@
 
 #include "deep/algos/common.hpp"
 #include "deep/algos/cpo.hpp"
+#include "deep/algos/cup.hpp"
 #include "deep/algos/ppo.hpp"
 #include "deep/algos/trpo.hpp"
 #include "deep/nets/gaussian_policy.hpp"
@@ -22,6 +23,7 @@ enum class PolicyStep {
   kCpo,   ///< CPO's trust-region step (deep/algos/cpo.hpp)
   kPpo,   ///< PPO-clip on the mixed advantage (deep/algos/ppo.hpp)
   kTrpo,  ///< TRPO's natural-gradient step on the mixed advantage (deep/algos/trpo.hpp)
+  kCup,   ///< CUP's PPO step on A_r, then its projection (deep/algos/cup.hpp)
 };
 
 /// How lambda of the mixed advantage is set (deep/algos/multiplier.hpp).
@@ -52,6 +54,9 @@ struct AlgorithmInfo {
   double critic_lr;           ///< default Adam lr of both critics
   const char* critic_note;    ///< where that default comes from
   const char* summary;        ///< one line for --help
+  /// Its defaults where they differ from its parts' (CUP.yaml's target_kl and lambda's
+  /// upper bound); null: the parts' own.
+  void (*defaults)(PartParams&) = nullptr;
 };
 
 /// Every algorithm, in the order --help lists them.

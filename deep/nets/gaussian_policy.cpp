@@ -187,6 +187,48 @@ void GaussianPolicy::kl_backward(const ConstBatchRef& old_mean, const ConstVecRe
   g -= scale * r.colwise().squaredNorm().transpose();
 }
 
+double GaussianPolicy::reverse_kl(const ConstBatchRef& obs, const ConstBatchRef& ref_mean,
+                                  const ConstVecRef& ref_log_std, PolicyWorkspace& ws,
+                                  VecRef per_sample) const {
+  const Index b = obs.rows();
+  check_shape(ref_mean, b, act_dim(), "reverse_kl: ref_mean");
+  if (ref_log_std.size() != act_dim() || per_sample.size() != b) {
+    throw InputError("reverse_kl", "reference log-std or output has the wrong length");
+  }
+  mlp_.forward(mlp_params(), obs, ws.mlp_);
+  // = c_j + q^2 / 2 with q = (mu_new - mu_ref) / s_ref, c_j = log(s_ref/s_new) +
+  // s_new^2 / (2 s_ref^2) - 1/2.
+  const Vec inv_ref = (-ref_log_std.array()).exp();
+  auto q = ws.z_.topRows(b);
+  q.noalias() = (ws.mlp_.output() - ref_mean) * inv_ref.asDiagonal();
+  const double c = (ref_log_std - log_std()).sum() +
+                   0.5 * ((2.0 * (log_std() - ref_log_std)).array().exp().sum() -
+                          static_cast<double>(act_dim()));
+  per_sample = 0.5 * q.rowwise().squaredNorm();
+  per_sample.array() += c;
+  per_sample *= kl_scale();
+  return per_sample.mean();
+}
+
+void GaussianPolicy::reverse_kl_backward(const ConstBatchRef& ref_mean,
+                                         const ConstVecRef& ref_log_std, double weight,
+                                         PolicyWorkspace& ws, VecRef grad) const {
+  const Index b = ws.mlp_.batch();
+  check_shape(ref_mean, b, act_dim(), "reverse_kl_backward: ref_mean");
+  if (ref_log_std.size() != act_dim() || grad.size() != num_params()) {
+    throw InputError("reverse_kl_backward", "reference log-std or gradient has the wrong length");
+  }
+  const double scale = weight * kl_scale();
+  // d/d mu_new = (mu_new - mu_ref) / s_ref^2 = q / s_ref; d/d log s_new = s_new^2 / s_ref^2 - 1.
+  const Vec inv_ref = (-ref_log_std.array()).exp();
+  auto q = ws.z_.topRows(b);
+  auto dmean = ws.dmean_.topRows(b);
+  dmean.noalias() = scale * q * inv_ref.asDiagonal();
+  mlp_.backward(mlp_params(), dmean, ws.mlp_, grad.head(mlp_.num_params()));
+  grad.tail(act_dim()).array() +=
+      scale * static_cast<double>(b) * ((2.0 * (log_std() - ref_log_std)).array().exp() - 1.0);
+}
+
 void GaussianPolicy::fisher_vector_product(const ConstBatchRef& obs, const ConstVecRef& v,
                                            PolicyWorkspace& ws, VecRef out, Index total_rows,
                                            bool reuse_forward) const {

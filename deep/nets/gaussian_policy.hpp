@@ -138,6 +138,17 @@ class GaussianPolicy {
   void kl_backward(const ConstBatchRef& old_mean, const ConstVecRef& old_log_std,
                    PolicyWorkspace& ws, VecRef grad) const;
 
+  /// KL(new || ref) per sample into `per_sample`, the reverse of kl(): new is this policy,
+  /// ref has means `ref_mean` and log-std `ref_log_std` (CUP's projection, eq. 10 of Yang
+  /// et al. 2022, with OmniSafe's KL(pi_theta || pi')); returns the batch mean. Per
+  /// dimension log(s_ref/s_new) + (s_new^2 + (mu_new - mu_ref)^2) / (2 s_ref^2) - 1/2.
+  double reverse_kl(const ConstBatchRef& obs, const ConstBatchRef& ref_mean,
+                    const ConstVecRef& ref_log_std, PolicyWorkspace& ws, VecRef per_sample) const;
+  /// After reverse_kl: adds weight x the gradient of its per-sample sum to `grad` (weight
+  /// 1 / N gives the gradient of the mean).
+  void reverse_kl_backward(const ConstBatchRef& ref_mean, const ConstVecRef& ref_log_std,
+                           double weight, PolicyWorkspace& ws, VecRef grad) const;
+
   /// out = F v: the Hessian of the mean KL(pi_params || pi_theta) at theta = params(),
   /// exactly (F = J_mu^T diag(1/sigma^2) J_mu / (N s) for the MLP part and 2/s for each
   /// log-std, s = act_dim for kMeanOverActions, 1 otherwise). One jvp and one backward

@@ -14,6 +14,7 @@ TrainConfig TrainConfig::for_algorithm(const std::string& algo) {
   TrainConfig c;
   const AlgorithmInfo& info = find_algorithm(algo);
   c.critic_lr = info.critic_lr;
+  if (info.defaults != nullptr) info.defaults(c);
   c.algo = info.name;
   return c;
 }
@@ -39,6 +40,7 @@ unsigned tags_of(const std::string& algo) {
   const unsigned multiplier = info.multiplier == MultiplierKind::kPid        ? kPid
                               : info.multiplier == MultiplierKind::kLagrange ? kLagrange
                                                                              : 0u;
+  // CUP's two stages read PPO's keys.
   const unsigned step = info.step == PolicyStep::kCpo    ? kCpo
                         : info.step == PolicyStep::kTrpo ? kTrpo
                                                          : kPpo;
@@ -250,6 +252,8 @@ Json params_to_json(const TrainConfig& c) { return table().to_json(c, tags_of(c.
 void validate_ranks(const TrainConfig& c, int ranks) {
   if (ranks < 1) throw InputError("ranks", "must be >= 1");
   if (ranks == 1) return;
+  if (c.info().step == PolicyStep::kCup)
+    throw InputError("algo", c.algo + " runs in one process (its projection is not data-parallel)");
   if (c.num_envs < ranks)
     throw InputError("num_envs", "is " + std::to_string(c.num_envs) + ", fewer environments than " +
                                      std::to_string(ranks) +

@@ -405,6 +405,7 @@ void Trainer::run_epoch(LogRow& row) {
   ctx.pool = pool_.get();
   ctx.comm = comm_;
   ctx.minibatch_per_rank = config_.minibatch_per_rank;
+  ctx.gae = config_.gae;
 
   row.set("Train/Epoch", static_cast<double>(epoch_ + 1));
   row.set("TotalEnvSteps", static_cast<double>((epoch_ + 1) * config_.steps_per_epoch));

@@ -168,6 +168,46 @@ TEST_CASE("KL gradient matches central differences", "[nn][policy]") {
   }
 }
 
+TEST_CASE("reverse KL(new || ref) and its gradient match a closed form and finite differences",
+          "[nn][policy]") {
+  for (KlReduction red : {KlReduction::kSumOverActions, KlReduction::kMeanOverActions}) {
+    GaussianPolicy pi = small_policy(red, 12);
+    Rng rng(5);
+    const RowMat obs = random_matrix(6, 3, rng);
+    auto ws = pi.workspace(6);
+    const RowMat ref_mean = RowMat(pi.mean(obs, ws)) + random_matrix(6, 2, rng, 0.5);
+    const Vec ref_log_std = (Vec(2) << 0.2, -0.3).finished();
+    Vec per(6);
+    const double mean_kl = pi.reverse_kl(obs, ref_mean, ref_log_std, ws, per);
+    // The closed form per dimension: log(s_ref/s) + (s^2 + (mu - mu_ref)^2) / (2 s_ref^2) - 1/2.
+    const RowMat mu = pi.mean(obs, ws);
+    const double scale = red == KlReduction::kMeanOverActions ? 0.5 : 1.0;
+    for (Index i = 0; i < 6; ++i) {
+      double kl = 0.0;
+      for (Index j = 0; j < 2; ++j) {
+        const double s = std::exp(pi.log_std()[j]), sr = std::exp(ref_log_std[j]);
+        const double dm = mu(i, j) - ref_mean(i, j);
+        kl += std::log(sr / s) + (s * s + dm * dm) / (2 * sr * sr) - 0.5;
+      }
+      CHECK(per[i] == Approx(scale * kl).epsilon(1e-12));
+    }
+    CHECK(mean_kl == Approx(per.mean()).epsilon(1e-14));
+    // The gradient of the mean (weight 1 / N), added to what grad held.
+    pi.reverse_kl(obs, ref_mean, ref_log_std, ws, per);
+    Vec grad = Vec::Constant(pi.num_params(), 0.25);
+    pi.reverse_kl_backward(ref_mean, ref_log_std, 1.0 / 6.0, ws, grad);
+    grad.array() -= 0.25;
+    GaussianPolicy probe = pi;
+    const Vec num = numeric_gradient(
+        [&](const Vec& theta) {
+          probe.params() = theta;
+          return probe.reverse_kl(obs, ref_mean, ref_log_std, ws, per);
+        },
+        pi.params());
+    CHECK(rel_error(grad, num) < kGradTol);
+  }
+}
+
 TEST_CASE("Fisher-vector product equals the explicit Fisher matrix times v", "[nn][policy]") {
   for (KlReduction red : {KlReduction::kSumOverActions, KlReduction::kMeanOverActions}) {
     const GaussianPolicy pi = small_policy(red, 10);

@@ -221,4 +221,23 @@ expect 0 "resume_with" "$mice" train --algo trpo-lag --steps 6000 --seed 2 steps
 expect 0 "epochs_done +3" "$mice" train --resume "$work/trpo2"
 check 'cmp -s "$work/trpo/checkpoints/latest.json" "$work/trpo2/checkpoints/latest.json"' "trpo-lag resumed equals unbroken"
 
+# CUP (deep/algos/cup.cpp): CUP.yaml's defaults (target_kl 0.01, lambda in [0, 2]); its
+# projection stops its passes once KL(pi' || pi) exceeds target_kl (or runs them all
+# below it); resume is bit for bit.
+expect 0 "target_kl +double 0.01" "$mice" train --algo cup --list-keys
+expect 0 "lagrangian_upper_bound +double 2.0" "$mice" train --algo cup --list-keys
+expect 0 "checkpoint" "$mice" train --algo cup --steps 6000 --seed 2 steps_per_epoch=2000 --out "$work/cup"
+check 'python3 -c "
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 3, rows
+for r in rows:
+    passes, kl = int(float(r[\"Train/SecondStepStopIter\"])), float(r[\"Train/SecondStepKL\"])
+    assert (passes < 40 and kl > 0.01) or (passes == 40 and kl <= 0.01), r
+    assert 0 <= float(r[\"Train/Lagrange\"]) <= 2, r
+" "$work/cup/progress.csv"' "cup: the projection's KL early stop, lambda in [0, 2]"
+expect 0 "resume_with" "$mice" train --algo cup --steps 6000 --seed 2 steps_per_epoch=2000 --out "$work/cup2" --stop-after 1
+expect 0 "epochs_done +3" "$mice" train --resume "$work/cup2"
+check 'cmp -s "$work/cup/checkpoints/latest.json" "$work/cup2/checkpoints/latest.json"' "cup resumed equals unbroken"
+
 finish
