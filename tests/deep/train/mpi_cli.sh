@@ -102,6 +102,11 @@ strip_time "$work/mfull/progress.csv" >"$work/mfull.csv"
 strip_time "$work/mpart/progress.csv" >"$work/mpart.csv"
 check 'cmp -s "$work/mfull.csv" "$work/mpart.csv"' "2-rank MICE (release) resume equals the unbroken run"
 
+# CUP's projection is not data-parallel: refused under 2 ranks, nothing written.
+expect 2 "cup runs in one process" "${mpi2[@]}" "$mice" train --algo cup --steps 4000 \
+  steps_per_epoch=2000 num_envs=2 --out "$work/cup"
+check '[ ! -e "$work/cup" ]' "a refused cup run writes nothing"
+
 # Resume with 2 ranks: bit for bit; with 1 rank: refused.
 args=(--algo pidlag --steps 4800 --seed 2 steps_per_epoch=1200 num_envs=2 update_iters=2)
 "${mpi2[@]}" "$mice" train "${args[@]}" --out "$work/full" >/dev/null 2>&1
