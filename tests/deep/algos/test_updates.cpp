@@ -1,0 +1,178 @@
+// One PPO and one TRPO update against an independent computation of the same step:
+// gradients by central differences of the surrogate (policy forward passes only), the
+// Fisher matrix by second differences of the mean KL, a dense solve, and PyTorch's Adam
+// law written out. Source: deep/algos/ppo.cpp, deep/algos/trpo.cpp,
+// deep/algos/natural_gradient.cpp.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "deep/algos/ppo.hpp"
+#include "deep/algos/trpo.hpp"
+#include "lib/thread_pool.hpp"
+#include "tests/lib/nn/fd.hpp"
+
+using namespace mice;
+using namespace mice::deep;
+using mice::nn::test::numeric_gradient;
+using mice::nn::test::random_matrix;
+using mice::nn::test::rel_error;
+
+namespace {
+
+constexpr Index kRows = 16;
+
+// A small double-precision agent: policy 2 -> 4 -> 1 with log-std 0.1.
+Agent small_agent() {
+  Agent agent;
+  Rng init(3);
+  GaussianPolicyParams p;
+  p.hidden = {4};
+  p.kl_reduction = KlReduction::kSumOverActions;
+  agent.policy = GaussianPolicy(2, 1, p);
+  agent.policy.init(init);
+  agent.policy.set_precision(nn::Precision::kDouble);
+  agent.policy.params().tail(1) << 0.1;
+  agent.reward_critic = Critic(2);
+  agent.cost_critic = Critic(2);
+  agent.reward_critic.init(init);
+  agent.cost_critic.init(init);
+  agent.reward_opt = nn::Adam(agent.reward_critic.num_params());
+  agent.cost_opt = nn::Adam(agent.cost_critic.num_params());
+  return agent;
+}
+
+// One path of kRows steps whose actions come from the policy (so every ratio starts at 1).
+RolloutBuffer rollout(const GaussianPolicy& pi) {
+  Rng rng(8);
+  RolloutBuffer b(1, kRows, 2, 1);
+  b.obs() = random_matrix(kRows, 2, rng);
+  auto ws = pi.workspace(kRows);
+  pi.sample(b.obs(), rng, ws, b.actions());
+  Vec logp(kRows);
+  pi.log_prob(b.obs(), b.actions(), ws, logp);
+  for (Index t = 0; t < kRows; ++t)
+    b.store(0, t, logp[t], std::sin(1.3 * t), t % 4 == 0 ? 1.0 : 0.0, 0.1 * std::cos(t), 0.0);
+  b.finish_path(0, kRows - 1, 0.0, 0.0, GaeParams{});
+  return b;
+}
+
+// mean_i ratio_i adv_i at parameters theta, by forward passes only.
+double surrogate(const GaussianPolicy& pi, const RolloutBuffer& b, const Vec& adv,
+                 const Vec& theta) {
+  GaussianPolicy probe = pi;
+  probe.params() = theta;
+  auto ws = probe.workspace(kRows);
+  Vec logp(kRows);
+  probe.log_prob(b.obs(), b.actions(), ws, logp);
+  return ((logp - b.log_probs()).array().exp() * adv.array()).mean();
+}
+
+UpdateContext context(ThreadPool& pool) {
+  UpdateContext ctx;
+  ctx.pool = &pool;
+  ctx.ep_cost = 0.0;  // below the limit: the zero multiplier ignores it anyway
+  ctx.total_epochs = 1;
+  return ctx;
+}
+
+}  // namespace
+
+TEST_CASE("update: one PPO step is Adam's first step on the clipped surrogate's gradient") {
+  // One pass, one minibatch of all rows: at theta_k every ratio is 1 (inside the clip),
+  // so the actor's gradient is -grad mean(ratio A_r), and Adam's first step from zero
+  // moments is lr g / (|g| + eps) per entry (m^ = g, v^ = g^2).
+  ThreadPool pool(1);
+  Agent agent = small_agent();
+  const RolloutBuffer b = rollout(agent.policy);
+  const Vec theta0 = agent.policy.params();
+  PpoParams params;
+  params.update_iters = 1;
+  params.batch_size = kRows;
+  params.linear_lr_decay = false;
+  Ppo ppo(params, make_zero_multiplier());
+  Rng rng(1);
+  LogRow row;
+  ppo.update(b, context(pool), agent, rng, row);
+
+  const Vec g = -numeric_gradient(
+      [&](const Vec& theta) { return surrogate(agent.policy, b, b.adv_r(), theta); }, theta0);
+  const Vec expected = -params.actor_lr * g.array() / (g.array().abs() + 1e-8);
+  const Vec moved = agent.policy.params() - theta0;
+  for (Index i = 0; i < g.size(); ++i) {
+    INFO("parameter " << i << ", gradient " << g[i]);
+    if (std::abs(g[i]) > 1e-6) CHECK(moved[i] == Approx(expected[i]).epsilon(1e-4));
+  }
+  CHECK(row.get("Train/StopIter") == 1);
+}
+
+TEST_CASE("update: one TRPO step is sqrt(2 delta / x^T H x) x with x = H^-1 g, solved densely") {
+  ThreadPool pool(1);
+  Agent agent = small_agent();
+  const RolloutBuffer b = rollout(agent.policy);
+  const GaussianPolicy pi0 = agent.policy;
+  const Vec theta0 = pi0.params();
+  const Index n = theta0.size();
+  TrpoParams params;
+  params.cg_iters = 4 * static_cast<int>(n);  // enough for CG to reach the dense solve
+  params.critic_iters = 1;
+  params.critic_batch = kRows;
+  Trpo trpo(params, make_zero_multiplier());
+  Rng rng(1);
+  LogRow row;
+  trpo.update(b, context(pool), agent, rng, row);
+  REQUIRE(row.get("Misc/AcceptanceStep") == 1);  // the full step passes the line search
+
+  // g by central differences of the surrogate; H = Hessian of the mean KL(pi_k || pi_theta)
+  // by second differences of its value, plus CG's damping.
+  const Vec g = numeric_gradient(
+      [&](const Vec& theta) { return surrogate(pi0, b, b.adv_r(), theta); }, theta0);
+  auto ws = pi0.workspace(kRows);
+  const RowMat old_mean = pi0.mean(b.obs(), ws);
+  const Vec old_log_std = pi0.log_std();
+  const auto mean_kl = [&](const Vec& theta) {
+    GaussianPolicy probe = pi0;
+    probe.params() = theta;
+    auto w = probe.workspace(kRows);
+    Vec per(kRows);
+    return probe.kl(b.obs(), old_mean, old_log_std, w, per);
+  };
+  const double h = 1e-4;
+  Mat H(n, n);
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < n; ++j) {
+      Vec t = theta0;
+      double f[4];
+      const double di[4] = {h, h, -h, -h}, dj[4] = {h, -h, h, -h};
+      for (int k = 0; k < 4; ++k) {
+        t = theta0;
+        t[i] += di[k];
+        t[j] += dj[k];
+        f[k] = mean_kl(t);
+      }
+      H(i, j) = (f[0] - f[1] - f[2] + f[3]) / (4 * h * h);
+    }
+  H += params.cg_damping * Mat::Identity(n, n);
+  // OmniSafe's conjugate gradients on the dense H, with its 1e-6 guards in both
+  // denominators (which keep x a little short of H^-1 g near convergence).
+  Vec x = Vec::Zero(n), r = g, d = g;
+  double rr = r.squaredNorm();
+  for (int i = 0; i < params.cg_iters; ++i) {
+    const Vec z = H * d;
+    const double alpha = rr / (d.dot(z) + 1e-6);
+    x += alpha * d;
+    r -= alpha * z;
+    const double rr_new = r.squaredNorm();
+    if (std::sqrt(rr_new) < 1e-10) break;
+    d = r + (rr_new / (rr + 1e-6)) * d;
+    rr = rr_new;
+  }
+  const double step = std::sqrt(2.0 * params.target_kl / (x.dot(H * x) + 1e-8));
+  const Vec moved = agent.policy.params() - theta0;
+  CHECK(rel_error(moved, step * x) < 1e-6);
+  // Against the exact solve the guards cost a little.
+  const Vec exact = H.ldlt().solve(g);
+  const double exact_step = std::sqrt(2.0 * params.target_kl / (exact.dot(H * exact) + 1e-8));
+  CHECK(rel_error(moved, exact_step * exact) < 1e-3);
+  CHECK(row.get("Train/KL") <= params.target_kl);
+}
