@@ -3,8 +3,8 @@
 # installed; the same binary also runs without a launcher).
 # The presets (deep/train/presets/*.json) are compiled in, so the binary works anywhere;
 # CMake re-runs when one of them changes.
-set(MICE_PRESETS omnisafe-cpo omnisafe-cppopid omnisafe-ppolag omnisafe-trpolag mice-authors
-                 mice-paper)
+set(MICE_PRESETS omnisafe-cpo omnisafe-cppopid omnisafe-ppolag omnisafe-trpolag omnisafe-cup
+                 mice-authors mice-paper)
 set(MICE_PRESET_TEXTS "")
 set(MICE_PRESET_NAMES "")
 list(LENGTH MICE_PRESETS MICE_PRESET_COUNT)

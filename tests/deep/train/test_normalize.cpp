@@ -121,8 +121,8 @@ TEST_CASE("normalizers are in the checkpoint: a restored trainer continues bit f
 
 TEST_CASE("presets: each parses, names a source per key, and applies as documented", "[preset]") {
   REQUIRE(preset_list() ==
-          "omnisafe-cpo, omnisafe-cppopid, omnisafe-ppolag, omnisafe-trpolag, mice-authors, "
-          "mice-paper");
+          "omnisafe-cpo, omnisafe-cppopid, omnisafe-ppolag, omnisafe-trpolag, omnisafe-cup, "
+          "mice-authors, mice-paper");
   for (const Preset& p : presets()) {
     INFO(p.name);
     REQUIRE(!p.keys.empty());
@@ -148,7 +148,9 @@ TEST_CASE("presets: each parses, names a source per key, and applies as document
   for (const auto& [algo, preset] : {std::pair{"ppo-lag", "omnisafe-ppolag"},
                                      {"mice-ppo-lag", "omnisafe-ppolag"},
                                      {"trpo-lag", "omnisafe-trpolag"},
-                                     {"mice-trpo-lag", "omnisafe-trpolag"}}) {
+                                     {"mice-trpo-lag", "omnisafe-trpolag"},
+                                     {"cup", "omnisafe-cup"},
+                                     {"mice-cup", "omnisafe-cup"}}) {
     INFO(algo);
     TrainConfig c = TrainConfig::for_algorithm(algo);
     apply_preset(c, find_preset(preset));
