@@ -95,28 +95,20 @@ class RunLock {
   int fd_ = -1;
 };
 
-// Empty, or holding only the lock file a dead run left behind.
-bool empty_run_dir(const std::string& dir) {
-  std::error_code ec;
-  if (!fs::exists(dir, ec)) return true;
-  if (!fs::is_directory(dir, ec)) return false;
-  for (const auto& entry : fs::directory_iterator(dir, ec))
-    if (entry.path().filename() != ".lock") return false;
-  return true;
+// The name of a temporary file of an atomic write (".NAME.tmp.PID").
+bool is_temporary(const std::string& name) {
+  return name.size() > 1 && name[0] == '.' && name.find(".tmp.") != std::string::npos;
 }
 
-// Temporary files of atomic writes (".NAME.tmp.PID") that a killed process left in the
-// run directory or its checkpoints; only called while holding the run's lock, so no
-// live process is writing them.
+// Temporary files of atomic writes that a killed process left in the run directory or
+// its checkpoints; only called while holding the run's lock, so no live process is
+// writing them.
 void remove_stale_temporaries(const std::string& dir) {
   std::error_code ec;
   for (const fs::path& folder : {fs::path(dir), fs::path(checkpoint_dir(dir))}) {
     if (!fs::is_directory(folder, ec)) continue;
-    for (const auto& entry : fs::directory_iterator(folder, ec)) {
-      const std::string name = entry.path().filename().string();
-      if (name.size() > 1 && name[0] == '.' && name.find(".tmp.") != std::string::npos)
-        fs::remove(entry.path(), ec);
-    }
+    for (const auto& entry : fs::directory_iterator(folder, ec))
+      if (is_temporary(entry.path().filename().string())) fs::remove(entry.path(), ec);
   }
 }
 
@@ -396,6 +388,17 @@ RunSummary drive_quiet(Trainer& trainer, const std::string& dir, const RunOption
 
 }  // namespace
 
+bool unstarted_run_dir(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return true;
+  if (!fs::is_directory(dir, ec)) return false;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name != ".lock" && !is_temporary(name)) return false;
+  }
+  return true;
+}
+
 std::string default_run_dir(const TrainConfig& config) {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
@@ -410,7 +413,7 @@ RunSummary start_run(const TrainConfig& config, const std::string& dir, const Ru
   validate(config);
   validate_ranks(config, comm.size());
   auto refuse_nonempty = [&] {
-    if (!empty_run_dir(dir))
+    if (!unstarted_run_dir(dir))
       throw InputError(dir,
                        "already exists and is not empty; choose another --out or use --resume");
   };
@@ -466,6 +469,17 @@ std::unique_ptr<Trainer> load_trainer(const std::string& dir, Comm& comm) {
 }
 
 RunSummary resume_run(const std::string& dir, const RunOptions& options, Comm& comm) {
+  // The leftovers of a start stopped while writing config.json: say what they are.
+  std::error_code ec_dir;
+  bool leftovers = false;
+  if (fs::is_directory(dir, ec_dir) && unstarted_run_dir(dir))
+    for (const auto& entry : fs::directory_iterator(dir, ec_dir))
+      leftovers = leftovers || is_temporary(entry.path().filename().string());
+  if (leftovers)
+    throw InputError(dir,
+                     "holds no run yet (a start was stopped before its config.json was "
+                     "written); start it anew with --out " +
+                         dir);
   const TrainConfig config = load_run_config(dir);
   const auto lock = lock_on_rank0(comm, dir, [] {});
   // A run stopped before its first checkpoint starts again from epoch 0.

@@ -41,7 +41,12 @@ struct RunSummary {
 /// runs/<UTC date and time>_<algo>_<env>_s<seed>
 std::string default_run_dir(const TrainConfig& config);
 
-/// Starts a new run in `dir`, which must not exist or be empty (nothing is overwritten).
+/// Whether `dir` holds no run yet: it does not exist, or holds nothing but the lock file
+/// and temporary files (".NAME.tmp.PID") of a start killed before its config.json was
+/// in place. Such a folder counts as new (its leftovers are removed under the lock).
+bool unstarted_run_dir(const std::string& dir);
+
+/// Starts a new run in `dir`, which must be unstarted (nothing is overwritten).
 /// With several ranks in `comm`, every rank trains its share and rank 0 writes.
 RunSummary start_run(const TrainConfig& config, const std::string& dir, const RunOptions& options,
                      Comm& comm = serial_comm());

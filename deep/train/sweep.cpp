@@ -213,11 +213,7 @@ SweepGrid parse_sweep(const Json& j, const std::string& where) {
 
 RunState run_state(const std::string& dir, const TrainConfig& config) {
   std::error_code ec;
-  if (!fs::exists(dir, ec)) return RunState::kNew;
-  bool only_lock = fs::is_directory(dir, ec);
-  for (const auto& entry : fs::directory_iterator(dir, ec))
-    only_lock = only_lock && entry.path().filename() == ".lock";
-  if (only_lock) return RunState::kNew;
+  if (unstarted_run_dir(dir)) return RunState::kNew;  // also a start killed mid-write
   if (!fs::exists(fs::path(dir) / "config.json", ec))
     throw InputError(dir, "exists and is not a run directory (no config.json)");
   const TrainConfig stored = load_run_config(dir);

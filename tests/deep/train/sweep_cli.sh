@@ -63,6 +63,14 @@ wait
 check 'grep -q "rank 0 of 2: 2 runs, 0 failed" "$work/d0.out" && grep -q "rank 1 of 2: 2 runs, 0 failed" "$work/d1.out"' "two ranks, two runs each"
 for n in $names; do check '[ "$(epoch_of "$work/d/$n")" = 1 ]' "$n finished by its rank"; done
 
+# A run whose start was killed while its config.json was being written (only the lock and
+# the temporary file left): the sweep lists it as new and runs it.
+grid "$work/e" 400 >"$work/e.json"
+mkdir -p "$work/e/cpo_SafetyHopperVelocity-v1_s1"
+touch "$work/e/cpo_SafetyHopperVelocity-v1_s1/.lock" "$work/e/cpo_SafetyHopperVelocity-v1_s1/.config.json.tmp.31"
+expect 0 "cpo_SafetyHopperVelocity-v1_s1 +new" "$mice" sweep "$work/e.json" --dry-run
+expect 0 "4 runs, 0 failed" "$mice" sweep "$work/e.json" --jobs 2
+
 # Bad grids: exit 2, one message naming the field, nothing written.
 echo '{"out": "'"$work"'/x", "algos": ["cpo"],' >"$work/bad1.json"
 expect 2 "bad1.json" "$mice" sweep "$work/bad1.json"

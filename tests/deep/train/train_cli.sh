@@ -197,6 +197,14 @@ check '! grep -q "EpRet/0" "$work/ep-old/eval.csv"' "an eval.csv of the older fo
 expect 0 "epochs_done +3" "$mice" train --resume "$work/ep-old"
 check '[ "$(sed -n 2p "$work/ep-old/eval.csv" | grep -o nan | wc -l)" -eq 18 ] && [ "$(wc -l <"$work/ep-old/eval.csv")" -eq 4 ]' "older rows padded with nan, new rows complete"
 
+# A start killed while config.json was being written leaves only the lock and a temporary
+# file: that folder counts as new for --out (the leftover removed), and --resume says so.
+mkdir -p "$work/killed" "$work/killed2"
+touch "$work/killed/.lock" "$work/killed/.config.json.tmp.4242" "$work/killed2/.lock" "$work/killed2/.config.json.tmp.7"
+expect 2 "holds no run yet .*start it anew with --out" "$mice" train --resume "$work/killed2"
+expect 0 "checkpoint" "$mice" train --algo pidlag --steps 400 steps_per_epoch=200 update_iters=2 --out "$work/killed"
+check '[ -s "$work/killed/config.json" ] && [ ! -e "$work/killed/.config.json.tmp.4242" ]' "the unfinished start's folder was taken as new"
+
 # The policy steps' settings are checked by the key table, naming the key (exit 2).
 expect 2 "key cg_iters: must be in \\[1, 1000\\], got 0" "$mice" train --algo cpo --steps 4000 cg_iters=0 --out "$work/bad1"
 expect 2 "key actor_lr: must be > 0, got -1" "$mice" train --algo pidlag --steps 4000 actor_lr=-1 --out "$work/bad2"
