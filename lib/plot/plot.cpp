@@ -11,8 +11,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -151,6 +153,19 @@ int run_gnuplot(const std::string& program, const std::string& script, std::stri
   return status.empty() ? -1 : std::atoi(status.c_str());
 }
 
+// Whether the PNG file `path` is complete: it ends with the IEND chunk (length 0, type
+// "IEND", CRC AE 42 60 82; PNG specification section 11.2.5). gnuplot does not report a
+// short write (a full disk leaves a truncated file and exit status 0).
+bool png_complete(const std::string& path) {
+  static constexpr unsigned char kIend[12] = {0,   0,   0,    0,    'I',  'E',
+                                              'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+  std::ifstream in(path, std::ios::binary);
+  if (!in.seekg(-12, std::ios::end)) return false;
+  unsigned char tail[12];
+  if (!in.read(reinterpret_cast<char*>(tail), 12)) return false;
+  return std::equal(tail, tail + 12, kIend);
+}
+
 // Draws the picture `path` with recipe plots/<name>.gp: writes `data` to a temporary CSV
 // and the PNG to a temporary name next to the targets, and renames both onto `path` and
 // data_file(path) once gnuplot succeeded; on failure it removes both.
@@ -177,9 +192,11 @@ void render(std::string_view name, Variables vars, const std::string& data, cons
   {
     std::ofstream out(temp_csv);
     out << data;
-    if (!out.flush()) {
+    out.close();  // a full disk may show only when the last block is written
+    if (!out) {
       discard();
-      throw InputError(csv, "cannot write the picture's data");
+      throw InputError(csv, std::string("cannot write the picture's data: ") +
+                                std::strerror(errno != 0 ? errno : EIO));
     }
   }
 
@@ -199,6 +216,12 @@ void render(std::string_view name, Variables vars, const std::string& data, cons
     discard();
     throw InputError(
         path, fmt::format("gnuplot failed (exit status {}): {}", status, tail_lines(errors, 3)));
+  }
+  if (path.ends_with(".png") && !png_complete(temp_png)) {
+    discard();
+    throw InputError(path,
+                     "the picture gnuplot wrote is truncated (no IEND chunk; is the disk "
+                     "full?); nothing was installed");
   }
   // The data first, so that a picture is never newer than its data.
   fs::rename(temp_csv, csv, ec);

@@ -158,6 +158,27 @@ TEST_CASE("a failing gnuplot gives InputError and leaves no file", "[plot]") {
   fs::remove_all(dir);
 }
 
+TEST_CASE("a truncated picture (gnuplot's short write on a full disk) is refused", "[plot]") {
+  // gnuplot exits 0 after a short write; this stand-in draws with the real gnuplot and
+  // then cuts its output to 4096 bytes, as a full disk does.
+  REQUIRE_GNUPLOT();
+  const fs::path dir = scratch("truncated");
+  const fs::path fake = dir / "short-gnuplot";
+  {
+    std::ofstream out(fake);
+    out << "#!/bin/sh\nscript=$(cat)\nprintf '%s\\n' \"$script\" | gnuplot || exit $?\n"
+           "out=$(printf '%s\\n' \"$script\" | sed -n \"s/^out = '\\(.*\\)'$/\\1/p\" | head -n 1)\n"
+           "truncate -s 4096 \"$out\"\n";
+  }
+  fs::permissions(fake, fs::perms::owner_all);
+  PlotOptions cut;
+  cut.gnuplot = fake.string();
+  CHECK_THROWS_WITH(heatmap(RowMat::Identity(8, 8), "t", (dir / "h.png").string(), {}, {}, cut),
+                    Catch::Contains("truncated (no IEND chunk"));
+  CHECK(entries(dir) == 1);  // only the stand-in: no picture, no data, no temporary
+  fs::remove_all(dir);
+}
+
 TEST_CASE("line_plot draws a shaded band and rejects a malformed one", "[plot]") {
   REQUIRE_GNUPLOT();
   const fs::path dir = scratch("band");
