@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,45 @@ struct TrainArgs {
   bool list_keys = false, list_presets = false, json = false;
 };
 
+// The options that change what a rank does, one "--name value" per line, so that the ranks
+// of one mpirun can check they were started alike before their first collective.
+std::vector<std::string> options_lines(const TrainArgs& a) {
+  std::vector<std::string> lines = {
+      "--algo " + a.algo,
+      "--env " + a.env,
+      "--out " + a.out,
+      "--config " + a.config_file,
+      "--resume " + a.resume,
+      "--preset " + a.preset,
+      "--steps " + (a.steps ? std::to_string(*a.steps) : std::string("(default)")),
+      "--seed " + (a.seed ? std::to_string(*a.seed) : std::string("(default)")),
+      "--stop-after " + std::to_string(a.stop_after)};
+  for (const std::string& kv : a.assignments) lines.push_back("key " + kv);
+  return lines;
+}
+
+// Refuses (exit 2 on every rank) ranks started with other options than rank 0: otherwise
+// they would wait in different collectives (a rank that stops early leaves the others
+// spinning; --resume on one rank and a fresh run on another truncate a broadcast).
+void require_same_options(Comm& comm, const TrainArgs& a) {
+  if (comm.size() == 1) return;
+  const std::vector<std::string> mine = options_lines(a);
+  std::string text;
+  for (const std::string& line : mine) text += line + "\n";
+  const std::vector<std::string> all = comm.allgather(text);
+  for (std::size_t r = 1; r < all.size(); ++r) {
+    if (all[r] == all[0]) continue;
+    // The first line that differs, for the message.
+    std::istringstream first(all[0]), other(all[r]);
+    std::string x, y;
+    while (std::getline(first, x) && std::getline(other, y) && x == y) {
+    }
+    throw InputError("mpirun", fmt::format("rank {} was started with other options than rank 0 "
+                                           "({} against {}); start every rank alike",
+                                           r, y.empty() ? "(missing)" : y, x));
+  }
+}
+
 // The configuration: algorithm defaults, then the preset, then the config file, then the
 // flags, then key=value in the order given.
 TrainConfig resolve(const TrainArgs& a) {
@@ -71,6 +111,7 @@ int run_train(const TrainArgs& a) {
   options.stop_after = a.stop_after;
   // Under mpirun every rank trains its share; rank 0 writes and reports.
   Comm& comm = world_comm();
+  require_same_options(comm, a);
   const bool quiet = comm.rank() != 0;
   RunSummary s;
   if (!a.resume.empty()) {

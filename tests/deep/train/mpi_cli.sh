@@ -102,6 +102,18 @@ strip_time "$work/mfull/progress.csv" >"$work/mfull.csv"
 strip_time "$work/mpart/progress.csv" >"$work/mpart.csv"
 check 'cmp -s "$work/mfull.csv" "$work/mpart.csv"' "2-rank MICE (release) resume equals the unbroken run"
 
+# Ranks started alike or not at all: different --stop-after (which hung, one rank
+# spinning in a collective) and --resume on one rank only (which aborted in a broadcast)
+# exit 2 on every rank, bounded by a timeout, nothing written.
+one=(mpirun --oversubscribe --bind-to none -np 1)
+common=(train --algo pidlag --steps 4000 --seed 3 steps_per_epoch=1000 num_envs=2)
+expect 2 "rank 1 was started with other options than rank 0 \\(--stop-after 0 against --stop-after 2\\)" \
+  timeout 120 "${one[@]}" "$mice" "${common[@]}" --stop-after 2 --out "$work/n1" : \
+  -np 1 "$mice" "${common[@]}" --out "$work/n1"
+check '[ ! -e "$work/n1" ]' "mismatched ranks write nothing"
+expect 2 "started with other options than rank 0" \
+  timeout 120 "${one[@]}" "$mice" train --resume "$work/n1" : -np 1 "$mice" "${common[@]}" --out "$work/n1"
+
 # CUP's projection is not data-parallel: refused under 2 ranks, nothing written.
 expect 2 "cup runs in one process" "${mpi2[@]}" "$mice" train --algo cup --steps 4000 \
   steps_per_epoch=2000 num_envs=2 --out "$work/cup"
@@ -129,7 +141,7 @@ check 'grep -q "batch_size.*multiple of the number of ranks" <<<"$out"' "minibat
 no_file "$work/x2"
 out=$(mpirun --oversubscribe --bind-to none -np 1 "$mice" train --algo cpo --steps 4000 steps_per_epoch=2000 num_envs=2 seed=1 --out "$work/x3" : \
   -np 1 "$mice" train --algo cpo --steps 4000 steps_per_epoch=2000 num_envs=2 seed=2 --out "$work/x3" 2>&1)
-check 'grep -q "another configuration than rank 0" <<<"$out"' "mismatched configurations across ranks"
+check 'grep -q "other options than rank 0 (key seed=2 against key seed=1)" <<<"$out"' "mismatched configurations across ranks"
 no_file "$work/x3"
 
 # A 2-rank sweep of 4 short runs: 4 complete run directories.
