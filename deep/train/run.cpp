@@ -130,7 +130,9 @@ std::unique_ptr<RunLock> lock_on_rank0(Comm& comm, const std::string& dir,
     }
   }
   comm.broadcast(&ok, 1, 0);
-  if (ok == 0.0) throw InputError(dir, comm.rank() == 0 ? error : "refused on rank 0");
+  // Rank 0's message already names the directory.
+  if (ok == 0.0)
+    throw InputError(comm.rank() == 0 ? "" : dir, comm.rank() == 0 ? error : "refused on rank 0");
   return lock;
 }
 

@@ -66,7 +66,7 @@ check 'cmp -s "$work/csv.copy" "$work/csv/progress.csv"' "corrupt progress.csv l
 "$mice" train "${slow[@]}" --out "$work/two" >/dev/null 2>&1 &
 pid=$!
 for _ in $(seq 500); do [ -e "$work/two/checkpoints/latest.json" ] && break; sleep 0.01; done
-expect 2 "being written by another mice process" "$mice" train --resume "$work/two"
+expect 2 "^mice: error: [^:]*/two: is being written by another mice process" "$mice" train --resume "$work/two"
 wait "$pid"
 rc=$?
 check '[ "$rc" = 0 ]' "the first run finished undisturbed"
