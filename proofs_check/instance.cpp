@@ -168,7 +168,9 @@ Instance load_instance(const std::string& path, Json* descriptor) {
     throw InputError(path + ".version", "unsupported version");
   const fs::path folder = fs::path(path).parent_path();
   const auto beside = [&](const std::string& key) {
-    return (folder / json_get<std::string>(j, key, path)).string();
+    const std::string name = json_get<std::string>(j, key, path);
+    if (name.empty()) throw InputError(path + "." + key, "is empty (a file name beside the case)");
+    return (folder / name).string();
   };
   Instance x;
   x.id = json_get<std::string>(j, "id", path);
@@ -183,6 +185,9 @@ Instance load_instance(const std::string& path, Json* descriptor) {
   x.delta = json_get<double>(j, "delta", path);
   x.horizon = json_get<std::int64_t>(j, "horizon", path);
   validate(x, path);
+  // c^I is a cost (paper section 4.2: c^I >= 0), as `mice bound` requires of its input.
+  if (x.intrinsic.minCoeff() < 0)
+    throw InputError(path + ".intrinsic", "must not be negative (c^I is a cost)");
   if (descriptor) *descriptor = j;
   return x;
 }

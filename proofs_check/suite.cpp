@@ -172,6 +172,10 @@ Replay replay(const std::string& path) {
     r.recorded_certificate =
         json_get<std::string>(j.at("certificate"), "verdict", path + ".certificate");
   const double recorded_tolerance = json_get<double>(j, "tolerance", path);
+  if (!(recorded_tolerance >= 0) || !std::isfinite(recorded_tolerance))
+    throw InputError(path + ".tolerance", "must be a finite number >= 0");
+  r.recorded_lhs = json_get<double>(j, "lhs", path);
+  r.recorded_rhs = json_get<double>(j, "rhs", path);
   r.outcome = run_check(*r.check, r.instance)[r.variant];
   r.value_tolerance = std::max(
       {r.outcome.tolerance, recorded_tolerance, 1e-9 * std::max(1.0, std::abs(r.recorded_slack))});
@@ -179,7 +183,11 @@ Replay replay(const std::string& path) {
 }
 
 bool Replay::same_value() const {
-  return std::abs(outcome.slack - recorded_slack) <= value_tolerance;
+  const auto close = [&](double now, double then) {
+    return std::abs(now - then) <= value_tolerance * std::max(1.0, std::abs(then));
+  };
+  return std::abs(outcome.slack - recorded_slack) <= value_tolerance &&
+         close(outcome.lhs, recorded_lhs) && close(outcome.rhs, recorded_rhs);
 }
 
 std::string rewrite_case(const Replay& r, const std::string& path) {

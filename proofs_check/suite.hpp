@@ -84,6 +84,8 @@ struct Replay {
   Outcome outcome;               ///< the outcome computed now
   bool recorded_holds = true;    ///< the verdict stored in the file ("holds" or "fails")
   double recorded_slack = 0.0;   ///< the slack stored in the file
+  double recorded_lhs = 0.0;     ///< both sides stored in the file
+  double recorded_rhs = 0.0;
   /// The verdict of the certificate stored in the file ("certified fails", ...; empty:
   /// none stored).
   std::string recorded_certificate;
@@ -93,7 +95,8 @@ struct Replay {
   double value_tolerance = 0.0;
   /// True when the replay reaches the recorded verdict.
   bool same_verdict() const { return outcome.holds == recorded_holds; }
-  /// True when the replayed slack is within value_tolerance of the recorded one.
+  /// True when the replayed slack is within value_tolerance of the recorded one, and each
+  /// side within value_tolerance times max(1, |recorded side|).
   bool same_value() const;
 };
 

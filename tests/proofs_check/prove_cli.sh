@@ -34,6 +34,26 @@ for f in "$corpus"/*-failure.json; do
   expect 0 "recorded_verdict +fails" "$mice" prove --replay "$f"
 done
 
+# A replay descriptor follows the rules of any input: a negative tolerance, a negative
+# c^I or an empty file name exit 2 naming the field; a recorded side that the replay does
+# not reach exits 1.
+bad_case() {  # NAME PYTHON-EDIT: a copy of a corpus case with one field edited
+  cp "$corpus"/pdl-printed-tightest*.json "$work/"
+  python3 -c "
+import json, sys
+d = json.load(open(sys.argv[1]))
+$2
+json.dump(d, open(sys.argv[2], 'w'))" "$work/pdl-printed-tightest.json" "$work/$1.json"
+}
+bad_case tol 'd["tolerance"] = -1'
+expect 2 "tol.json.tolerance: must be a finite number >= 0" "$mice" prove --replay "$work/tol.json"
+bad_case ci 'd["intrinsic"][0][0] = -0.5'
+expect 2 "ci.json.intrinsic: must not be negative" "$mice" prove --replay "$work/ci.json"
+bad_case noname 'd["model"] = ""'
+expect 2 "noname.json.model: is empty" "$mice" prove --replay "$work/noname.json"
+bad_case lhs 'd["lhs"] = d["lhs"] + 1.0; d["rhs"] = d["rhs"] + 1.0'
+expect 1 "same_value +false" "$mice" prove --replay "$work/lhs.json"
+
 # Certificates: a failure of eq. 15 and of eq. 72 certified in exact arithmetic; a run's
 # saved cases carry theirs; a case whose statistic is a learning run has none (exit 2);
 # --certify without FILE needs --out; --rewrite stores the certificate in a copy.
