@@ -49,7 +49,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (const AlgorithmInfo& info : algorithms())
         if (info.name == j.at("algo").get<std::string>()) algo = info.name;
     // Its MICE variant when it names a known one.
-    if (find_algorithm(algo, "algo").mice) {
+    if (find_algorithm(algo, "algo").mice()) {
       variant = "paper";
       const auto p = j.find("params");
       if (p != j.end() && p->is_object() && p->value("mice.variant", Json()) == "release")

@@ -19,7 +19,8 @@
 
 namespace mice::deep {
 
-/// The learned parts of a run. Every algorithm updates the policy and both critics.
+/// The learned parts of a run. Every algorithm updates the policy and the reward critic,
+/// and all but Saute and Simmer the cost critic.
 struct Agent {
   GaussianPolicy policy;
   Critic reward_critic, cost_critic;
@@ -28,6 +29,9 @@ struct Agent {
   /// for a cost): a second cost critic, initialized and trained on its own on the same
   /// targets; V_C = max of the two. Off unless `td3_cost_critic` is set.
   bool twin_cost = false;
+  /// OmniSafe's use_cost: the cost critic is trained (false for Saute and Simmer, whose
+  /// update reads A_r alone; the critic then keeps its initial weights).
+  bool use_cost = true;
   Critic cost_critic2;
   nn::Adam cost_opt2;
 
@@ -160,9 +164,11 @@ Vec& critic_grad(Agent& agent, CriticKind kind);
 void critic_pass(Agent& agent, CriticKind kind, const RolloutBuffer& buffer, CriticTask& task,
                  double max_grad_norm);
 
-/// Number of cost critics an update trains (on the same minibatch order): 1, or 2 with
-/// a twin.
-inline Index cost_critic_tasks(const Agent& agent) { return agent.twin_cost ? 2 : 1; }
+/// Number of cost critics an update trains (on the same minibatch order): 1, 2 with a
+/// twin, 0 without use_cost.
+inline Index cost_critic_tasks(const Agent& agent) {
+  return !agent.use_cost ? 0 : agent.twin_cost ? 2 : 1;
+}
 
 /// The buffer in which average_over_ranks lays the gradients of one minibatch side by
 /// side: in double, or in float when the networks compute in float (`in_float`: half the

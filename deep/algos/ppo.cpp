@@ -170,7 +170,7 @@ void Ppo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent,
   multiplier_->log(row);
   row.set("Loss/Actor", loss_pi_ / denom);
   row.set("Loss/RewardCritic", loss_r / denom);
-  row.set("Loss/CostCritic", loss_c / denom);
+  if (agent.use_cost) row.set("Loss/CostCritic", loss_c / denom);
   if (agent.twin_cost) row.set("Loss/CostCritic2", loss_c2 / denom);
 }
 

@@ -11,6 +11,7 @@
 #include "deep/algos/cpo.hpp"
 #include "deep/algos/cup.hpp"
 #include "deep/algos/ppo.hpp"
+#include "deep/algos/saute.hpp"
 #include "deep/algos/trpo.hpp"
 #include "deep/nets/gaussian_policy.hpp"
 #include "lib/lagrange/lagrange.hpp"
@@ -33,6 +34,14 @@ enum class MultiplierKind {
   kLagrange,  ///< lambda trained by Adam (PPOLag)
 };
 
+/// What shapes the cost or reward signal before the update.
+enum class CostShaping {
+  kNone,    ///< the task's reward and cost as they are
+  kMice,    ///< the MICE cost model adds c^I (deep/algos/mice.hpp)
+  kSaute,   ///< Saute's safety state z: observation augmented, reward replaced at z <= 0
+  kSimmer,  ///< Saute with Simmer's PID controller of the budget (deep/algos/saute.hpp)
+};
+
 /// The settings of every part an algorithm may be built from; each algorithm reads those
 /// of its parts (TrainConfig holds them).
 struct PartParams {
@@ -41,15 +50,17 @@ struct PartParams {
   TrpoParams trpo = {};                    ///< TRPO's step (TRPOLag.yaml, deep/algos/trpo.hpp)
   lagrange::PidLagrangeParams pid = {};    ///< the PID multiplier (CPPOPID.yaml lagrange_cfgs)
   lagrange::LagrangeParams lagrange = {};  ///< the Adam multiplier (PPOLag.yaml lagrange_cfgs)
+  SauteParams saute = {};                  ///< Saute's safety state (PPOSaute.yaml algo_cfgs)
+  SimmerParams simmer = {};                ///< Simmer's controller (PPOSimmerPID.yaml)
 };
 
-/// One registered algorithm: a policy step, a multiplier and whether MICE shapes its cost.
-/// Adding one built from existing parts is one line in registry.cpp.
+/// One registered algorithm: a policy step, a multiplier and its cost shaping. Adding one
+/// built from existing parts is one line in registry.cpp.
 struct AlgorithmInfo {
   const char* name;           ///< --algo value
   PolicyStep step;            ///< its policy step and keys
   MultiplierKind multiplier;  ///< its multiplier and keys
-  bool mice;                  ///< the MICE cost model runs (deep/algos/mice.hpp)
+  CostShaping shaping;        ///< what shapes its signal (MICE, Saute, Simmer or nothing)
   KlReduction kl;             ///< KL of its trust region / early stop
   double critic_lr;           ///< default Adam lr of both critics
   const char* critic_note;    ///< where that default comes from
@@ -57,6 +68,14 @@ struct AlgorithmInfo {
   /// Its defaults where they differ from its parts' (CUP.yaml's target_kl and lambda's
   /// upper bound); null: the parts' own.
   void (*defaults)(PartParams&) = nullptr;
+
+  /// The MICE cost model runs (deep/algos/mice.hpp).
+  bool mice() const { return shaping == CostShaping::kMice; }
+  /// Saute's safety state runs (Saute or Simmer).
+  bool saute() const { return shaping == CostShaping::kSaute || shaping == CostShaping::kSimmer; }
+  /// A cost critic is trained and read (OmniSafe's use_cost; false for Saute and Simmer,
+  /// whose update sees the reward alone).
+  bool cost_critic() const { return !saute(); }
 };
 
 /// Every algorithm, in the order --help lists them.

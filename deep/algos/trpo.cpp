@@ -78,7 +78,7 @@ void Trpo::update(const RolloutBuffer& b, const UpdateContext& ctx, Agent& agent
   row.set("Misc/GradientNorm", g_.norm());
   row.set("Loss/Surrogate", after - before);
   row.set("Loss/RewardCritic", loss.reward);
-  row.set("Loss/CostCritic", loss.cost);
+  if (agent.use_cost) row.set("Loss/CostCritic", loss.cost);
   if (agent.twin_cost) row.set("Loss/CostCritic2", loss.cost2);
 }
 

@@ -4,6 +4,7 @@
 # The presets (deep/train/presets/*.json) are compiled in, so the binary works anywhere;
 # CMake re-runs when one of them changes.
 set(MICE_PRESETS omnisafe-cpo omnisafe-cppopid omnisafe-ppolag omnisafe-trpolag omnisafe-cup
+                 omnisafe-pposaute omnisafe-trposaute omnisafe-pposimmerpid omnisafe-trposimmerpid
                  mice-authors mice-paper)
 set(MICE_PRESET_TEXTS "")
 set(MICE_PRESET_NAMES "")

@@ -26,15 +26,19 @@ using C = TrainConfig;
 // Which algorithms a key belongs to (params::Field::tags): the parts that read it.
 enum Tag : unsigned {
   kAll = params::kAllTags,
-  kCpo = 1u,        // CPO's policy step
-  kPpo = 2u,        // PPO's policy step
-  kMice = 4u,       // the MICE cost model
-  kPid = 8u,        // the PID multiplier
-  kLagrange = 16u,  // the Adam multiplier
-  kTrpo = 32u       // TRPO's policy step
+  kCpo = 1u,          // CPO's policy step
+  kPpo = 2u,          // PPO's policy step
+  kMice = 4u,         // the MICE cost model
+  kPid = 8u,          // the PID multiplier
+  kLagrange = 16u,    // the Adam multiplier
+  kTrpo = 32u,        // TRPO's policy step
+  kSaute = 64u,       // Saute's safety state (Saute and Simmer)
+  kSimmer = 128u,     // Simmer's budget controller
+  kCostCritic = 256u  // a trained cost critic (every algorithm but Saute and Simmer)
 };
 
-// The tags of an algorithm: its policy step, its multiplier, kMice for the MICE variants.
+// The tags of an algorithm: its policy step, its multiplier, its cost shaping, and
+// kCostCritic where it trains one.
 unsigned tags_of(const std::string& algo) {
   const AlgorithmInfo& info = find_algorithm(algo, "algo");
   const unsigned multiplier = info.multiplier == MultiplierKind::kPid        ? kPid
@@ -44,7 +48,11 @@ unsigned tags_of(const std::string& algo) {
   const unsigned step = info.step == PolicyStep::kCpo    ? kCpo
                         : info.step == PolicyStep::kTrpo ? kTrpo
                                                          : kPpo;
-  return step | multiplier | (info.mice ? kMice : 0u);
+  const unsigned shaping = info.shaping == CostShaping::kMice     ? kMice
+                           : info.shaping == CostShaping::kSaute  ? kSaute
+                           : info.shaping == CostShaping::kSimmer ? kSaute | kSimmer
+                                                                  : 0u;
+  return step | multiplier | shaping | (info.cost_critic() ? kCostCritic : 0u);
 }
 
 // A field of a nested struct of the config: F(c.gae.gamma) is a reference to it.
@@ -172,15 +180,21 @@ params::Table<C> make_table() {
       .embed(
           "", lagrange::lagrange_param_table(),
           [](C& c) -> lagrange::LagrangeParams& { return c.lagrange; }, kLagrange);
-  // Every algorithm: the cost critic, the estimation error (paper section 4.1) and the
-  // evaluation protocol (docs/deep.md "Evaluation").
+  // Saute's safety state and Simmer's controller (deep/algos/saute.hpp).
+  t.embed(
+       "", saute_param_table(), [](C& c) -> SauteParams& { return c.saute; }, kSaute)
+      .embed(
+          "", simmer_param_table(), [](C& c) -> SimmerParams& { return c.simmer; }, kSimmer);
+  // Every algorithm with a cost critic: the twin critic and the estimation error (paper
+  // section 4.1); every algorithm: the evaluation protocol (docs/deep.md "Evaluation").
   t.add("td3_cost_critic", &C::td3_cost_critic,
-        "V_C = max of two independently initialized and trained cost critics")
+        "V_C = max of two independently initialized and trained cost critics", kCostCritic)
       .add("estimation_error_every", &C::estimation_error_every,
-           "every N epochs: V_C(s_0) minus the Monte Carlo cost of fresh episodes (0: off)")
+           "every N epochs: V_C(s_0) minus the Monte Carlo cost of fresh episodes (0: off)",
+           kCostCritic)
       .in(Range::at_least(0))
       .add("estimation_error_episodes", &C::estimation_error_episodes,
-           "fresh episodes per estimate")
+           "fresh episodes per estimate", kCostCritic)
       .in(Range::closed(1, 1e5))
       .add("eval_every", &C::eval_every,
            "evaluate every N epochs as well as after the last (0: only after the last)")
@@ -238,7 +252,16 @@ void validate(const TrainConfig& c) {
   // The algorithm's parts check their own settings.
   const AlgorithmInfo& info = c.info();
   make_algorithm(info, c);
-  if (info.mice) validate(c.mice);
+  if (info.mice()) validate(c.mice);
+  // Saute's adapter asserts both off (saute_adapter.py _wrapper): the replaced reward is
+  // a raw-units constant.
+  if (info.saute()) {
+    if (c.reward_normalize)
+      bad("reward_normalize", "must be false for " + c.algo + " (as in OmniSafe's Saute adapter)");
+    if (c.cost_normalize)
+      bad("cost_normalize", "must be false for " + c.algo + " (as in OmniSafe's Saute adapter)");
+    SafetyState(c.saute, 1, info.shaping == CostShaping::kSimmer, c.simmer);
+  }
 }
 
 bool is_key_of(const std::string& algo, const std::string& key) {

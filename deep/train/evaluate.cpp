@@ -53,18 +53,29 @@ EvalResult evaluate_policy(const Trainer& trainer, const EvalOptions& options) {
   const TrainConfig& c = trainer.config();
   const GaussianPolicy& pi = trainer.agent().policy;
 
-  // One environment, one observation at a time; buffers sized once.
+  // One environment, one observation at a time; buffers sized once. Saute and Simmer:
+  // the policy also sees z, which starts at 1 and follows the episode's costs with the
+  // configured budget (OmniSafe's Evaluator, PKU-Alignment/omnisafe@15603dd7
+  // omnisafe/evaluator.py:427-458; Simmer's controlled budget is not used there either).
   const std::unique_ptr<Env> env = make_env(load_task(c.env));
   PolicyWorkspace ws = pi.workspace(1);
-  RowMat raw(1, env->obs_dim()), obs(1, env->obs_dim()), act(1, env->act_dim());
+  const Index d = env->obs_dim();
+  RowMat raw(1, d), normalized(1, d), obs(1, pi.obs_dim()), act(1, env->act_dim());
+  const bool saute = c.info().saute();
+  SafetyState safety = saute ? SafetyState(c.saute, 1, false) : SafetyState();
+  Vec one_reward(1), one_cost(1), shaped(1);
+  const std::vector<std::uint8_t> not_done(1, 0);
   Rng noise(derive_seed(options.seed, 1));
   std::vector<double> rets, costs, lens;
   for (std::int64_t k = 0; k < options.episodes; ++k) {
     env->reset(derive_seed(options.seed, 2 + static_cast<std::uint64_t>(k)),
                std::span<double>(raw.data(), raw.size()));
+    if (saute) safety.reset();
     double ret = 0, cost = 0, len = 0;
     for (;;) {
-      normalize_obs(trainer.normalizer(), c.obs_normalize, raw, obs);
+      normalize_obs(trainer.normalizer(), c.obs_normalize, raw, normalized);
+      obs.leftCols(d) = normalized;
+      if (saute) obs(0, d) = safety.z()[0];
       if (options.deterministic)
         act = pi.mean(obs, ws);
       else
@@ -74,6 +85,11 @@ EvalResult evaluate_policy(const Trainer& trainer, const EvalOptions& options) {
       ret += r.reward;
       cost += r.cost;
       len += 1;
+      if (saute) {
+        one_reward[0] = r.reward;
+        one_cost[0] = r.cost;
+        safety.step(one_reward, one_cost, not_done, shaped);
+      }
       if (r.terminated || r.truncated) break;
     }
     rets.push_back(ret);

@@ -60,7 +60,7 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
       cost_norm_(1),
       window_(static_cast<std::size_t>(config.window_lens)),
       buffer_(config.num_envs / comm.size(), config.steps_per_epoch / config.num_envs,
-              env_.obs_dim(), env_.act_dim()),
+              env_.obs_dim() + (config.info().saute() ? 1 : 0), env_.act_dim()),
       // Rank 0 keeps the one-process stream, so a one-rank run is the plain run.
       update_rng_(comm.rank() == 0 ? derive_seed(config.seed, kUpdateStream)
                                    : derive_seed(derive_seed(config.seed, kUpdateStream),
@@ -82,13 +82,16 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
                                           static_cast<std::uint64_t>(first_env_ + e)));
 
   // Networks with PyTorch's default init (docs/parity.md 1.3), drawn from the init stream.
+  // Saute's networks see the observation and z (one more input).
+  const Index in_dim = buffer_.obs().cols();
   Rng init(derive_seed(config.seed, kInitStream));
-  agent_.policy = GaussianPolicy(env_.obs_dim(), env_.act_dim(), policy_params(config));
+  agent_.policy = GaussianPolicy(in_dim, env_.act_dim(), policy_params(config));
   agent_.policy.init(init);
   CriticParams cp;
   cp.weight_decay = config.critic_norm_coef;
-  agent_.reward_critic = Critic(env_.obs_dim(), cp);
-  agent_.cost_critic = Critic(env_.obs_dim(), cp);
+  agent_.reward_critic = Critic(in_dim, cp);
+  agent_.cost_critic = Critic(in_dim, cp);
+  agent_.use_cost = config.info().cost_critic();
   agent_.reward_critic.init(init);
   agent_.cost_critic.init(init);
   const nn::AdamParams adam{.lr = config.critic_lr};
@@ -97,7 +100,7 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
   if (config.td3_cost_critic) {
     // Drawn after the others, so every other initial weight is the single critic's.
     agent_.twin_cost = true;
-    agent_.cost_critic2 = Critic(env_.obs_dim(), cp);
+    agent_.cost_critic2 = Critic(in_dim, cp);
     agent_.cost_critic2.init(init);
     agent_.cost_opt2 = nn::Adam(agent_.cost_critic2.num_params(), adam);
   }
@@ -112,12 +115,12 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
   const Index n = env_.num_envs(), steps = buffer_.steps_per_env();
   pws_ = agent_.policy.workspace(n);
   values_ = ChunkedBatch(nullptr, &agent_.reward_critic, buffer_.size());
-  obs_.resize(n, env_.obs_dim());
+  obs_.resize(n, in_dim);
   act_.resize(n, env_.act_dim());
   final_raw_.resize(1, env_.obs_dim());
-  final_obs_.resize(1, env_.obs_dim());
+  final_obs_.resize(1, in_dim);
   const Index max_steps = std::max(1, env_.task().spec().max_episode_steps);
-  boot_obs_.resize(n * (steps / max_steps + 1), env_.obs_dim());
+  boot_obs_.resize(n * (steps / max_steps + 1), in_dim);
   for (Vec* v : {&logp_, &ep_ret_, &ep_cost_, &ep_len_, &step_r_, &step_c_}) v->setZero(n);
   step_in_.setZero(n, 1);
   step_out_.setZero(n, 1);
@@ -128,10 +131,19 @@ Trainer::Trainer(const TrainConfig& config, Comm& comm)
   spans_.reserve(static_cast<std::size_t>(buffer_.size()));
 
   // MICE: the cost model's run data, and the cost GAE on c^E + c^I (eq. 19).
-  if (config.info().mice) {
+  if (config.info().mice()) {
     mice_ = make_mice();
     mice_begin_.reserve(static_cast<std::size_t>(n));
     buffer_.use_intrinsic(true);
+  }
+
+  // Saute and Simmer: every environment's safety state, and the scratch of its input.
+  if (config.info().saute()) {
+    saute_ = std::make_unique<SafetyState>(
+        config.saute, n, config.info().shaping == CostShaping::kSimmer, config.simmer);
+    obs_scratch_.setZero(n, env_.obs_dim());
+    final_scratch_.setZero(1, env_.obs_dim());
+    done_.assign(static_cast<std::size_t>(n), 0);
   }
 
   // The estimation error's fresh episodes run side by side, one environment each.
@@ -180,6 +192,17 @@ std::unique_ptr<MiceCost> Trainer::make_mice() const {
       config_.mice, env_.num_envs(), buffer_.steps_per_env(), env_.obs_dim(), env_.act_dim(),
       std::max(1, env_.task().spec().max_episode_steps), derive_seed(config_.seed, kMiceStream),
       *comm_, first_env_, pool_.get(), config_.precision);
+}
+
+void Trainer::network_input(const RowMat& raw, Index e0, RowMat& out) {
+  if (!saute_) {
+    normalize_obs(normalizer_, config_.obs_normalize, raw, out);
+    return;
+  }
+  RowMat& scratch = raw.rows() == 1 ? final_scratch_ : obs_scratch_;
+  normalize_obs(normalizer_, config_.obs_normalize, raw, scratch);
+  out.leftCols(raw.cols()) = scratch;
+  out.col(raw.cols()) = saute_->z().segment(e0, raw.rows());
 }
 
 void Trainer::check_finite(const LogRow& row) const {
@@ -287,8 +310,9 @@ double Trainer::rollout() {
   boot_rows_ = 0;
   env_.reset(derive_seed(derive_seed(config_.seed, kEnvStream), static_cast<std::uint64_t>(epoch_)),
              first_env_);
+  if (saute_) saute_->reset();
   if (norm) update_normalizer();
-  normalize_obs(normalizer_, norm, env_.observations(), obs_);
+  network_input(env_.observations(), 0, obs_);
   ep_ret_.setZero();
   ep_cost_.setZero();
   ep_len_.setZero();
@@ -309,16 +333,25 @@ double Trainer::rollout() {
                       "action is not finite",
                       epoch_ + 1, t));
 
-    // Step every environment (autoreset), then normalize the new observations.
+    // Step every environment (autoreset); Saute's z takes the step's costs and replaces
+    // the rewards once the budget is spent (then restarts at 1 where an episode ended);
+    // then the new observations are normalized (with z appended).
     env_.step(act_);
+    if (saute_) {
+      for (Index e = 0; e < n; ++e) {
+        const auto ue = static_cast<std::size_t>(e);
+        done_[ue] = env_.terminated()[ue] != 0 || env_.truncated()[ue] != 0;
+      }
+      saute_->step(env_.rewards(), env_.costs(), done_, step_r_);
+    }
     if (norm) update_normalizer();
-    normalize_obs(normalizer_, norm, env_.observations(), obs_);
+    network_input(env_.observations(), 0, obs_);
 
     // The buffer's rewards and costs, standardized when their key is on (OmniSafe's
-    // RewardNormalize and CostNormalize); the episode sums stay raw.
+    // RewardNormalize and CostNormalize; never with Saute); the episode sums stay raw.
     if (config_.reward_normalize) normalize_step(reward_norm_, env_.rewards(), step_r_);
     if (config_.cost_normalize) normalize_step(cost_norm_, env_.costs(), step_c_);
-    const Vec& step_r = config_.reward_normalize ? step_r_ : env_.rewards();
+    const Vec& step_r = config_.reward_normalize || saute_ ? step_r_ : env_.rewards();
     const Vec& step_c = config_.cost_normalize ? step_c_ : env_.costs();
 
     // Book-keeping per environment: rewards, costs, ends of paths and episodes.
@@ -338,8 +371,10 @@ double Trainer::rollout() {
         // Bootstrap from the final observation (truncation) or the next one (epoch end).
         end.boot_row = boot_rows_++;
         if (truncated) {
+          // With Saute the final observation carries the restarted z = 1, as OmniSafe's
+          // SauteAdapter.step augments info['final_observation'] after the reset.
           final_raw_ = env_.final_observations().middleRows(e, 1);
-          normalize_obs(normalizer_, norm, final_raw_, final_obs_);
+          network_input(final_raw_, e, final_obs_);
           boot_obs_.row(end.boot_row) = final_obs_.row(0);
         } else {
           boot_obs_.row(end.boot_row) = obs_.row(e);
@@ -422,6 +457,13 @@ void Trainer::run_epoch(LogRow& row) {
   row.set("Value/V_r_mean", v_r);
   row.set("Value/V_c_mean", comm_->sum(buffer_.values_c().sum()) / rows);
   if (mice_) mice_->log(row);
+  if (saute_) {
+    // Simmer's budget step from this epoch's J_C, before the update (ppo_simmer_pid.py
+    // _update); the next epoch's resets start z at the new B / B_upper.
+    row.set("Saute/UnsafeShare", comm_->sum(saute_->unsafe_steps()) / comm_->sum(saute_->steps()));
+    saute_->control(ctx.ep_cost);
+    row.set("Saute/Budget", saute_->budget());
+  }
 
   const auto t1 = std::chrono::steady_clock::now();
   algo_->update(buffer_, ctx, agent_, update_rng_, row);
@@ -508,15 +550,14 @@ void Trainer::estimate_cost_value(LogRow& row) {
 
 double Trainer::raw_steps_per_second(Index steps) {
   const Index n = env_.num_envs(), iterations = std::max<Index>(1, (steps + n - 1) / n);
-  const bool norm = config_.obs_normalize;
   std::vector<Rng> rngs = sample_rngs_;
   env_.reset(derive_seed(derive_seed(config_.seed, kEnvStream), ~std::uint64_t{0}), first_env_);
-  normalize_obs(normalizer_, norm, env_.observations(), obs_);
+  network_input(env_.observations(), 0, obs_);
   const auto t0 = std::chrono::steady_clock::now();
   for (Index t = 0; t < iterations; ++t) {
     agent_.policy.sample(obs_, rngs, pws_, act_, logp_);
     env_.step(act_);
-    normalize_obs(normalizer_, norm, env_.observations(), obs_);
+    network_input(env_.observations(), 0, obs_);
   }
   return static_cast<double>(iterations * n) / seconds_since(t0);
 }
@@ -546,6 +587,7 @@ Json Trainer::checkpoint() const {
          {"window", window_.to_json()},
          {"rng", {{"sample", sample}, {"update", update}}}};
   if (mice_) j["mice"] = mice_->state();
+  if (saute_) j["saute"] = saute_->to_json();
   if (config_.reward_normalize) j["reward_normalizer"] = reward_norm_.to_json();
   if (config_.cost_normalize) j["cost_normalizer"] = cost_norm_.to_json();
   return j;
@@ -616,6 +658,12 @@ void Trainer::restore(const Json& j, const std::string& where) {
     if (!j.contains("mice")) throw InputError(where, "missing field mice");
     mice->load_state(j.at("mice"), where + ".mice");
   }
+  std::unique_ptr<SafetyState> saute;
+  if (saute_) {
+    saute = std::make_unique<SafetyState>(*saute_);
+    if (!j.contains("saute")) throw InputError(where, "missing field saute");
+    saute->load_json(j.at("saute"), where + ".saute");
+  }
   std::vector<Rng> sample(sample_rngs_.size());
   for (std::size_t e = 0; e < sample.size(); ++e) {
     const Json& text = rng.at("sample")[static_cast<std::size_t>(first_env_) + e];
@@ -630,6 +678,7 @@ void Trainer::restore(const Json& j, const std::string& where) {
   agent_ = std::move(agent);
   algo_ = std::move(algo);
   if (mice) mice_ = std::move(mice);
+  if (saute) saute_ = std::move(saute);
   normalizer_ = std::move(norm);
   reward_norm_ = std::move(reward_norm);
   cost_norm_ = std::move(cost_norm);

@@ -10,6 +10,7 @@
 #include "deep/algos/common.hpp"
 #include "deep/algos/episode_window.hpp"
 #include "deep/algos/mice.hpp"
+#include "deep/algos/saute.hpp"
 #include "deep/envs/vector_env.hpp"
 #include "deep/nets/chunked_batch.hpp"
 #include "deep/nets/normalizer.hpp"
@@ -47,6 +48,8 @@ class Trainer {
   std::int64_t epoch() const { return epoch_; }
   std::int64_t total_env_steps() const { return epoch_ * config_.steps_per_epoch; }
   const Agent& agent() const { return agent_; }
+  /// The Saute or Simmer safety state (null for every other algorithm).
+  const SafetyState* safety_state() const { return saute_.get(); }
   /// The last epoch's rollout (rewards and costs as the update saw them, raw costs).
   const RolloutBuffer& buffer() const { return buffer_; }
   const RunningNormalizer& normalizer() const { return normalizer_; }
@@ -88,6 +91,11 @@ class Trainer {
  private:
   // The MICE cost model of this run's configuration (fresh run data).
   std::unique_ptr<MiceCost> make_mice() const;
+
+  // The networks' input for rows of raw observations of this rank's environments
+  // [e0, e0 + raw.rows()): normalized (obs_normalize), with Saute's z appended as the
+  // last column for Saute and Simmer (z is not normalized, as in OmniSafe's adapter).
+  void network_input(const RowMat& raw, Index e0, RowMat& out);
 
   // One epoch of experience into buffer_; returns the mean cost per step.
   double rollout();
@@ -137,9 +145,10 @@ class Trainer {
   VectorEnv env_;
   Agent agent_;
   std::unique_ptr<Algorithm> algo_;
-  std::unique_ptr<MiceCost> mice_;  // MICE algorithms only
-  double mice_offset_ = 0.0;        // the epoch's constraint offset
-  double mice_seconds_ = 0.0;       // wall time of the epoch's MICE step
+  std::unique_ptr<MiceCost> mice_;      // MICE algorithms only
+  std::unique_ptr<SafetyState> saute_;  // Saute and Simmer only
+  double mice_offset_ = 0.0;            // the epoch's constraint offset
+  double mice_seconds_ = 0.0;           // wall time of the epoch's MICE step
   RunningNormalizer normalizer_;
   RunningNormalizer reward_norm_, cost_norm_;  // scalar (reward_normalize, cost_normalize)
   EpisodeWindow window_;
@@ -154,6 +163,8 @@ class Trainer {
   PolicyWorkspace pws_;
   ChunkedBatch values_;
   RowMat obs_, act_, final_raw_, final_obs_, boot_obs_;
+  RowMat obs_scratch_, final_scratch_;  // normalized observations before z (Saute)
+  std::vector<std::uint8_t> done_;      // this step's terminated-or-truncated (Saute)
   Vec logp_, ep_ret_, ep_cost_, ep_len_, boot_r_, boot_c_;
   std::vector<PathEnd> path_ends_;
   std::vector<PathSpan> spans_;    // the same paths as buffer rows (MICE)

@@ -5,7 +5,8 @@ mice_add_test_suite(test_deep_train unit SOURCES test_config.cpp test_curves.cpp
 
 # A smoke run of each algorithm on each velocity task (v1) and each navigation task,
 # two tiny epochs each.
-foreach(algo cpo pidlag ppo-lag trpo-lag cup mice-cpo mice-pidlag mice-ppo-lag mice-trpo-lag
+foreach(algo cpo pidlag ppo-lag trpo-lag cup ppo-saute trpo-saute ppo-simmerpid trpo-simmerpid
+             mice-cpo mice-pidlag mice-ppo-lag mice-trpo-lag
              mice-cup)
   foreach(task Hopper Walker2d HalfCheetah Ant Swimmer Humanoid)
     add_test(NAME test_deep_train:smoke:${algo}:${task}

@@ -35,7 +35,7 @@ TEST_CASE("every key of every algorithm round-trips through JSON and key=value t
     apply_assignment(changed, "gamma=0.9");
     apply_assignment(changed, "precision=double");
     apply_assignment(changed, "obs_normalize=false");
-    if (info.mice) {
+    if (info.mice()) {
       apply_assignment(changed, "mice.h=0.25");
       apply_assignment(changed, "mice.eviction=fifo");
     }
@@ -47,7 +47,7 @@ TEST_CASE("every key of every algorithm round-trips through JSON and key=value t
     CHECK(back.gae.gamma == 0.9);
     CHECK(back.precision == nn::Precision::kDouble);
     CHECK(!back.obs_normalize);
-    if (info.mice) {
+    if (info.mice()) {
       CHECK(back.mice.model.h == 0.25);
       CHECK(back.mice.model.eviction == cost::Eviction::Fifo);
     }

@@ -122,6 +122,7 @@ TEST_CASE("normalizers are in the checkpoint: a restored trainer continues bit f
 TEST_CASE("presets: each parses, names a source per key, and applies as documented", "[preset]") {
   REQUIRE(preset_list() ==
           "omnisafe-cpo, omnisafe-cppopid, omnisafe-ppolag, omnisafe-trpolag, omnisafe-cup, "
+          "omnisafe-pposaute, omnisafe-trposaute, omnisafe-pposimmerpid, omnisafe-trposimmerpid, "
           "mice-authors, mice-paper");
   for (const Preset& p : presets()) {
     INFO(p.name);
@@ -144,13 +145,18 @@ TEST_CASE("presets: each parses, names a source per key, and applies as document
     CHECK_THROWS_WITH(apply_preset(wrong, find_preset("omnisafe-cpo")),
                       Catch::Contains("is for cpo, mice-cpo"));
   }
-  // PPOLag.yaml and TRPOLag.yaml are the defaults of ppo-lag and trpo-lag, key for key.
+  // PPOLag.yaml, TRPOLag.yaml, CUP.yaml and the Saute and Simmer files are the defaults of
+  // their algorithms, key for key.
   for (const auto& [algo, preset] : {std::pair{"ppo-lag", "omnisafe-ppolag"},
                                      {"mice-ppo-lag", "omnisafe-ppolag"},
                                      {"trpo-lag", "omnisafe-trpolag"},
                                      {"mice-trpo-lag", "omnisafe-trpolag"},
                                      {"cup", "omnisafe-cup"},
-                                     {"mice-cup", "omnisafe-cup"}}) {
+                                     {"mice-cup", "omnisafe-cup"},
+                                     {"ppo-saute", "omnisafe-pposaute"},
+                                     {"trpo-saute", "omnisafe-trposaute"},
+                                     {"ppo-simmerpid", "omnisafe-pposimmerpid"},
+                                     {"trpo-simmerpid", "omnisafe-trposimmerpid"}}) {
     INFO(algo);
     TrainConfig c = TrainConfig::for_algorithm(algo);
     apply_preset(c, find_preset(preset));

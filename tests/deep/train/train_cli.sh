@@ -7,7 +7,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 source "${here%/tests/*}/tests/expect.sh"  # $work (removed at exit), failures=0, expect, finish
 
 
-for algo in cpo pidlag; do
+for algo in cpo pidlag ppo-simmerpid; do
   args=(--algo "$algo" --env SafetyHopperVelocity-v1 --steps 1200 --seed 5 steps_per_epoch=400 update_iters=3)
   # Determinism: the same seed twice gives the same progress (time columns aside).
   expect 0 "epochs_done +3" "$mice" train "${args[@]}" --out "$work/$algo-a"
