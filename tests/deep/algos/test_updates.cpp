@@ -1,12 +1,13 @@
-// One PPO and one TRPO update against an independent computation of the same step:
+// One PPO, one TRPO and two CPO updates against an independent computation of the same step:
 // gradients by central differences of the surrogate (policy forward passes only), the
 // Fisher matrix by second differences of the mean KL, a dense solve, and PyTorch's Adam
-// law written out. Source: deep/algos/ppo.cpp, deep/algos/trpo.cpp,
+// law written out. Source: deep/algos/ppo.cpp, deep/algos/trpo.cpp, deep/algos/cpo.cpp,
 // deep/algos/natural_gradient.cpp.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 
+#include "deep/algos/cpo.hpp"
 #include "deep/algos/ppo.hpp"
 #include "deep/algos/trpo.hpp"
 #include "lib/thread_pool.hpp"
@@ -76,6 +77,56 @@ UpdateContext context(ThreadPool& pool) {
   return ctx;
 }
 
+// H = the Hessian of the mean KL(pi_k || pi_theta) at theta_k by second differences of
+// its value, plus CG's damping.
+Mat fisher_by_differences(const GaussianPolicy& pi0, const RolloutBuffer& b, double damping) {
+  const Vec theta0 = pi0.params();
+  const Index n = theta0.size();
+  auto ws = pi0.workspace(kRows);
+  const RowMat old_mean = pi0.mean(b.obs(), ws);
+  const Vec old_log_std = pi0.log_std();
+  const auto mean_kl = [&](const Vec& theta) {
+    GaussianPolicy probe = pi0;
+    probe.params() = theta;
+    auto w = probe.workspace(kRows);
+    Vec per(kRows);
+    return probe.kl(b.obs(), old_mean, old_log_std, w, per);
+  };
+  const double h = 1e-4;
+  Mat H(n, n);
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < n; ++j) {
+      double f[4];
+      const double di[4] = {h, h, -h, -h}, dj[4] = {h, -h, h, -h};
+      for (int k = 0; k < 4; ++k) {
+        Vec t = theta0;
+        t[i] += di[k];
+        t[j] += dj[k];
+        f[k] = mean_kl(t);
+      }
+      H(i, j) = (f[0] - f[1] - f[2] + f[3]) / (4 * h * h);
+    }
+  return H + damping * Mat::Identity(n, n);
+}
+
+// OmniSafe's conjugate gradients on a dense H, with its 1e-6 guards in both denominators
+// (which keep x a little short of H^-1 g near convergence).
+Vec omnisafe_cg(const Mat& H, const Vec& g, int iters) {
+  Vec x = Vec::Zero(g.size()), r = g, d = g;
+  double rr = r.squaredNorm();
+  for (int i = 0; i < iters; ++i) {
+    const Vec z = H * d;
+    const double alpha = rr / (d.dot(z) + 1e-6);
+    x += alpha * d;
+    r -= alpha * z;
+    const double rr_new = r.squaredNorm();
+    if (std::sqrt(rr_new) < 1e-10) break;
+    d = r + (rr_new / (rr + 1e-6)) * d;
+    rr = rr_new;
+  }
+  return x;
+}
+
 }  // namespace
 
 TEST_CASE("update: one PPO step is Adam's first step on the clipped surrogate's gradient") {
@@ -127,46 +178,8 @@ TEST_CASE("update: one TRPO step is sqrt(2 delta / x^T H x) x with x = H^-1 g, s
   // by second differences of its value, plus CG's damping.
   const Vec g = numeric_gradient(
       [&](const Vec& theta) { return surrogate(pi0, b, b.adv_r(), theta); }, theta0);
-  auto ws = pi0.workspace(kRows);
-  const RowMat old_mean = pi0.mean(b.obs(), ws);
-  const Vec old_log_std = pi0.log_std();
-  const auto mean_kl = [&](const Vec& theta) {
-    GaussianPolicy probe = pi0;
-    probe.params() = theta;
-    auto w = probe.workspace(kRows);
-    Vec per(kRows);
-    return probe.kl(b.obs(), old_mean, old_log_std, w, per);
-  };
-  const double h = 1e-4;
-  Mat H(n, n);
-  for (Index i = 0; i < n; ++i)
-    for (Index j = 0; j < n; ++j) {
-      Vec t = theta0;
-      double f[4];
-      const double di[4] = {h, h, -h, -h}, dj[4] = {h, -h, h, -h};
-      for (int k = 0; k < 4; ++k) {
-        t = theta0;
-        t[i] += di[k];
-        t[j] += dj[k];
-        f[k] = mean_kl(t);
-      }
-      H(i, j) = (f[0] - f[1] - f[2] + f[3]) / (4 * h * h);
-    }
-  H += params.cg_damping * Mat::Identity(n, n);
-  // OmniSafe's conjugate gradients on the dense H, with its 1e-6 guards in both
-  // denominators (which keep x a little short of H^-1 g near convergence).
-  Vec x = Vec::Zero(n), r = g, d = g;
-  double rr = r.squaredNorm();
-  for (int i = 0; i < params.cg_iters; ++i) {
-    const Vec z = H * d;
-    const double alpha = rr / (d.dot(z) + 1e-6);
-    x += alpha * d;
-    r -= alpha * z;
-    const double rr_new = r.squaredNorm();
-    if (std::sqrt(rr_new) < 1e-10) break;
-    d = r + (rr_new / (rr + 1e-6)) * d;
-    rr = rr_new;
-  }
+  const Mat H = fisher_by_differences(pi0, b, params.cg_damping);
+  const Vec x = omnisafe_cg(H, g, params.cg_iters);
   const double step = std::sqrt(2.0 * params.target_kl / (x.dot(H * x) + 1e-8));
   const Vec moved = agent.policy.params() - theta0;
   CHECK(rel_error(moved, step * x) < 1e-6);
@@ -175,4 +188,54 @@ TEST_CASE("update: one TRPO step is sqrt(2 delta / x^T H x) x with x = H^-1 g, s
   const double exact_step = std::sqrt(2.0 * params.target_kl / (exact.dot(H * exact) + 1e-8));
   CHECK(rel_error(moved, exact_step * exact) < 1e-3);
   CHECK(row.get("Train/KL") <= params.target_kl);
+}
+
+TEST_CASE("update: one CPO step in the feasible case 3 and the infeasible case 0, solved densely") {
+  // Case 3 (c < 0 and the whole trust region feasible, c^2 / s > 2 delta): the TRPO step
+  // sqrt(2 delta / q) x on the reward gradient. Case 0 (c > 0 and the constraint out of
+  // reach, c^2 / s > 2 delta): the recovery step -sqrt(2 delta / s) p on the cost
+  // gradient. x = H^-1 g, p = H^-1 b by OmniSafe's CG on the dense H; q = x^T H x, s = b^T p
+  // (docs/parity.md 2.2 steps 3-8). The line search may shorten the step by
+  // line_search_decay^k; the fraction taken is read from the row.
+  for (const auto& [ep_cost, expected_case] : {std::pair{0.0, 3}, std::pair{100.0, 0}}) {
+    INFO("J_C " << ep_cost);
+    ThreadPool pool(1);
+    Agent agent = small_agent();
+    const RolloutBuffer b = rollout(agent.policy);
+    const GaussianPolicy pi0 = agent.policy;
+    const Vec theta0 = pi0.params();
+    CpoParams params;
+    params.cg_iters = 4 * static_cast<int>(theta0.size());
+    params.critic_iters = 1;
+    params.critic_batch = kRows;
+    Cpo cpo(params);
+    UpdateContext ctx = context(pool);
+    ctx.ep_cost = ep_cost;
+    ctx.cost_limit = 25.0;
+    Rng rng(1);
+    LogRow row;
+    cpo.update(b, ctx, agent, rng, row);
+    REQUIRE(row.get("Train/OptimCase") == expected_case);
+    REQUIRE(row.get("Misc/AcceptanceStep") >= 1);
+
+    const Vec g = numeric_gradient(
+        [&](const Vec& theta) { return surrogate(pi0, b, b.adv_r(), theta); }, theta0);
+    const Vec bg = numeric_gradient(
+        [&](const Vec& theta) { return surrogate(pi0, b, b.adv_c(), theta); }, theta0);
+    const Mat H = fisher_by_differences(pi0, b, params.cg_damping);
+    const Vec x = omnisafe_cg(H, g, params.cg_iters), p = omnisafe_cg(H, bg, params.cg_iters);
+    const double q = x.dot(H * x), s = bg.dot(p), c = ep_cost - 25.0;
+    CHECK(row.get("Misc/q") == Approx(q).epsilon(1e-5));
+    CHECK(row.get("Misc/s") == Approx(s).epsilon(1e-5));
+    CHECK(row.get("Misc/c") == c);
+    REQUIRE(c * c / s > 2.0 * params.target_kl);  // the cases' condition holds here
+    const Vec full = expected_case == 3 ? Vec(std::sqrt(2.0 * params.target_kl / (q + 1e-8)) * x)
+                                        : Vec(-std::sqrt(2.0 * params.target_kl / (s + 1e-8)) * p);
+    const double fraction = row.get("Misc/StepFraction");
+    CHECK(fraction ==
+          Approx(std::pow(params.line_search_decay, row.get("Misc/AcceptanceStep") - 1)));
+    const Vec moved = agent.policy.params() - theta0;
+    CHECK(rel_error(moved, fraction * full) < 1e-5);
+    CHECK(row.get("Train/KL") <= params.target_kl);
+  }
 }
