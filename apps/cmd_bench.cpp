@@ -547,7 +547,7 @@ void add_train_bench(CLI::App& bench, Action& action) {
       c.threads = a->threads;
       if (a->envs > 0) c.num_envs = a->envs;
       c.seed = a->seed;
-      for (const std::string& s : a->assignments) apply_assignment(c, s);
+      apply_assignments(c, a->assignments);
       if (c.total_steps < c.steps_per_epoch)
         throw InputError("--steps", "must be at least one epoch (steps_per_epoch = " +
                                         std::to_string(c.steps_per_epoch) + ")");

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 #include <regex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,14 @@ plot::Series curve(const std::string& name, const std::vector<double>& x,
 }
 
 int run_plot(const PlotArgs& a) {
+  // A run given twice (`mice plot A A`, or A and A/) would count as two seeds.
+  std::set<std::string> seen;
+  for (const std::string& dir : a.dirs) {
+    std::error_code ec;
+    const std::filesystem::path canonical = std::filesystem::weakly_canonical(dir, ec);
+    if (!seen.insert(ec ? dir : canonical.string()).second)
+      throw InputError(dir, "is given twice (one run would count as two seeds)");
+  }
   if (a.by_step) return run_by_step(a);
   const std::vector<CurveGroup> groups = learning_curves(a.dirs);
 

@@ -90,7 +90,7 @@ TrainConfig resolve(const TrainArgs& a) {
   if (!a.env.empty()) set_key(c, "env", a.env, "--env");
   if (a.steps) c.total_steps = *a.steps;
   if (a.seed) c.seed = *a.seed;
-  for (const std::string& s : a.assignments) apply_assignment(c, s);
+  apply_assignments(c, a.assignments);
   validate(c);
   return c;
 }
@@ -162,11 +162,16 @@ void add_train(CLI::App& root, Action& action) {
       "train CPO, PIDLag, MICE-CPO or MICE-PIDLag on a velocity or navigation task (run "
       "directory, progress.csv, eval files, checkpoints)");
   cmd->add_option("--algo", a->algo, algorithm_list());
-  cmd->add_option("--env", a->env, "task id (default SafetyHopperVelocity-v1)");
+  // An empty --env or --out is refused, not read as "not given" (the default).
+  const CLI::Validator nonempty(
+      [](std::string& v) { return v.empty() ? std::string("must not be empty") : std::string(); },
+      "TEXT");
+  cmd->add_option("--env", a->env, "task id (default SafetyHopperVelocity-v1)")->check(nonempty);
   add_integer(cmd, "--steps", a->steps, std::int64_t{1}, kMaxSteps,
               "total environment steps (default 1e7)");
   add_integer(cmd, "--seed", a->seed, std::uint64_t{0}, ~std::uint64_t{0}, "run seed (default 0)");
-  cmd->add_option("--out", a->out, "run directory (default runs/<date>_<algo>_<env>_s<seed>)");
+  cmd->add_option("--out", a->out, "run directory (default runs/<date>_<algo>_<env>_s<seed>)")
+      ->check(nonempty);
   cmd->add_option("--preset", a->preset,
                   "start from a named configuration (--list-presets); later keys override it");
   cmd->add_option("--config", a->config_file, "JSON file of key: value (or a run's config.json)");

@@ -46,7 +46,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return root.exit(e);
   } catch (const CLI::ParseError& e) {
-    root.exit(e);
+    // One line with the prefix of every other error (CLI11's own exit() prints two).
+    std::cerr << "mice: error: " << e.what() << " (see --help)\n";
     return mice::kExitBadInput;
   }
 

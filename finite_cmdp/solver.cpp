@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "lib/error.hpp"
 
 namespace mice::cmdp {
@@ -350,8 +352,13 @@ Mat PolicySystem::solve_lu(const Mat& B, bool transposed) {
       if (!improved) break;
     }
     if (!(res <= options_.tolerance))
-      throw NumericalError("sparse LU residual " + std::to_string(res) + " above tolerance " +
-                           std::to_string(options_.tolerance) + " after refinement");
+      throw NumericalError(
+          std::isfinite(res)
+              ? fmt::format("sparse LU residual {:.3g} above tolerance {:.3g} after refinement",
+                            res, options_.tolerance)
+              : fmt::format("sparse LU residual is {} (the right-hand side or the solution "
+                            "overflowed; rewards and costs near 1e308 are out of reach)",
+                            res));
     report_.residual = std::max(report_.residual, res);
     X.col(c) = x;
   }

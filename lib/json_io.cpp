@@ -1,10 +1,13 @@
 #include "lib/json_io.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdint>
 
 #include <fcntl.h>
 #include <unistd.h>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -46,8 +49,10 @@ Json json_number(double v) {
 Json read_json_file(const std::string& path) {
   // Read the whole file, refusing one larger than the cap before holding it (a device
   // such as /dev/zero has no size, so the cap is enforced while reading).
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path, "is a directory, not a file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot open file (missing or unreadable)");
+  if (!in) throw InputError(path, fmt::format("cannot open file: {}", std::strerror(errno)));
   std::string text;
   char chunk[1 << 16];
   while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
@@ -116,32 +121,75 @@ void write_file_atomic(const std::string& path, const std::string& content) {
 
   // Write the temporary file and fsync it, rename it over the target, fsync the folder:
   // after a crash the target is the old or the new content, never a torn one.
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw InputError(path, "cannot write to folder " + dir.string());
-  std::size_t done = 0;
-  bool ok = true;
-  while (ok && done < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
-    ok = n > 0;
-    if (ok) done += static_cast<std::size_t>(n);
-  }
-  ok = ok && ::fsync(fd) == 0;
-  ok = ::close(fd) == 0 && ok;
+  // A symbolic link is refused rather than replaced by a file (the rename would put the
+  // file where the link was and leave its target as it was).
   std::error_code ec;
-  if (!ok) {
+  if (fs::is_symlink(target, ec))
+    throw InputError(path, "is a symbolic link; give the path of the file itself");
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0)
+    throw InputError(
+        path, fmt::format("cannot write to folder {}: {}", dir.string(), std::strerror(errno)));
+  std::size_t done = 0;
+  int error = 0;
+  while (error == 0 && done < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n > 0)
+      done += static_cast<std::size_t>(n);
+    else
+      error = n < 0 ? errno : ENOSPC;
+  }
+  if (error == 0 && ::fsync(fd) != 0) error = errno;
+  if (::close(fd) != 0 && error == 0) error = errno;
+  if (error != 0) {
     fs::remove(tmp, ec);
-    throw InputError(path, "write failed");
+    throw InputError(path, fmt::format("write failed: {}", std::strerror(error)));
   }
   fs::rename(tmp, target, ec);
   if (ec) {
     fs::remove(tmp, ec);
-    throw InputError(path, "cannot rename temporary file into place");
+    throw InputError(path, "cannot rename temporary file into place: " + ec.message());
   }
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {
     ::fsync(dfd);
     ::close(dfd);
   }
+}
+
+std::string json_checksum(const Json& j) {
+  // FNV-1a, 64 bits: offset basis 14695981039346656037, prime 1099511628211.
+  std::uint64_t h = 14695981039346656037ull;
+  const auto add = [&h](const std::string& text) {
+    for (const unsigned char c : text) {
+      h ^= c;
+      h *= 1099511628211ull;
+    }
+  };
+  if (j.is_object() && j.contains("checksum")) {
+    Json copy = j;
+    copy.erase("checksum");
+    add(copy.dump());
+  } else {
+    add(j.dump());
+  }
+  return fmt::format("fnv1a64:{:016x}", h);
+}
+
+std::string dump_with_checksum(Json& j) {
+  j.erase("checksum");
+  j["checksum"] = json_checksum(j);
+  return j.dump();
+}
+
+bool verify_checksum(const Json& j, const std::string& where) {
+  if (!j.is_object() || !j.contains("checksum")) return false;
+  const Json& c = j.at("checksum");
+  if (!c.is_string() || c.get<std::string>() != json_checksum(j))
+    throw InputError(field_name(where, "checksum"),
+                     "does not match the content (the file was damaged or edited after it "
+                     "was written)");
+  return true;
 }
 
 std::string field_name(const std::string& where, const std::string& key) {

@@ -36,6 +36,19 @@ Json parse_json(const std::string& text, const std::string& path);
 /// Throws InputError when the folder cannot be written.
 void write_file_atomic(const std::string& path, const std::string& content);
 
+/// The integrity check of a JSON document: "fnv1a64:" and the 16 hex digits of the 64-bit
+/// FNV-1a hash (Fowler, Noll, Vo) of its compact text, `dump()`, with any top-level member
+/// "checksum" left out. nlohmann's dump is canonical (keys sorted, numbers in their
+/// shortest round-trip form), so a document read back from that text hashes the same.
+std::string json_checksum(const Json& j);
+
+/// Adds "checksum" (json_checksum) to the object `j` and returns its compact text.
+std::string dump_with_checksum(Json& j);
+
+/// Checks an object's "checksum" member, when it has one, against its content; throws
+/// InputError("where.checksum", ...) when they differ. Returns whether it had one.
+bool verify_checksum(const Json& j, const std::string& where);
+
 /// Joins a location and a field name as "where.key" (just "key" when `where` is empty).
 std::string field_name(const std::string& where, const std::string& key);
 

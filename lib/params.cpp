@@ -1,5 +1,6 @@
 #include "lib/params.hpp"
 
+#include <cctype>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -30,8 +31,9 @@ Json parse_text(Type t, const std::string& text, const std::string& where) {
     case Type::kEnum:
       return Json(text);
     case Type::kBool:
-      if (text == "true" || text == "1") return Json(true);
-      if (text == "false" || text == "0") return Json(false);
+      // Only the words (as in JSON): 1 and 0 would read a number given for another key.
+      if (text == "true") return Json(true);
+      if (text == "false") return Json(false);
       throw InputError(where, "expected true or false, got '" + text + "'");
     case Type::kInt: {
       // An integer-valued number (also 1e7) as signed or, above 2^63, unsigned 64 bits;
@@ -47,9 +49,11 @@ Json parse_text(Type t, const std::string& text, const std::string& where) {
       return Json(parse_uint64(text, where, ~std::uint64_t{0}));
     }
     case Type::kDouble: {
+      // Decimal notation only: strtod also reads hex floats (0x1p3) and leading spaces.
       char* end = nullptr;
       const double d = std::strtod(text.c_str(), &end);
-      if (text.empty() || *end != '\0')
+      if (text.empty() || *end != '\0' || text.find_first_of("xX") != std::string::npos ||
+          std::isspace(static_cast<unsigned char>(text[0])))
         throw InputError(where, "expected a number, got '" + text + "'");
       if (!std::isfinite(d)) throw InputError(where, "must be a finite number, got '" + text + "'");
       return Json(d);

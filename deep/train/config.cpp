@@ -233,6 +233,17 @@ void apply_assignment(TrainConfig& c, const std::string& assignment) {
   table().apply_assignment(c, assignment, c.algo, tags_of(c.algo));
 }
 
+void apply_assignments(TrainConfig& c, const std::vector<std::string>& assignments) {
+  for (std::size_t i = 0; i < assignments.size(); ++i) {
+    const std::string key = assignments[i].substr(0, assignments[i].find('='));
+    for (std::size_t k = 0; k < i; ++k)
+      if (assignments[k].substr(0, assignments[k].find('=')) == key)
+        throw InputError("argument '" + assignments[i] + "'",
+                         "key " + key + " is given twice (first as '" + assignments[k] + "')");
+    apply_assignment(c, assignments[i]);
+  }
+}
+
 void apply_json(TrainConfig& c, const Json& j, const std::string& where) {
   const Json& obj = j.is_object() && j.contains("params") ? j.at("params") : j;
   table().apply_json(c, obj, where, c.algo, tags_of(c.algo));

@@ -87,6 +87,9 @@ void set_key(TrainConfig& c, const std::string& key, const std::string& value,
              const std::string& where);
 /// Applies "key=value".
 void apply_assignment(TrainConfig& c, const std::string& assignment);
+/// Applies each "key=value" in order; throws InputError naming the second one when a key
+/// is given twice (a last-wins override on one command line is almost always a mistake).
+void apply_assignments(TrainConfig& c, const std::vector<std::string>& assignments);
 /// Sets every key of a JSON object (a config file: {"key": value, ...}, or a run's
 /// config.json, whose "params" object is used); `where` names the file.
 void apply_json(TrainConfig& c, const Json& j, const std::string& where);

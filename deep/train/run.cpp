@@ -5,8 +5,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -62,37 +65,39 @@ std::string join(const LogRow& row, Cell cell) {
   return line;
 }
 
-// An exclusive lock on DIR/.lock for as long as this process writes the run (flock: the
-// kernel drops it when the process dies, so a killed run never leaves it held).
-class RunLock {
- public:
-  explicit RunLock(const std::string& dir) {
-    const std::string path = (fs::path(dir) / ".lock").string();
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw InputError(dir, "cannot create the lock file " + path);
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      char pid[32] = {0};
-      const ssize_t n = ::pread(fd_, pid, sizeof pid - 1, 0);
-      ::close(fd_);
-      fd_ = -1;
-      throw InputError(dir,
-                       fmt::format("is being written by another mice process (pid {}); "
-                                   "wait for it or stop it",
-                                   n > 0 ? std::string(pid, static_cast<std::size_t>(n)) : "?"));
-    }
-    const std::string mine = std::to_string(::getpid());
-    if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, mine.data(), mine.size(), 0) < 0) {
-      // the pid is only informative
-    }
-  }
-  ~RunLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  RunLock(const RunLock&) = delete;
-  RunLock& operator=(const RunLock&) = delete;
+}  // namespace
 
- private:
-  int fd_ = -1;
+DirLock::DirLock(const std::string& dir, const std::string& name, const std::string& held) {
+  const std::string path = (fs::path(dir) / name).string();
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw InputError(dir,
+                     fmt::format("cannot create the lock file {}: {}", path, std::strerror(errno)));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    char pid[32] = {0};
+    const ssize_t n = ::pread(fd_, pid, sizeof pid - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    throw InputError(dir, fmt::format("{} (pid {}); wait for it or stop it", held,
+                                      n > 0 ? std::string(pid, static_cast<std::size_t>(n)) : "?"));
+  }
+  const std::string mine = std::to_string(::getpid());
+  if (::ftruncate(fd_, 0) == 0 && ::pwrite(fd_, mine.data(), mine.size(), 0) < 0) {
+    // the pid is only informative
+  }
+}
+
+DirLock::~DirLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+namespace {
+
+// The lock of a run directory, DIR/.lock, for as long as this process writes the run.
+class RunLock : public DirLock {
+ public:
+  explicit RunLock(const std::string& dir)
+      : DirLock(dir, ".lock", "is being written by another mice process") {}
 };
 
 // The name of a temporary file of an atomic write (".NAME.tmp.PID").
@@ -140,7 +145,14 @@ std::unique_ptr<RunLock> lock_on_rank0(Comm& comm, const std::string& dir,
 class ProgressCsv {
  public:
   void add(const LogRow& row) {
-    if (header_.empty()) header_ = join(row, [](const std::string& name, double) { return name; });
+    const std::string header = join(row, [](const std::string& name, double) { return name; });
+    if (header_.empty()) header_ = header;
+    // A file read back must have this run's columns (a renamed or edited header would be
+    // carried forward under the wrong names).
+    if (header != header_)
+      throw InputError(path_.empty() ? "progress file" : path_,
+                       "its header is not this run's columns (edited or renamed?): " +
+                           first_difference(header_, header));
     rows_.push_back(join(row, [](const std::string&, double v) { return csv_number(v); }));
   }
   std::string text() const {
@@ -167,12 +179,24 @@ class ProgressCsv {
   // Reads the header and the first `rows` rows of an existing file, checking each: as
   // many cells as the header, every cell a number, Train/Epoch counting 1, 2, ...
   // Rows after them (an epoch whose checkpoint was not written, perhaps torn) are dropped.
+  // A cell may be nan only in the columns that are nan by design: the window means
+  // before the first episode (Metrics/*), the estimation error between its epochs
+  // (Estimate/*), the empty bins of intrinsic_by_step.csv (Step/*), and MICE/Beta and
+  // MICE/GeneratorLoss where a variant has none.
   void load(const std::string& path, std::int64_t rows) {
+    path_ = path;
     std::int64_t k = 0;
+    std::vector<std::string> names;
     read(path, rows > 0, rows, [&](const std::vector<double>& values, const std::string& at) {
       if (values.front() != static_cast<double>(k + 1))
         throw InputError(at, fmt::format("Train/Epoch is {}, expected {} (corrupt progress.csv)",
                                          values.front(), k + 1));
+      if (names.empty()) names = header_names();
+      for (std::size_t c = 0; c < values.size(); ++c)
+        if (!std::isfinite(values[c]) && !may_be_nan(names[c]))
+          throw InputError(at, fmt::format("column {} ({}) is {}; it is finite in every epoch "
+                                           "of a run (corrupt progress.csv)",
+                                           c + 1, names[c], values[c]));
       ++k;
       return true;
     });
@@ -196,17 +220,41 @@ class ProgressCsv {
       kept = values;
       return true;
     });
-    names.clear();
+    names = header_names();
+    return kept;
+  }
+
+ private:
+  // The column names of the header read or written.
+  std::vector<std::string> header_names() const {
+    std::vector<std::string> names;
     std::string header = header_.substr(0, header_.size() - (header_.empty() ? 0 : 1));
     for (std::size_t begin = 0; !header.empty() && begin <= header.size();) {
       const std::size_t end = std::min(header.find(',', begin), header.size());
       names.push_back(header.substr(begin, end - begin));
       begin = end + 1;
     }
-    return kept;
+    return names;
+  }
+  static bool may_be_nan(const std::string& name) {
+    return name.rfind("Metrics/", 0) == 0 || name.rfind("Estimate/", 0) == 0 ||
+           name.rfind("Step/", 0) == 0 || name == "MICE/Beta" || name == "MICE/GeneratorLoss";
+  }
+  // "column k is 'A' in the file, 'B' in this run" for the first column that differs.
+  static std::string first_difference(const std::string& file, const std::string& run) {
+    std::size_t col = 1, i = 0;
+    while (i < file.size() && i < run.size() && file[i] == run[i])
+      if (file[i++] == ',') ++col;
+    const auto cell = [](const std::string& h, std::size_t at) {
+      const std::size_t b = h.rfind(',', at == 0 ? 0 : at - 1);
+      const std::size_t start = (b == std::string::npos || at == 0) ? 0 : b + 1;
+      const std::size_t e = h.find_first_of(",\n", start);
+      return h.substr(start, e == std::string::npos ? std::string::npos : e - start);
+    };
+    return fmt::format("column {} is '{}' in the file, '{}' in this run", col, cell(file, i),
+                       cell(run, i));
   }
 
- private:
   // Reads the header (required when `need_header`) and then at most `limit` rows (all
   // when negative; the rest are not parsed) while `keep` returns true, checking each row
   // first: as many cells as the header, every cell a number.
@@ -251,6 +299,7 @@ class ProgressCsv {
 
   std::string header_;
   std::vector<std::string> rows_;
+  std::string path_;  // the file read back (for messages), empty for a new one
 };
 
 // eval.csv (every evaluation of the protocol) and eval.json (the last one), kept in
@@ -360,8 +409,9 @@ RunSummary drive(Trainer& trainer, const std::string& dir, ProgressCsv& csv, Pro
             ? (fs::path(checkpoint_dir(dir)) / fmt::format("epoch_{:06d}.json", trainer.epoch()))
                   .string()
             : std::string();
-    files->queue([checkpoint = std::move(checkpoint), latest = latest_path(dir), every] {
-      const std::string state = checkpoint.dump();
+    files->queue([checkpoint = std::move(checkpoint), latest = latest_path(dir), every]() mutable {
+      // With its checksum (verified on resume and eval, docs/reliability.md).
+      const std::string state = dump_with_checksum(checkpoint);
       write_file_atomic(latest, state);
       if (!every.empty()) write_file_atomic(every, state);
     });

@@ -38,6 +38,21 @@ struct RunSummary {
   std::optional<EvalPoint> eval;  ///< the last evaluation of this invocation, if any
 };
 
+/// An exclusive advisory lock (flock) on the file DIR/NAME for the object's lifetime;
+/// the kernel drops it when the process dies, so a killed process never leaves it held.
+/// Throws InputError naming DIR, `held` and the holder's pid when another process holds
+/// it. Runs lock DIR/.lock; a sweep locks OUT/.sweep_rankR.lock.
+class DirLock {
+ public:
+  DirLock(const std::string& dir, const std::string& name, const std::string& held);
+  ~DirLock();
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 /// runs/<UTC date and time>_<algo>_<env>_s<seed>
 std::string default_run_dir(const TrainConfig& config);
 

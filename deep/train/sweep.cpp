@@ -160,6 +160,24 @@ SweepGrid parse_sweep(const Json& j, const std::string& where) {
       throw InputError(where + ": steps", "expected an integer >= 1");
     steps = s.get<std::int64_t>();
   }
+  // The axes are the grid's own fields: a key list or a common entry may not set them
+  // (it would train another task or seed than the run's name says, or be ignored), nor
+  // may a key list repeat a common entry (which it would override).
+  for (const auto& [key, values] : keys.items()) {
+    if (key == "env" || key == "seed" || key == "total_steps")
+      throw InputError(where + ": keys." + key,
+                       "is an axis of the grid; list its values in 'tasks', 'seeds' or 'steps'");
+    if (common.contains(key))
+      throw InputError(where + ": keys." + key,
+                       "is also in 'common', whose value it would override");
+  }
+  for (const char* axis : {"env", "seed"})
+    if (common.contains(axis))
+      throw InputError(where + ": common." + axis,
+                       std::string("is an axis of the grid; give it in '") +
+                           (std::string(axis) == "env" ? "tasks" : "seeds") + "'");
+  if (common.contains("total_steps") && j.contains("steps"))
+    throw InputError(where + ": common.total_steps", "contradicts the grid's 'steps'");
   const auto combos = combinations(keys, where);
   // The product in floating point: four sizes of a large file could overflow 64 bits.
   if (static_cast<double>(algos.size()) * static_cast<double>(tasks.size()) *
@@ -169,8 +187,10 @@ SweepGrid parse_sweep(const Json& j, const std::string& where) {
         where, fmt::format("has {} x {} x {} x {} runs, more than the limit of {}", algos.size(),
                            tasks.size(), seeds.size(), combos.size(), kMaxSweepRuns));
 
-  // Every run's configuration, validated, before anything starts.
+  // Every run's configuration, validated, before anything starts; no two alike (a key
+  // list [25, 25.0] names two folders for one configuration).
   std::set<std::string> names;
+  std::map<std::string, std::string> configs;  // algo and keys -> the run's name
   for (std::size_t a = 0; a < algos.size(); ++a) {
     const std::string at = fmt::format("{}: algos[{}]", where, a);
     if (!algos[a].is_string()) throw InputError(at, "expected an algorithm name");
@@ -203,6 +223,12 @@ SweepGrid parse_sweep(const Json& j, const std::string& where) {
           }
           if (!names.insert(run.name).second)
             throw InputError(where, "two runs are named '" + run.name + "' (a repeated value?)");
+          const auto [it, fresh] =
+              configs.emplace(algo + " " + params_to_json(run.config).dump(), run.name);
+          if (!fresh)
+            throw InputError(where, "runs '" + it->second + "' and '" + run.name +
+                                        "' have the same configuration (a value repeated "
+                                        "in another spelling?)");
           grid.runs.push_back(std::move(run));
         }
       }
@@ -270,6 +296,10 @@ std::vector<SweepOutcome> run_sweep(const SweepGrid& grid, const SweepOptions& o
   }
   if (o.dry_run) return outcomes;
   fs::create_directories(fs::path(grid.out) / "logs");
+  // One sweep (of each rank) on a folder at a time: a second one would count the first
+  // one's held runs as failures and share its record and logs.
+  const DirLock lock(grid.out, fmt::format(".sweep_rank{}.lock", o.rank),
+                     fmt::format("is being swept by another mice sweep as rank {}", o.rank));
 
   // At most `jobs` children at once; each finished one is recorded at once.
   std::vector<std::size_t> todo;

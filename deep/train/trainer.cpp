@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <set>
 #include <sstream>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -596,6 +598,16 @@ Json Trainer::checkpoint() const {
 void Trainer::restore(const Json& j, const std::string& where) {
   if (!j.is_object() || j.value("format", "") != "mice-checkpoint")
     throw InputError(where, "not a mice checkpoint (field 'format' is not \"mice-checkpoint\")");
+  // The content against its checksum (a checkpoint of a build before checksums has none),
+  // and no member this build does not write.
+  verify_checksum(j, where);
+  static const std::set<std::string> kFields = {
+      "format",          "version", "algo",  "epoch",     "total_env_steps",
+      "ranks",           "params",  "agent", "algorithm", "normalizer",
+      "window",          "rng",     "mice",  "saute",     "reward_normalizer",
+      "cost_normalizer", "checksum"};
+  for (const auto& [key, value] : j.items())
+    if (!kFields.count(key)) throw InputError(where + "." + key, "is not a field of a checkpoint");
   if (json_get<std::int64_t>(j, "version", where) != kCheckpointVersion)
     throw InputError(where + ".version", "unsupported checkpoint version (this build reads " +
                                              std::to_string(kCheckpointVersion) + ")");
@@ -619,6 +631,9 @@ void Trainer::restore(const Json& j, const std::string& where) {
                                            std::to_string(comm_->size()));
   const std::int64_t epoch = json_get<std::int64_t>(j, "epoch", where);
   if (epoch < 0 || epoch > config_.epochs()) throw InputError(where + ".epoch", "out of range");
+  if (j.contains("total_env_steps") &&
+      json_get<std::int64_t>(j, "total_env_steps", where) != epoch * config_.steps_per_epoch)
+    throw InputError(where + ".total_env_steps", "is not epoch x steps_per_epoch");
   if (!j.contains("agent") || !j.contains("algorithm") || !j.contains("normalizer") ||
       !j.contains("window") || !j.contains("rng"))
     throw InputError(where, "missing one of agent, algorithm, normalizer, window, rng");
@@ -626,11 +641,35 @@ void Trainer::restore(const Json& j, const std::string& where) {
   // Load everything into temporaries first, so a bad field leaves the trainer as it was.
   Agent agent = agent_;
   agent.load_json(j.at("agent"), where + ".agent");
+  // The critics' optimizer and loss settings are the configuration's, not the file's.
+  const nn::AdamParams adam{.lr = config_.critic_lr};
+  const auto same_adam = [&](const nn::Adam& o) {
+    const nn::AdamParams& p = o.params();
+    return p.lr == adam.lr && p.beta1 == adam.beta1 && p.beta2 == adam.beta2 && p.eps == adam.eps;
+  };
+  for (const auto& [name, opt, critic] :
+       {std::tuple{"reward", &agent.reward_opt, &agent.reward_critic},
+        std::tuple{"cost", &agent.cost_opt, &agent.cost_critic}}) {
+    if (!same_adam(*opt))
+      throw InputError(where + ".agent." + name + "_opt",
+                       "has other Adam settings than config.json (critic_lr " +
+                           fmt::format("{}", config_.critic_lr) + ", PyTorch's betas and eps)");
+    if (critic->weight_decay() != config_.critic_norm_coef)
+      throw InputError(where + ".agent." + name + "_critic.weight_decay",
+                       "differs from config.json's critic_norm_coef");
+  }
   std::unique_ptr<Algorithm> algo = make_algorithm(config_);
   algo->load_state(j.at("algorithm"), where + ".algorithm");
   RunningNormalizer norm = RunningNormalizer::from_json(j.at("normalizer"), where + ".normalizer");
   if (norm.dim() != normalizer_.dim())
     throw InputError(where + ".normalizer", "has the wrong dimension");
+  // Every epoch pushes each environment's reset and each step's observations (rollout).
+  const Index pushed =
+      config_.obs_normalize ? epoch * (config_.steps_per_epoch + config_.num_envs) : 0;
+  if (norm.count() != pushed)
+    throw InputError(where + ".normalizer.count",
+                     fmt::format("is {}, but {} epochs of this configuration push {}", norm.count(),
+                                 epoch, pushed));
   // The scalar normalizers of reward_normalize / cost_normalize.
   RunningNormalizer reward_norm = reward_norm_, cost_norm = cost_norm_;
   const auto scalar = [&](bool on, const char* field, RunningNormalizer& out) {

@@ -82,6 +82,18 @@ case "$case_name" in
     expect 2 "unknown version 'v3'" "$mice" bench env --task SafetyHopperVelocity-v3 --steps 10
     expect 2 "own flag --h" "$mice" cmdp qlearn "$work/ok.json" --intrinsic memory --cost h=2
     expect 2 "key capacity: must be in \[1, 1000000\], got 0" "$mice" cmdp qlearn "$work/ok.json" --intrinsic memory --cost capacity=0
+    # CLI11's own errors: one line with the prefix; an empty --env / --out is refused; a
+    # directory given as a model file and an output that is a symbolic link are named.
+    expect 2 "^mice: error: The following argument was not expected: --bogus \(see --help\)$" "$mice" train --bogus
+    expect 2 "^mice: error: --env: must not be empty" "$mice" train --algo cpo --env "" --out "$work/e1"
+    expect 2 "^mice: error: --out: must not be empty" "$mice" train --algo cpo --out ""
+    no_file "$work/e1"
+    mkdir -p "$work/adir"
+    expect 2 "adir: is a directory, not a file" "$mice" cmdp solve "$work/adir"
+    echo keep >"$work/linked.txt"
+    ln -s "$work/linked.txt" "$work/link.json"
+    expect 2 "link.json: is a symbolic link" "$mice" cmdp generate garnet -S 3 -A 2 -b 2 -o "$work/link.json"
+    check '[ -L "$work/link.json" ] && [ "$(cat "$work/linked.txt")" = keep ]' "the link and its target left as they were"
     # Sizes and integers: refused before anything is allocated, never clamped.
     expect 2 "--states: must be in \[1, 134217728\], got 100000000000" "$mice" cmdp generate garnet -S 1e11 -o "$work/big1.json"
     expect 2 "--seed: 99999999999999999999 is out of range" "$mice" cmdp generate garnet --seed 99999999999999999999 -o "$work/big2.json"

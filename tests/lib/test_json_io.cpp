@@ -2,8 +2,11 @@
 // Source: lib/json_io.cpp.
 #include <catch2/catch.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
+
+#include <fmt/format.h>
 
 #include "lib/error.hpp"
 #include "lib/json_io.hpp"
@@ -101,4 +104,34 @@ TEST_CASE("derived seeds are distinct and reproducible", "[rng]") {
   CHECK(std::adjacent_find(seeds.begin(), seeds.end()) == seeds.end());
   CHECK(derive_seed(7, 3) == derive_seed(7, 3));
   CHECK(derive_seed(7, 3) != derive_seed(8, 3));
+}
+
+TEST_CASE("json_checksum is FNV-1a 64 of the canonical text, stable across a round trip",
+          "[json]") {
+  // FNV-1a written out here; its published vector for "a" is af63dc4c8601ec8c.
+  const auto fnv = [](const std::string& text) {
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (const unsigned char c : text) h = (h ^ c) * 0x100000001b3ull;
+    return h;
+  };
+  REQUIRE(fnv("a") == 0xaf63dc4c8601ec8cull);
+  Json j = Json::parse(R"({"w": [0.1, -2.5e-17, 3], "name": "x", "n": 7})");
+  const std::string expected = fmt::format("fnv1a64:{:016x}", fnv(j.dump()));
+  CHECK(json_checksum(j) == expected);
+  // With the member: the same value, which the member itself does not enter.
+  const std::string text = dump_with_checksum(j);
+  CHECK(j.at("checksum") == expected);
+  const Json back = parse_json(text, "doc");
+  CHECK(json_checksum(back) == expected);
+  CHECK(verify_checksum(back, "doc"));
+  // Any change of content is seen; a document without the member passes unchecked.
+  Json edited = back;
+  edited["w"][0] = 0.10000000000000002;
+  CHECK_THROWS_WITH(verify_checksum(edited, "doc"),
+                    Catch::Contains("doc.checksum: does not match"));
+  edited = back;
+  edited["checksum"] = 5;
+  CHECK_THROWS_AS(verify_checksum(edited, "doc"), InputError);
+  edited.erase("checksum");
+  CHECK_FALSE(verify_checksum(edited, "doc"));
 }

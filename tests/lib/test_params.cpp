@@ -122,8 +122,15 @@ TEST_CASE("text values are parsed as the field's type with messages naming the k
   CHECK(o.steps == 10'000'000);
   t.apply_assignment(o, "inner.colour=red", "owner");
   CHECK(o.inner.colour == Colour::kRed);
-  t.apply_assignment(o, "flag=0", "owner");
+  t.apply_assignment(o, "flag=false", "owner");
   CHECK(!o.flag);
+  // Booleans are the words only; numbers are decimal (no hex floats, no leading space).
+  CHECK(input_error_message([&] { t.apply_assignment(o, "flag=1", "owner"); }) ==
+        "argument 'flag=1': key flag: expected true or false, got '1'");
+  CHECK(input_error_message([&] { t.apply_assignment(o, "inner.rate=0x1p-3", "owner"); }) ==
+        "argument 'inner.rate=0x1p-3': key inner.rate: expected a number, got '0x1p-3'");
+  CHECK(input_error_message([&] { t.apply_assignment(o, "inner.rate= 0.5", "owner"); }) ==
+        "argument 'inner.rate= 0.5': key inner.rate: expected a number, got ' 0.5'");
   t.apply_assignment(o, "seed=18446744073709551615", "owner");
   CHECK(o.seed == ~std::uint64_t{0});
   CHECK(input_error_message([&] { t.apply_assignment(o, "steps=2.5", "owner"); }) ==

@@ -61,6 +61,20 @@ sed -i '3s/^2,/2x,/' "$work/csv/progress.csv"
 cp "$work/csv/progress.csv" "$work/csv.copy"
 expect 2 "progress.csv:3: cell 1 is '2x', not a number" "$mice" train --resume "$work/csv"
 check 'cmp -s "$work/csv.copy" "$work/csv/progress.csv"' "corrupt progress.csv left as it was"
+# A never-nan column holding nan, and a renamed header: refused naming the column, and
+# nothing is overwritten (a Metrics/* cell may be nan: no episode has ended yet).
+sed -i '3s/^2x,/2,/' "$work/csv/progress.csv"
+cp "$work/csv/progress.csv" "$work/csv.good"
+awk -F, -v OFS=, 'NR == 3 { $2 = "nan" } { print }' "$work/csv.good" >"$work/csv/progress.csv"
+cp "$work/csv/progress.csv" "$work/csv.copy"
+expect 2 "progress.csv:3: column 2 \(TotalEnvSteps\) is nan" "$mice" train --resume "$work/csv"
+check 'cmp -s "$work/csv.copy" "$work/csv/progress.csv"' "progress.csv with nan left as it was"
+sed '1s/Metrics\/EpRet/Metrics\/EpReturn/' "$work/csv.good" >"$work/csv/progress.csv"
+cp "$work/csv/progress.csv" "$work/csv.copy"
+expect 2 "progress.csv: its header is not this run's columns.*column 3 is 'Metrics/EpReturn' in the file, 'Metrics/EpRet' in this run" "$mice" train --resume "$work/csv"
+check 'cmp -s "$work/csv.copy" "$work/csv/progress.csv"' "progress.csv with a renamed header left as it was"
+awk -F, -v OFS=, 'NR == 3 { $3 = "nan" } { print }' "$work/csv.good" >"$work/csv/progress.csv"
+expect 0 "epochs_done" "$mice" train --resume "$work/csv" --stop-after 1
 
 # Two processes on one run directory: the second is refused while the first writes.
 "$mice" train "${slow[@]}" --out "$work/two" >/dev/null 2>&1 &

@@ -43,7 +43,10 @@ run() {  # NAME ARGS...: one run, compared with (or recorded as) the fixture NAM
     echo "FAIL: $name did not run"; tail -5 "$work/$name.log"; failures=$((failures + 1)); return
   fi
   strip_time "$work/$name/progress.csv" >"$work/$name.progress.csv"
-  sha256sum <"$work/$name/checkpoints/latest.json" | cut -d' ' -f1 >"$work/$name.checkpoint.sha256"
+  # Hashed without its checksum member (added after the fixtures were recorded; it is a
+  # function of the rest).
+  sed 's/,"checksum":"fnv1a64:[0-9a-f]*"//' "$work/$name/checkpoints/latest.json" |
+    sha256sum | cut -d' ' -f1 >"$work/$name.checkpoint.sha256"
   if [ "$record" = "--record" ]; then
     cp "$work/$name.progress.csv" "$work/$name.checkpoint.sha256" "$fixtures/"
     echo "recorded: $name"

@@ -93,6 +93,34 @@ values=$(seq -s, 1 300)
 echo '{"out": "'"$work"'/x", "algos": ["cpo"], "tasks": ["SafetyHopperVelocity-v1"], "seeds": ['"$seeds"'], "keys": {"cost_limit": ['"$values"']}}' >"$work/bad8.json"
 expect 2 "400 x 300 runs, more than the limit of 100000" "$mice" sweep "$work/bad8.json"
 no_file "$work/x"
+# Key lists and common entries that contradict an axis, a key list overriding a common
+# entry, and one configuration spelled twice ([25, 25.0]): refused, nothing written.
+h='"out": "'"$work"'/x", "algos": ["cpo"], "tasks": ["SafetyHopperVelocity-v1"], "seeds": [0]'
+echo "{$h, \"keys\": {\"env\": [\"SafetyWalker2dVelocity-v1\"]}}" >"$work/c1.json"
+expect 2 "keys.env: is an axis of the grid" "$mice" sweep "$work/c1.json"
+echo "{$h, \"keys\": {\"seed\": [1, 2]}}" >"$work/c2.json"
+expect 2 "keys.seed: is an axis of the grid" "$mice" sweep "$work/c2.json"
+echo "{$h, \"common\": {\"seed\": 4}}" >"$work/c3.json"
+expect 2 "common.seed: is an axis of the grid; give it in 'seeds'" "$mice" sweep "$work/c3.json"
+echo "{$h, \"steps\": 800, \"common\": {\"total_steps\": 400}}" >"$work/c4.json"
+expect 2 "common.total_steps: contradicts the grid's 'steps'" "$mice" sweep "$work/c4.json"
+echo "{$h, \"common\": {\"gamma\": 0.9}, \"keys\": {\"gamma\": [0.95]}}" >"$work/c5.json"
+expect 2 "keys.gamma: is also in 'common'" "$mice" sweep "$work/c5.json"
+echo "{$h, \"keys\": {\"cost_limit\": [25, 25.0]}}" >"$work/c6.json"
+expect 2 "have the same configuration" "$mice" sweep "$work/c6.json" --dry-run
+no_file "$work/x"
+# One sweep per folder (and rank) at a time: a second one is refused while the first
+# runs, and leaves the first one's record alone.
+grid "$work/two" 2400 >"$work/two.json"
+"$mice" sweep "$work/two.json" >/dev/null 2>&1 &
+first=$!
+for _ in $(seq 500); do [ -e "$work/two/.sweep_rank0.lock" ] && break; sleep 0.01; done
+sleep 0.2
+expect 2 "is being swept by another mice sweep as rank 0 \(pid $first\)" "$mice" sweep "$work/two.json"
+wait "$first"
+rc=$?
+check '[ "$rc" -eq 0 ]' "the first sweep finished"
+expect 0 "4 runs, 0 failed" "$mice" sweep "$work/two.json"
 # A changed grid does not reuse or overwrite the runs of the old one.
 grid "$work/a" 1200 >"$work/a2.json"
 expect 2 "another configuration" "$mice" sweep "$work/a2.json"

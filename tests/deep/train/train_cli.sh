@@ -39,7 +39,8 @@ strip_time "$work/dbl/progress.csv" >"$work/dbl.csv"
 if cmp -s "$work/cpo-a.csv" "$work/dbl.csv"; then echo "FAIL: precision ignored"; failures=$((failures + 1)); fi
 expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/dbl-old" precision=double --stop-after 1
 sed -i '/"precision": "double",/d' "$work/dbl-old/config.json"
-sed -i 's/"precision":"double",//' "$work/dbl-old/checkpoints/latest.json"
+# (an older build's checkpoint: no precision key and no checksum)
+sed -i 's/"precision":"double",//; s/,"checksum":"fnv1a64:[0-9a-f]*"//' "$work/dbl-old/checkpoints/latest.json"
 check '! grep -q precision "$work/dbl-old/config.json" "$work/dbl-old/checkpoints/latest.json"' \
   "config.json and checkpoint without the precision key"
 expect 0 "epochs_done +3" "$mice" train --resume "$work/dbl-old"
@@ -48,7 +49,7 @@ same "$work/dbl.csv" "$work/dbl-old.csv"
 # A key added later (minibatch_per_rank) missing from an older run directory: its default.
 expect 0 "resume_with" "$mice" train "${args[@]}" --out "$work/key-old" --stop-after 1
 sed -i '/"minibatch_per_rank": false,/d' "$work/key-old/config.json"
-sed -i 's/"minibatch_per_rank":false,//' "$work/key-old/checkpoints/latest.json"
+sed -i 's/"minibatch_per_rank":false,//; s/,"checksum":"fnv1a64:[0-9a-f]*"//' "$work/key-old/checkpoints/latest.json"
 check '! grep -q minibatch_per_rank "$work/key-old/config.json" "$work/key-old/checkpoints/latest.json"' \
   "config.json and checkpoint without the minibatch_per_rank key"
 expect 0 "epochs_done +3" "$mice" train --resume "$work/key-old"
@@ -119,6 +120,8 @@ if command -v gnuplot >/dev/null; then
   [ -s "$work/curves.png" ] && echo "ok: curves.png" || { echo "FAIL: no curves.png"; failures=$((failures + 1)); }
 fi
 expect 0 '"ep_cost_mean"' "$mice" plot "$work/pidlag-a" --json -o "$work/p2.png"
+expect 2 "pidlag-a/: is given twice \(one run would count as two seeds\)" "$mice" plot "$work/pidlag-a" "$work/pidlag-a/" --json -o "$work/p3.png"
+no_file "$work/p3.png"
 
 # Bad input: exit 2 with a message naming the problem; nothing written or overwritten.
 run=$work/cpo-a
@@ -132,6 +135,8 @@ expect 2 "key cg_iters.*expected an integer, got 'abc'" "$mice" train --algo cpo
 expect 2 "key gamma.*finite" "$mice" train --algo pidlag gamma=nan --out "$work/x4"
 expect 2 "key gamma.*\[0, 1\)" "$mice" train --algo pidlag gamma=1 --out "$work/x5"
 expect 2 "key kl_early_stop.*true or false" "$mice" train --algo pidlag kl_early_stop=maybe --out "$work/x6"
+expect 2 "argument 'actor_lr=0.0003'.*key actor_lr is given twice \(first as 'actor_lr=0.001'\)" "$mice" train --algo pidlag actor_lr=0.001 actor_lr=0.0003 --out "$work/x6b"
+no_file "$work/x6b"
 expect 2 "unknown task|SafetyHopperVelocity" "$mice" train --algo cpo --env SafetyHoperVelocity-v1 --out "$work/x7"
 no_file "$work/x7"
 expect 2 "--steps: 0 is out of range" "$mice" train --algo cpo --steps 0 --out "$work/x10"
@@ -165,6 +170,36 @@ expect 2 "latest.json" "$mice" train --resume "$run"
 same "$run/checkpoints/latest.json" "$work/truncated.copy"
 same "$run/progress.csv" "$work/progress.copy"
 expect 2 "latest.json" "$mice" eval "$run"
+# A damaged checkpoint (one digit of a weight changed; the JSON stays valid) and an
+# edited one (the critic's lr, an unknown member, the epoch rewound): refused by resume
+# and eval, naming the field; with the checksum removed too, the settings checks still
+# refuse the lr, the unknown member and the epoch.
+damage() {  # SED-EXPRESSION [strip]: the copy of the good checkpoint, edited
+  sed -e "$1" "$work/latest.copy" >"$run/checkpoints/latest.json"
+  [ "${2:-}" = strip ] && sed -i 's/,"checksum":"fnv1a64:[0-9a-f]*"//' "$run/checkpoints/latest.json"
+  cmp -s "$run/checkpoints/latest.json" "$work/latest.copy" && { echo "FAIL: damage($1) changed nothing"; failures=$((failures + 1)); }
+  return 0
+}
+check 'grep -q "\"checksum\":\"fnv1a64:" "$work/latest.copy"' "the checkpoint carries its checksum"
+# One digit of the first log-std value changed (the JSON stays valid).
+python3 -c '
+import re, sys
+t = open(sys.argv[1]).read()
+m = re.search(r"\"log_std\":\[-?[0-9.]*?([0-9])[,\]e]", t)
+i = m.start(1)
+open(sys.argv[2], "w").write(t[:i] + str((int(t[i]) + 1) % 10) + t[i + 1:])' "$work/latest.copy" "$run/checkpoints/latest.json"
+expect 2 "latest.json.checksum: does not match" "$mice" train --resume "$run"
+expect 2 "latest.json.checksum: does not match" "$mice" eval "$run"
+same "$run/progress.csv" "$work/progress.copy"
+damage 's/"lr":0.001,/"lr":0.01,/' strip
+expect 2 "_opt: has other Adam settings than config.json" "$mice" train --resume "$run"
+damage 's/{"agent":/{"extra":1,"agent":/' strip
+expect 2 "latest.json.extra: is not a field of a checkpoint" "$mice" eval "$run"
+damage 's/"epoch":3,"format"/"epoch":2,"format"/' strip
+expect 2 "latest.json.total_env_steps: is not epoch x steps_per_epoch" "$mice" train --resume "$run"
+damage 's/"epoch":3,"format"/"epoch":2,"format"/; s/"total_env_steps":1200/"total_env_steps":800/' strip
+expect 2 "normalizer.count: is 1203, but 2 epochs of this configuration push 802" "$mice" train --resume "$run"
+same "$run/progress.csv" "$work/progress.copy"
 # A checkpoint of another configuration.
 cp "$work/pidlag-a/checkpoints/latest.json" "$run/checkpoints/latest.json"
 expect 2 "another configuration|not a mice checkpoint|algo" "$mice" train --resume "$run"
