@@ -1,13 +1,15 @@
-// One PPO, one TRPO and two CPO updates against an independent computation of the same step:
-// gradients by central differences of the surrogate (policy forward passes only), the
-// Fisher matrix by second differences of the mean KL, a dense solve, and PyTorch's Adam
-// law written out. Source: deep/algos/ppo.cpp, deep/algos/trpo.cpp, deep/algos/cpo.cpp,
+// One PPO, one TRPO, two CPO and one CUP update against an independent computation of
+// the same step: gradients by central differences of the surrogate (policy forward passes
+// only), the Fisher matrix by second differences of the mean KL, a dense solve, the
+// Gaussian KL in closed form, and PyTorch's Adam law written out. Source:
+// deep/algos/ppo.cpp, deep/algos/trpo.cpp, deep/algos/cpo.cpp, deep/algos/cup.cpp,
 // deep/algos/natural_gradient.cpp.
 #include <catch2/catch.hpp>
 
 #include <cmath>
 
 #include "deep/algos/cpo.hpp"
+#include "deep/algos/cup.hpp"
 #include "deep/algos/ppo.hpp"
 #include "deep/algos/trpo.hpp"
 #include "lib/thread_pool.hpp"
@@ -238,4 +240,75 @@ TEST_CASE("update: one CPO step in the feasible case 3 and the infeasible case 0
     CHECK(rel_error(moved, fraction * full) < 1e-5);
     CHECK(row.get("Train/KL") <= params.target_kl);
   }
+}
+
+TEST_CASE(
+    "update: one CUP update is PPO's Adam step on A_r, then the projection's on "
+    "lambda k ratio A_c + KL") {
+  // One pass of one minibatch of all rows in each stage. lambda: the Lagrange multiplier's
+  // first Adam step on -(J_C - d) from 0.001. Stage 1 at theta_k (every ratio 1): Adam's
+  // first step on g1 = -grad mean(ratio A_r). Stage 2 from pi' = the stage-1 policy: the
+  // same Adam's second step on g2 = grad [lambda k mean(ratio A_c) + mean KL(pi_theta ||
+  // pi')] at pi', with ratio = pi_theta / pi_k and k = (1 - gamma lam) / (1 - gamma);
+  // the Gaussian KL written out in closed form (one action dimension).
+  ThreadPool pool(1);
+  Agent agent = small_agent();
+  const RolloutBuffer b = rollout(agent.policy);
+  const GaussianPolicy pi0 = agent.policy;
+  const Vec theta0 = pi0.params();
+  PpoParams params;
+  params.update_iters = 1;
+  params.batch_size = kRows;
+  params.linear_lr_decay = false;
+  params.target_kl = 0.01;
+  lagrange::LagrangeParams lp;
+  Cup cup(params, lp);
+  UpdateContext ctx = context(pool);
+  ctx.ep_cost = 30.0;
+  ctx.cost_limit = 25.0;
+  Rng rng(1);
+  LogRow row;
+  cup.update(b, ctx, agent, rng, row);
+
+  const double lambda = lp.multiplier_init + lp.lambda_lr * 5.0 / (5.0 + 1e-8);
+  CHECK(row.get("Train/Lagrange") == Approx(lambda).epsilon(1e-12));
+  const double lr = params.actor_lr, eps = 1e-8;
+  const Vec g1 = -numeric_gradient(
+      [&](const Vec& theta) { return surrogate(pi0, b, b.adv_r(), theta); }, theta0);
+  const Vec theta1 = theta0.array() - lr * g1.array() / (g1.array().abs() + eps);
+
+  // pi' and the stage-2 loss at theta.
+  GaussianPolicy pi1 = pi0;
+  pi1.params() = theta1;
+  auto ws1 = pi1.workspace(kRows);
+  const RowMat ref_mean = pi1.mean(b.obs(), ws1);
+  const double ref_log_std = pi1.log_std()[0];
+  const double k = (1.0 - ctx.gae.gamma * ctx.gae.lam) / (1.0 - ctx.gae.gamma);
+  const auto loss = [&](const Vec& theta) {
+    GaussianPolicy probe = pi0;
+    probe.params() = theta;
+    auto w = probe.workspace(kRows);
+    const RowMat mu = probe.mean(b.obs(), w);
+    const double ls = probe.log_std()[0];
+    double kl = 0.0;
+    for (Index i = 0; i < kRows; ++i)
+      kl += ref_log_std - ls +
+            (std::exp(2 * ls) + std::pow(mu(i, 0) - ref_mean(i, 0), 2)) /
+                (2 * std::exp(2 * ref_log_std)) -
+            0.5;
+    return lambda * k * surrogate(pi0, b, b.adv_c(), theta) + kl / kRows;
+  };
+  const Vec g2 = numeric_gradient(loss, theta1);
+  // Adam's second step: m = 0.9 (0.1 g1) + 0.1 g2, v = 0.999 (0.001 g1^2) + 0.001 g2^2,
+  // bias-corrected by 1 - 0.9^2 and 1 - 0.999^2.
+  const Vec m = 0.09 * g1 + 0.1 * g2;
+  const Vec v = 0.000999 * g1.array().square() + 0.001 * g2.array().square();
+  const Vec expected =
+      theta1.array() - lr * (m.array() / (1 - 0.81)) / ((v.array() / (1 - 0.998001)).sqrt() + eps);
+  const Vec moved = agent.policy.params();
+  for (Index i = 0; i < theta0.size(); ++i) {
+    INFO("parameter " << i << ", g1 " << g1[i] << ", g2 " << g2[i]);
+    CHECK(moved[i] - theta0[i] == Approx(expected[i] - theta0[i]).epsilon(1e-4).margin(1e-9));
+  }
+  CHECK(row.get("Train/SecondStepStopIter") == 1);
 }
