@@ -48,7 +48,7 @@ test-asan: deps
 ## $(BUILD)-fuzz/corpus/TARGET, crashes to $(BUILD)-fuzz/crash-TARGET-*; fuzz/corpus holds
 ## the seeds and fixed crashes (docs/reliability.md "Fuzzing").
 SECONDS ?= 60
-FUZZ_TARGETS := cmdp_io train_config checkpoint
+FUZZ_TARGETS := cmdp_io train_config checkpoint prove_replay
 fuzz:
 	@bash scripts/install-deps.sh --fuzz
 	@CXX=clang++ CC=clang cmake -S . -B $(BUILD)-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
