@@ -60,12 +60,12 @@ target_link_libraries(mice_umfpack INTERFACE ${UMFPACK_LIBRARY} ${AMD_LIBRARY} $
 add_subdirectory(lib)
 add_subdirectory(finite_cmdp)
 add_subdirectory(deep)
+add_subdirectory(proofs_check)
 include(CTest)
 if(MICE_FUZZ)
   add_subdirectory(fuzz)
   return()
 endif()
-add_subdirectory(proofs_check)
 add_subdirectory(apps)
 add_subdirectory(fuzz)
 # `make plots`: every figure of docs/img redrawn from docs/results/runs (plots/README.md).
