@@ -271,7 +271,6 @@ void validate(const TrainConfig& c) {
       bad("reward_normalize", "must be false for " + c.algo + " (as in OmniSafe's Saute adapter)");
     if (c.cost_normalize)
       bad("cost_normalize", "must be false for " + c.algo + " (as in OmniSafe's Saute adapter)");
-    SafetyState(c.saute, 1, info.shaping == CostShaping::kSimmer, c.simmer);
   }
 }
 

@@ -215,4 +215,11 @@ TEST_CASE("Saute keys: ranges, and normalization refused as OmniSafe's adapter d
   n.reward_normalize = true;
   CHECK_THROWS_WITH(validate(n), Catch::Contains("reward_normalize"));
   CHECK_THROWS_WITH(apply_assignment(n, "simmer.polyak=1.5"), Catch::Contains("simmer.polyak"));
+  // validate() checks the ranges of values set in the struct too (the key table's check).
+  TrainConfig direct = TrainConfig::for_algorithm("ppo-simmerpid");
+  direct.simmer.polyak = 2.0;
+  CHECK_THROWS_WITH(validate(direct), Catch::Contains("key simmer.polyak"));
+  direct = TrainConfig::for_algorithm("ppo-saute");
+  direct.saute.max_ep_len = 0;
+  CHECK_THROWS_WITH(validate(direct), Catch::Contains("key max_ep_len"));
 }
